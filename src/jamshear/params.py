@@ -1,0 +1,104 @@
+"""Physical and numerical parameters, with the paper's values as defaults.
+
+Units: d0 = 1 (large-disk diameter), m0 = 1 (large-disk mass), k_n = 1, so tau = 1.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+from .errors import JamshearError
+
+#: history rules for the tangential spring (see PHYSICS.md)
+HISTORY_RULES = ("paper", "coulomb-truncate")
+#: integer codes passed to the numba kernel
+HISTORY_CODE = {"paper": 0, "coulomb-truncate": 1}
+
+DIAMETER_RATIO = 1.4  # d_small = d0 / 1.4
+PHI_INIT = 0.75
+DT = 0.05
+T_TH = 1.0e-8
+
+
+@dataclass(frozen=True)
+class ContactParams:
+    """Cundall-Strack contact law parameters (Eqs. 1-8 of the paper).
+
+    Defaults are the paper's: k_t = k_n = 1, eta_t = eta_n = sqrt(m0 k_n) = 1.
+    ``history`` selects how the tangential spring behaves while sliding:
+    ``"paper"`` freezes delta_t (Eq. 7 as printed), ``"coulomb-truncate"`` sets
+    k_t |delta_t| = mu F_n^el (the LAMMPS/Cundall-Strack variant).
+    """
+
+    k_n: float = 1.0
+    k_t: float = 1.0
+    eta_n: float = 1.0
+    eta_t: float = 1.0
+    mu: float = 0.0
+    history: str = "paper"
+
+    def __post_init__(self) -> None:
+        for name in ("k_n", "k_t", "eta_n", "eta_t", "mu"):
+            v = getattr(self, name)
+            if not isinstance(v, (int, float)) or v != v or v < 0 or v == float("inf"):
+                raise JamshearError(f"{name}={v!r} is not allowed: must be a finite number >= 0")
+        if self.k_n <= 0:
+            raise JamshearError(f"k_n={self.k_n!r} is not allowed: must be > 0")
+        if self.history not in HISTORY_RULES:
+            raise JamshearError(
+                f"history={self.history!r} is not allowed: choose one of {', '.join(HISTORY_RULES)}"
+            )
+
+    @property
+    def history_code(self) -> int:
+        return HISTORY_CODE[self.history]
+
+    def as_dict(self) -> dict[str, float | str]:
+        return asdict(self)
+
+    def replace(self, **kw: float | str) -> ContactParams:
+        d = self.as_dict()
+        d.update(kw)
+        return ContactParams(**d)  # type: ignore[arg-type]
+
+
+@dataclass(frozen=True)
+class Numerics:
+    """Integration and neighbour-list settings."""
+
+    dt: float = DT
+    skin: float = 0.3
+    #: stop with an error if a particle moves farther than this fraction of its diameter in a step
+    max_step_displacement: float = 0.1
+    extra: dict[str, float] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if not (self.dt > 0 and self.dt < 1.0):
+            raise JamshearError(f"dt={self.dt!r} is not allowed: must be in (0, 1) tau")
+        if not (self.skin > 0 and self.skin <= 1.0):
+            raise JamshearError(f"skin={self.skin!r} is not allowed: must be in (0, 1] d0")
+
+
+def check_n(n: int) -> int:
+    """Validate the particle number: even (50:50 bidisperse) and positive."""
+    if not isinstance(n, int) or isinstance(n, bool) or n <= 0 or n % 2:
+        raise JamshearError(f"--n {n!r} is not allowed: N must be a positive even integer")
+    return n
+
+
+def check_phi(phi: float, name: str = "phi") -> float:
+    if not (0.0 < phi < 1.0):
+        raise JamshearError(f"--{name} {phi!r} is not allowed: must be in (0, 1)")
+    return float(phi)
+
+
+def check_positive(x: float, name: str) -> float:
+    if not (x > 0 and x < float("inf")):
+        raise JamshearError(f"--{name} {x!r} is not allowed: must be > 0")
+    return float(x)
+
+
+def check_mu(mu: float) -> float:
+    if not (mu >= 0 and mu < float("inf")):
+        raise JamshearError(f"--mu {mu!r} is not allowed: must be >= 0")
+    return float(mu)
