@@ -15,3 +15,7 @@ class SchemaError(JamshearError):
 
 class BlowUpError(JamshearError):
     """The integration produced NaN/inf or an excessive displacement."""
+
+
+class Preempted(JamshearError):
+    """SIGTERM arrived during a shear run: a restart file was written and the run stopped."""

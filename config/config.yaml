@@ -1,0 +1,156 @@
+# jamshear -- default configuration: a reduced-cost reproduction of all 17 figures of
+# Otsuki & Hayakawa, PRE 95, 062902 (2017) on a laptop (2 cores, <= ~60 min).
+# Layout and every key: workflow/schemas/config.schema.yaml and docs/pipeline.md.
+# The paper's own parameters and grids are in config/paper.yaml.
+#
+# Reductions with respect to the paper (and why they are safe):
+#   N = 1000 (paper 4000): the paper checked N-independence for N >= 4000; N = 1000
+#     keeps the qualitative picture (PHYSICS.md quotes N = 1000 reference values).
+#   omega = 1e-3 (paper 1e-4): App. A / Fig. 10: G does not depend on omega for
+#     omega tau < 1e-2; G'' ~ omega is shown by the omega sweep (Figs. 10-11), which
+#     keeps omega down to the paper's 1e-4.
+#   dphi = 1e-3 (paper 1e-4): the compression costs ~1/dphi relaxations, so 10x
+#     fewer; phi_c is then known to 1e-3 instead of 1e-4, the phi grids below are
+#     multiples of 1e-3, and the smallest phi - phi_c offsets of Figs. 5 and 9-11
+#     (1e-4, 2e-4, 5e-4, 3e-4) are replaced by 1e-3 multiples.
+#   coarser gamma0 and phi grids, 3 seeds for phi_c, one seed for the figure runs.
+# Check the cost with:  python -m jamshear.sweep config/config.yaml --cores 2
+# (numbers written as 1.0e-3, not 1e-3: YAML 1.1 reads 1e-3 as a string; the loader
+# converts such strings back, but the explicit form is clearer.)
+
+title: jamshear default (reduced) reproduction of Otsuki & Hayakawa, PRE 95, 062902 (2017)
+
+system:
+  N: 1000
+  phi_init: 0.75
+  T_th: 1.0e-8
+  dt: 0.05
+  history: paper
+
+seeds: [1, 2, 3]        # phi_c(mu) is averaged over these (App. D)
+figure_seeds: [1]       # the figure runs use sample 1
+
+compression:
+  dphi: 1.0e-3
+  # every state a run may start from; runs inside this set never force a
+  # recompression (the set depends only on this block)
+  save_range: {start: 0.78, stop: 0.9, step: 0.001}
+  save_phi: []
+
+shear:
+  omega: 1.0e-3
+  periods: 2            # the first loading differs from the steady loop
+  measure_period: null  # null = the last period
+  samples_per_period: 500
+  T_start: null
+
+phi_c:
+  gamma0: 1.0e-7        # App. D
+  omega: null           # = shear.omega
+  mu: []                # the figures below ask for the mu they need
+  seeds: null           # = all seeds
+  scan: {start: 0.834, stop: 0.848, step: 0.002}     # mu <= 0.01 (phi_c ~ 0.84)
+  windows:              # phi_c decreases with mu (Fig. 17); guesses to be tuned
+    - {mu: [0.05, 0.1], start: 0.824, stop: 0.844, step: 0.002}
+    - {mu: [0.3, 1.0], start: 0.792, stop: 0.837, step: 0.003}
+  on_missing: error
+
+analysis:
+  G_th: 1.0e-3
+  noise_factor: 3.0
+  persist: 1
+  glin_max_gamma0: 1.0e-6
+  Q_phis: [0.845, 0.87]
+
+figures:
+  fig01:
+    description: G vs gamma0 at phi = 0.87
+    runs:
+      - mu: [0.01, 0.001, 1.0e-4, 1.0e-5, 0.0]
+        phi: [0.87]
+        gamma0: &g_decades [1.0e-7, 1.0e-6, 1.0e-5, 1.0e-4, 1.0e-3, 1.0e-2, 1.0e-1]
+  fig02:
+    description: stress-strain loops at gamma0 = 1e-6, phi = 0.87
+    loops: true
+    runs:
+      - {mu: [1.0e-4, 1.0e-5, 1.0e-6, 0.0], phi: [0.87], gamma0: [1.0e-6]}
+  fig03:
+    description: G vs phi at mu = 1e-2
+    runs:
+      - mu: [0.01]
+        phi: &phi_grid [0.836, 0.84, 0.844, 0.85, 0.86, 0.87, 0.89]
+        gamma0: [1.0e-6, 1.0e-5, 1.0e-4, 1.0e-3]
+  fig04:
+    description: G vs phi at mu = 1e-5
+    runs:
+      - mu: [1.0e-5]
+        phi: *phi_grid
+        gamma0: [1.0e-7, 1.0e-5, 1.0e-4, 1.0e-2]
+  fig05:
+    description: scaling collapse of Eq. 17
+    runs:
+      - mu: [0.01, 0.1, 1.0]
+        phi_offset: [0.002, 0.01, 0.03]
+        gamma0: [1.0e-7, 1.0e-6, 1.0e-5, 1.0e-4, 1.0e-3]
+  fig06:
+    description: G0(mu) from the phi_c scan (mu = 0 is the open circle)
+    phi_c_mu: &pc_mu [0.0, 0.01, 0.1, 1.0]
+  fig07:
+    description: G0 vs Z0 - 3 from the phi_c scan
+    phi_c_mu: [0.01, 0.1, 1.0]
+  fig08:
+    description: Z0(mu) from the phi_c scan
+    phi_c_mu: *pc_mu
+  fig09:
+    description: G_lin - G0 vs phi - phi_c (plus the scan points above phi_c)
+    runs:
+      - mu: [0.01, 0.1, 1.0]
+        phi_offset: [0.001, 0.003, 0.01, 0.03]
+        gamma0: [1.0e-7]
+  fig10:
+    description: G vs omega, mu = 1, gamma0 = 1e-7
+    runs:
+      - &omega_sweep
+        mu: [1.0]
+        phi_offset: [0.001, 0.003, 0.03]
+        gamma0: [1.0e-7]
+        omega: [1.0e-4, 1.0e-3, 1.0e-2, 1.0e-1]
+  fig11:
+    description: G'' vs omega (same runs as fig10)
+    runs:
+      - *omega_sweep
+  fig12:
+    description: G vs gamma0 at phi = 0.845
+    runs:
+      - mu: [0.007, 0.004, 0.001, 1.0e-4, 1.0e-5, 0.0]
+        phi: [0.845]
+        gamma0: &g_q [1.0e-7, 1.0e-6, 1.0e-5, 3.0e-5, 1.0e-4, 3.0e-4, 1.0e-3, 3.0e-3, 1.0e-2]
+  fig13:
+    description: Q vs gamma0 at phi = 0.845 (runs of fig12)
+    runs:
+      - {mu: [0.001, 0.007], phi: [0.845], gamma0: *g_q}
+  fig14:
+    description: Q_peak(mu) at phi = 0.845 and 0.870
+    runs:
+      - {mu: [0.001, 0.004, 0.01], phi: [0.845, 0.87], gamma0: *g_q}
+  fig15:
+    description: loops at mu = 1e-6, phi = 0.87 (dotted line mu = 0, gamma0 = 3e-6)
+    loops: true
+    runs:
+      - {mu: [1.0e-6], phi: [0.87], gamma0: [3.0e-6, 1.0e-6, 1.0e-7]}
+      - {mu: [0.0], phi: [0.87], gamma0: [3.0e-6]}
+  fig16:
+    description: G vs phi for two samples at mu = 0.01, gamma0 = 1e-7 (the scan)
+    phi_c_mu: [0.01]
+    seeds: [1, 2]
+  fig17:
+    description: phi_c(mu)
+    phi_c_mu: *pc_mu
+
+cost:
+  ns_per_particle_step: 40.0
+  engine_start_s: 3.0
+  job_s: 1.5
+  prepare_steps: 20000
+  relax_steps: 1000
+  runtime_factor: 3.0

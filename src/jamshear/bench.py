@@ -1,0 +1,67 @@
+"""Benchmark: ns per particle-step of the shear kernel (stress evaluated every step).
+
+The packing is N random disks at phi, relaxed (overlaps removed by the dynamics)
+for ``relax_steps`` steps at friction mu, then sheared with gamma0 = 1e-4,
+omega = 1e-4 for ``steps`` steps on one thread. The first (JIT-compile) call is
+excluded; the figure is the best of ``repeats`` timed calls.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import time
+
+import numpy as np
+
+from .params import ContactParams
+from .simulation import Oscillation, Simulation
+from .state import State, bidisperse_diameters, box_length_for
+
+
+def make_packing(n: int, phi: float, mu: float, seed: int = 1, relax_steps: int = 3000) -> State:
+    """A dense random packing at phi: random positions, relaxed by the dynamics."""
+    diam = bidisperse_diameters(n)
+    box = box_length_for(diam, phi)
+    rng = np.random.default_rng(seed)
+    st = State.from_arrays(rng.random((n, 2)) * box, diam, box, params=ContactParams(mu=mu))
+    sim = Simulation(st, max_step_displacement=1.0)
+    sim.relax(T_th=1e-30, min_steps=relax_steps, max_steps=relax_steps)
+    out = sim.to_state()
+    return out
+
+
+def run_benchmark(
+    n: int = 4000, phi: float = 0.87, mu: float = 0.01, steps: int = 2000, repeats: int = 3,
+    seed: int = 1,
+) -> dict[str, float]:
+    """Time the shear kernel; returns a dict with ns_per_particle_step and context."""
+    t0 = time.perf_counter()
+    st = make_packing(n, phi, mu, seed)
+    t_prep = time.perf_counter() - t0
+    sim = Simulation(st)
+    osc = Oscillation(1e-4, 1e-4, sim.step, sim.strain)
+    out = np.empty((steps, 8))
+    sim.advance(10, shear=osc, out=out)  # warm-up (compile / cache load)
+    best = float("inf")
+    reb0 = sim.rebuilds
+    for _ in range(repeats):
+        t = time.perf_counter()
+        sim.advance(steps, shear=osc, out=out)
+        best = min(best, time.perf_counter() - t)
+    z, _, _ = sim.coordination()
+    return {
+        "n": n,
+        "phi": phi,
+        "mu": mu,
+        "steps": steps,
+        "ns_per_particle_step": best / (steps * n) * 1e9,
+        "steps_per_s": steps / best,
+        "pairs_in_list": int(sim.nbr_j.size),
+        "contacts": int(sim.inc.sum()),
+        "Z": z,
+        "rebuilds_during_timing": sim.rebuilds - reb0,
+        "prepare_s": t_prep,
+        "machine": f"{platform.machine()} {platform.processor() or ''} {os.cpu_count()} cpus".strip(),
+        "numba_threads": int(os.environ.get("NUMBA_NUM_THREADS", "0") or 0),
+    }

@@ -1,0 +1,379 @@
+"""The SLURM profile against a real, local one-node SLURM (slurmctld, slurmd, slurmdbd).
+
+`tests/slurm/start-local-slurm.sh` installs (if needed) and starts the cluster;
+`tests/slurm/stop-local-slurm.sh` stops what it started. See tests/slurm/README.md.
+
+* A plain local `pytest` skips these tests when SLURM cannot be started here (not
+  root, no apt, ...). With CI=true they FAIL instead: CI must exercise them.
+* Set JAMSHEAR_SLURM_TESTS=0 to skip them on purpose (ignored when CI=true).
+* Every Snakemake run is wrapped in `timeout -k` (Snakemake keeps waiting for running
+  jobs after SIGTERM) and its leftover SLURM jobs are cancelled afterwards.
+* On failure the Snakemake log, the SLURM job logs, `sacct` and the daemon logs are
+  printed.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import textwrap
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+SLURM_DIR = REPO / "tests" / "slurm"
+PROFILE = REPO / "profiles" / "slurm"
+RUN_DIR = Path(os.environ.get("JAMSHEAR_SLURM_DIR", "/tmp/jamshear-slurm"))
+ACCOUNT = os.environ.get("JAMSHEAR_SLURM_ACCOUNT", "jamshear")
+PARTITION = "debug"
+START_TIMEOUT_S = int(os.environ.get("JAMSHEAR_SLURM_START_TIMEOUT", "1200"))
+RUN_TIMEOUT_S = int(os.environ.get("JAMSHEAR_SLURM_RUN_TIMEOUT", "1800"))
+
+# Options that make the profile fit the test node: 2 CPUs, fast status checks,
+# small runtime/mem defaults, the test cluster's account and partition. A
+# --default-resources on the command line replaces the profile's list as a whole.
+TEST_OVERRIDES = [
+    "--cores", "2",
+    "--max-threads", "2",
+    "--slurm-init-seconds-before-status-checks", "3",
+    "--seconds-between-status-checks", "3",
+    "--slurm-keep-successful-logs",
+    "--default-resources",
+    f"slurm_account={ACCOUNT}",
+    f"slurm_partition={PARTITION}",
+    "runtime=10",
+    "mem_mb=1000",
+]
+
+
+def _in_ci() -> bool:
+    return os.environ.get("CI", "").strip().lower() == "true"
+
+
+def _unavailable(msg: str):
+    if _in_ci():
+        pytest.fail(f"CI=true and the local SLURM is unavailable: {msg}", pytrace=False)
+    pytest.skip(msg)
+
+
+def _tail(path: Path, n: int = 60) -> str:
+    try:
+        lines = path.read_text(errors="replace").splitlines()
+    except OSError as err:
+        return f"<cannot read {path}: {err}>"
+    return "\n".join(lines[-n:])
+
+
+def _sh(cmd: str, timeout: int = 30) -> str:
+    try:
+        out = subprocess.run(
+            cmd, shell=True, capture_output=True, text=True, timeout=timeout, check=False
+        )
+    except subprocess.SubprocessError as err:
+        return f"<{cmd}: {err}>"
+    return out.stdout + out.stderr
+
+
+def slurm_diagnostics(workdir: Path | None = None) -> str:
+    """Everything worth reading when a run through SLURM went wrong."""
+    parts = ["===== sacct (all jobs) =====",
+             _sh("sacct -a -o JobID,JobName%40,Account,Partition,AllocCPUS,ReqMem,"
+                 "Timelimit,Elapsed,State,ExitCode"),
+             "===== squeue =====", _sh("squeue -a"),
+             "===== sinfo =====", _sh("sinfo -N -l")]
+    if workdir is not None:
+        for log in sorted((workdir / ".snakemake" / "slurm_logs").rglob("*.log")):
+            parts += [f"===== SLURM job log {log.relative_to(workdir)} =====", _tail(log, 80)]
+        for log in sorted((workdir / ".snakemake" / "log").glob("*.log"))[-2:]:
+            parts += [f"===== Snakemake log {log.relative_to(workdir)} =====", _tail(log, 150)]
+    for name in ("slurmctld.log", "slurmd.log", "slurmdbd.log", "munged.log", "mariadb.log"):
+        parts += [f"===== {RUN_DIR / 'log' / name} =====", _tail(RUN_DIR / "log" / name, 60)]
+    return "\n".join(parts)
+
+
+@pytest.fixture(scope="session")
+def local_slurm():
+    """Start the local SLURM for the session; stop the daemons it started afterwards."""
+    if not _in_ci() and os.environ.get("JAMSHEAR_SLURM_TESTS", "1") == "0":
+        pytest.skip("JAMSHEAR_SLURM_TESTS=0")
+    if not shutil.which("timeout"):
+        _unavailable("coreutils `timeout` not found")
+    if not hasattr(os, "geteuid") or os.geteuid() != 0:
+        _unavailable("the local SLURM needs root (package install, slurmd)")
+    if not shutil.which("apt-get") and not shutil.which("slurmctld"):
+        _unavailable("neither SLURM nor apt-get is available")
+    try:
+        proc = subprocess.run(
+            ["bash", str(SLURM_DIR / "start-local-slurm.sh")],
+            capture_output=True, text=True, timeout=START_TIMEOUT_S, check=False,
+        )
+    except subprocess.TimeoutExpired as err:
+        subprocess.run(["bash", str(SLURM_DIR / "stop-local-slurm.sh")], check=False)
+        _unavailable(f"start-local-slurm.sh timed out after {START_TIMEOUT_S}s: {err}")
+    print(proc.stdout)
+    if proc.returncode != 0:
+        subprocess.run(["bash", str(SLURM_DIR / "stop-local-slurm.sh")], check=False)
+        _unavailable(
+            f"start-local-slurm.sh failed (rc={proc.returncode}):\n{proc.stdout}\n{proc.stderr}"
+        )
+    started_here = "already running" not in proc.stdout
+    yield {"account": ACCOUNT, "partition": PARTITION, "run_dir": RUN_DIR}
+    if started_here:
+        stop = subprocess.run(
+            ["bash", str(SLURM_DIR / "stop-local-slurm.sh")],
+            capture_output=True, text=True, timeout=180, check=False,
+        )
+        print(stop.stdout, stop.stderr)
+
+
+def run_snakemake(args: list[str], workdir: Path, log_name: str, timeout_s: int = RUN_TIMEOUT_S):
+    """Run snakemake in `workdir` under `timeout -k`, cancel its leftover SLURM jobs.
+
+    Returns (returncode, combined output); the output also goes to workdir/log_name.
+    """
+    cmd = ["timeout", "-k", "30", str(timeout_s), "snakemake", *args]
+    env = dict(os.environ)
+    env.pop("SLURM_JOB_ID", None)
+    proc = subprocess.run(
+        cmd, cwd=workdir, capture_output=True, text=True, env=env, check=False,
+        timeout=timeout_s + 120,
+    )
+    output = f"$ {' '.join(cmd)}\n{proc.stdout}\n{proc.stderr}"
+    (workdir / log_name).write_text(output)
+    run_id = re.search(r"SLURM run ID: (\S+)", output)
+    if run_id and shutil.which("scancel"):
+        # a timed-out or failed run leaves its jobs queued: the job name is the run id
+        subprocess.run(["scancel", f"--name={run_id.group(1)}"], check=False,
+                       capture_output=True)
+    return proc.returncode, output
+
+
+def _slurm_job_states(run_output: str) -> dict[str, str]:
+    """sacct states of the jobs a Snakemake run submitted, by SLURM job id."""
+    ids = re.findall(r"submitted with SLURM jobid (\d+)", run_output)
+    if not ids:
+        return {}
+    out = subprocess.run(
+        ["sacct", "-n", "-X", "-P", "-j", ",".join(ids), "-o", "JobID,State,Account,Partition"],
+        capture_output=True, text=True, check=True,
+    ).stdout
+    return {line.split("|")[0]: line for line in out.splitlines() if line}
+
+
+# --------------------------------------------------------------------------- static
+
+#: settings of profiles/slurm that the workflow profile must not change
+PROTECTED = {"executor", "jobs", "retries", "default-resources", "set-resources", "groups",
+             "group-components", "latency-wait", "max-jobs-per-second",
+             "seconds-between-status-checks", "max-status-checks-per-second"}
+#: rules that must stay on the submit host (the Snakefile's localrules)
+LOCAL_RULE_PATTERNS = ("aggregate", "aggregate_scan", "phi_c", "analyze", "report",
+                       "resolved_config", "reproduce-paper", "reproduce_paper", "fig")
+
+
+def _load_profile(path: Path) -> dict:
+    import yaml
+
+    for name in ("profile.yaml", "config.yaml"):
+        if (path / name).is_file():
+            return yaml.safe_load((path / name).read_text()) or {}
+    return {}
+
+
+def test_slurm_profile_is_complete():
+    prof = _load_profile(PROFILE)
+    assert prof["executor"] == "slurm"
+    assert int(prof["retries"]) >= 1
+    assert prof["rerun-incomplete"] is True
+    assert int(prof["slurm-init-seconds-before-status-checks"]) >= 20
+    assert set(prof["groups"].values()) <= set(prof["group-components"])
+    assert "slurm_account" not in prof.get("default-resources", {}), "account is the user's"
+    assert "slurm_partition" not in prof.get("default-resources", {}), "partition is the user's"
+
+
+def test_default_profile_does_not_override_slurm_profile():
+    """profiles/default is loaded as the *workflow profile* on every run from the repo
+    root, `--profile profiles/slurm` included, and wins key by key: it must not touch
+    the cluster settings."""
+    default = _load_profile(REPO / "profiles" / "default")
+    slurm = _load_profile(PROFILE)
+    clashes = {k: (default[k], slurm[k]) for k in default
+               if k in slurm and default[k] != slurm[k]
+               and (k in PROTECTED or k.startswith("slurm-"))}
+    assert not clashes, (
+        "profiles/default overrides these profiles/slurm settings (default, slurm): "
+        f"{clashes}")
+    assert "executor" not in default or default["executor"] in ("local", "slurm")
+
+
+# --------------------------------------------------------------------------- trivial
+
+TRIVIAL_SNAKEFILE = textwrap.dedent(
+    """
+    localrules: all, gather
+
+    rule all:
+        input: "gathered.txt", "flaky.txt"
+
+    # stands in for the many short compute jobs; grouped by the profile (groups: shear)
+    rule shear:
+        output: "out/{i}.txt"
+        resources:
+            runtime=lambda wc, attempt: 2 * attempt,
+            mem_mb=lambda wc, attempt: 100 * attempt,
+        shell: "echo shear {wildcards.i} slurm_job=${{SLURM_JOB_ID:-none}} > {output}"
+
+    # fails on its first attempt: the profile's `retries` must resubmit it
+    rule flaky:
+        output: "flaky.txt"
+        resources:
+            runtime=lambda wc, attempt: 3 * attempt,
+        shell:
+            '''
+            if [ ! -e flaky.marker ]; then touch flaky.marker; exit 3; fi
+            echo flaky slurm_job=${{SLURM_JOB_ID:-none}} runtime={resources.runtime} > {output}
+            '''
+
+    # aggregation stays on the submit host (localrules)
+    rule gather:
+        input: expand("out/{i}.txt", i=range(4))
+        output: "gathered.txt"
+        shell: "cat {input} > {output}; echo gather slurm_job=${{SLURM_JOB_ID:-none}} >> {output}"
+    """
+)
+
+
+@pytest.mark.slurm
+def test_profile_runs_trivial_workflow(local_slurm, tmp_path):
+    """The profile submits through the real SLURM, polls sacct, groups, retries, keeps
+    local rules local."""
+    (tmp_path / "Snakefile").write_text(TRIVIAL_SNAKEFILE)
+    rc, output = run_snakemake(
+        ["--profile", str(PROFILE), *TEST_OVERRIDES], tmp_path, "snakemake-slurm.log",
+        timeout_s=600,
+    )
+    if rc != 0:
+        print(output[-20000:])
+        print(slurm_diagnostics(tmp_path))
+    assert rc == 0, f"snakemake through SLURM failed (rc={rc}); logs printed above"
+
+    shear = [(tmp_path / "out" / f"{i}.txt").read_text().split() for i in range(4)]
+    shear_jobs = {fields[2] for fields in shear}
+    assert "slurm_job=none" not in shear_jobs, "shear ran outside SLURM"
+    assert len(shear_jobs) == 1, f"the 4 shear jobs were not grouped into one job: {shear_jobs}"
+    gathered = (tmp_path / "gathered.txt").read_text()
+    assert "gather slurm_job=none" in gathered, "a localrule was submitted to SLURM"
+
+    flaky = (tmp_path / "flaky.txt").read_text().split()
+    assert flaky[1] != "slurm_job=none"
+    assert flaky[2] == "runtime=6", "the retry did not get attempt=2 resources"
+
+    states = _slurm_job_states(output)
+    # 1 group job + 2 attempts of flaky
+    assert len(states) == 3, states
+    summary = sorted(line.split("|")[1] for line in states.values())
+    assert summary == ["COMPLETED", "COMPLETED", "FAILED"], states
+    for line in states.values():
+        _, _, account, partition = line.split("|")
+        assert (account, partition) == (ACCOUNT, PARTITION), line
+
+
+# --------------------------------------------------------------------------- pipeline
+
+PIPELINE_PARTS = ("workflow", "config", "profiles", "Snakefile")
+IGNORE = shutil.ignore_patterns(".snakemake", "results", "__pycache__", "*.pyc")
+
+
+def _copy_pipeline(dest: Path) -> Path:
+    dest.mkdir(parents=True)
+    for part in PIPELINE_PARTS:
+        src = REPO / part
+        if src.is_dir():
+            shutil.copytree(src, dest / part, ignore=IGNORE)
+        elif src.is_file():
+            shutil.copy2(src, dest / part)
+    return dest
+
+
+def _volatile_attrs() -> frozenset[str]:
+    try:
+        from jamshear.provenance import VOLATILE_ATTRS
+    except ImportError:
+        return frozenset({"created_utc", "git_commit", "jamshear_version", "wall_time_s"})
+    return frozenset(VOLATILE_ATTRS)
+
+
+def assert_datasets_identical(path_a: Path, path_b: Path) -> None:
+    """Bit-identical data variables and coordinates; equal attributes but provenance."""
+    import numpy as np
+    import xarray as xr
+
+    volatile = _volatile_attrs()
+    with xr.open_dataset(path_a, engine="h5netcdf") as a, \
+            xr.open_dataset(path_b, engine="h5netcdf") as b:
+        assert dict(a.sizes) == dict(b.sizes), (dict(a.sizes), dict(b.sizes))
+        assert set(a.data_vars) == set(b.data_vars)
+        assert set(a.coords) == set(b.coords)
+        for name in [*a.data_vars, *a.coords]:
+            va, vb = a[name], b[name]
+            assert va.dims == vb.dims, name
+            assert va.dtype == vb.dtype, (name, va.dtype, vb.dtype)
+            xa, xb = va.values, vb.values
+            equal_nan = xa.dtype.kind in "fc"
+            assert np.array_equal(xa, xb, equal_nan=equal_nan), f"{name} differs"
+            attrs_a = {k: v for k, v in va.attrs.items() if k not in volatile}
+            attrs_b = {k: v for k, v in vb.attrs.items() if k not in volatile}
+            assert attrs_a.keys() == attrs_b.keys(), name
+            for key in attrs_a:
+                assert np.array_equal(np.asarray(attrs_a[key]), np.asarray(attrs_b[key])), (
+                    name, key)
+        root_a = {k: v for k, v in a.attrs.items() if k not in volatile}
+        root_b = {k: v for k, v in b.attrs.items() if k not in volatile}
+        assert root_a.keys() == root_b.keys()
+        for key in root_a:
+            assert np.array_equal(np.asarray(root_a[key]), np.asarray(root_b[key])), key
+
+
+@pytest.mark.slurm
+@pytest.mark.slow
+def test_smoke_pipeline_through_slurm_matches_local_run(local_slurm, tmp_path):
+    """config/smoke.yaml through `--profile profiles/slurm` gives the local run's dataset."""
+    missing = [p for p in ("config/smoke.yaml",) if not (REPO / p).exists()]
+    if not (REPO / "workflow" / "Snakefile").exists() and not (REPO / "Snakefile").exists():
+        missing.append("workflow/Snakefile")
+    if shutil.which("jamshear") is None:
+        missing.append("the jamshear CLI")
+    if missing:
+        pytest.skip(f"pipeline not present yet: {', '.join(missing)}")
+
+    target = ["reproduce-paper", "--configfile", "config/smoke.yaml"]
+    slurm_dir = _copy_pipeline(tmp_path / "slurm")
+    local_dir = _copy_pipeline(tmp_path / "local")
+
+    rc, output = run_snakemake(
+        ["--profile", "profiles/slurm", *target, *TEST_OVERRIDES], slurm_dir,
+        "snakemake-slurm.log",
+    )
+    if rc != 0:
+        print(output[-30000:])
+        print(slurm_diagnostics(slurm_dir))
+    assert rc == 0, f"smoke pipeline through SLURM failed (rc={rc}); logs printed above"
+    states = _slurm_job_states(output)
+    assert states, "nothing was submitted to SLURM"
+
+    rc, local_output = run_snakemake(["--cores", "2", *target], local_dir, "snakemake-local.log")
+    if rc != 0:
+        print(local_output[-30000:])
+    assert rc == 0, f"local smoke run failed (rc={rc})"
+
+    for product in ("results/dataset.nc", "results/loops.nc"):
+        a, b = slurm_dir / product, local_dir / product
+        if product == "results/dataset.nc":
+            assert a.exists(), f"the SLURM run produced no {product}"
+            assert b.exists(), f"the local run produced no {product}"
+        elif not (a.exists() and b.exists()):
+            continue
+        assert_datasets_identical(a, b)

@@ -1,0 +1,53 @@
+# Steps 6 and 8: phi_c(mu, seed) from the scan (checkpoint) and the fits.
+#
+# The phi_c checkpoint analyses results/dataset_scan.nc (App. D, noise-aware criterion
+# of jamshear.analysis) into results/analysis/phi_c.csv; the runs defined relative to
+# phi_c are read from it (common.smk: relative_files). The final analysis is given
+# that same table (--phi-c), so phi_c is computed once.
+
+
+checkpoint phi_c:
+    input:
+        dataset=P["dataset_scan"],
+        config=P["config"],
+    output:
+        csv=P["phi_c"],
+    log:
+        side("logs", P["phi_c"]),
+    benchmark:
+        side("benchmarks", P["phi_c"])
+    conda:
+        "../envs/jamshear.yaml"
+    resources:
+        runtime=30,
+        mem_mb=4000,
+    params:
+        outdir=P["scan_analysis"],
+    shell:
+        "jamshear analyze --dataset {input.dataset} --config {input.config}"
+        " --out-dir {params.outdir} > {log} 2>&1"
+        " && cp {params.outdir}/phi_c.csv {output.csv}"
+
+
+rule analyze:
+    input:
+        dataset=P["dataset"],
+        config=P["config"],
+        phi_c=phi_c_csv(),
+    output:
+        exponents=P["exponents"],
+    log:
+        side("logs", P["exponents"]),
+    benchmark:
+        side("benchmarks", P["exponents"])
+    conda:
+        "../envs/jamshear.yaml"
+    resources:
+        runtime=30,
+        mem_mb=4000,
+    params:
+        outdir=lambda wildcards, output: os.path.dirname(output.exponents),
+        phi_c=lambda wildcards, input: (f"--phi-c {input.phi_c}" if input.phi_c else ""),
+    shell:
+        "jamshear analyze --dataset {input.dataset} --config {input.config}"
+        " {params.phi_c} --out-dir {params.outdir} > {log} 2>&1"

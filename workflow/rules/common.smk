@@ -1,0 +1,143 @@
+# Shared definitions: file patterns, run lists, input functions, job helpers.
+#
+# Everything about the sweep comes from jamshear.sweep (no physics here): the rules
+# only turn run keys into file names and call the jamshear CLI.
+
+import os
+from pathlib import Path
+
+import yaml
+
+from jamshear import sweep
+from jamshear.naming import CANON_FLOAT_RE, canon
+
+
+wildcard_constraints:
+    seed=r"\d+",
+    mu=CANON_FLOAT_RE,
+    phi=CANON_FLOAT_RE,
+    gamma0=CANON_FLOAT_RE,
+    omega=CANON_FLOAT_RE,
+    fig=r"fig\d\d",
+
+
+P = sweep.paths(config)
+FIGS = sweep.selected_figures(config)
+SCAN = sweep.scan_runs(config)
+FIXED = sweep.fixed_runs(config)
+FIXED_SET = set(FIXED)
+LOOPS = sweep.loop_runs(config)
+HAS_SCAN = bool(SCAN)
+HAS_RELATIVE = bool(sweep.relative_runs(config))
+#: the validated config with its defaults, as stored in results/config.yaml
+CONFIG_TEXT = yaml.safe_dump(dict(config), sort_keys=False, default_flow_style=None)
+#: environment of every engine call: one thread per job (Snakemake schedules cores)
+ENV1 = "NUMBA_NUM_THREADS={threads} OMP_NUM_THREADS={threads} MKL_NUM_THREADS={threads}"
+
+
+def side(kind, pattern):
+    """The log or benchmark file of a job: results/<kind>/<output path>.<ext>."""
+    rel = Path(pattern).relative_to(sweep.RESULTS).with_suffix("")
+    ext = ".log" if kind == "logs" else ".tsv"
+    return f"{P[kind]}/{rel}{ext}"
+
+
+def files(keys, kind="run"):
+    return [sweep.run_path(config, k, kind) for k in keys]
+
+
+def relative_files(kind):
+    """Input function: the run (or moduli) files of the phi_offset runs.
+
+    Reads phi_c.csv, the output of the phi_c checkpoint, so these jobs are added to
+    the DAG once the checkpoint has run; runs that coincide with a fixed run (scan or
+    absolute) are not repeated.
+    """
+
+    def inner(wildcards):
+        csv = checkpoints.phi_c.get().output.csv
+        keys = sweep.resolve_relative(config, csv)
+        return [sweep.run_path(config, k, kind) for k in keys if k not in FIXED_SET]
+
+    return inner
+
+
+def phi_c_csv():
+    return [P["phi_c"]] if HAS_SCAN else []
+
+
+def minutes(rule, steps=0):
+    """runtime resource (minutes) of one job: the cost model x cost.runtime_factor."""
+    s = sweep.job_seconds(config, rule, steps)
+    return max(5, int(s * config["cost"]["runtime_factor"] / 60.0) + 1)
+
+
+def compress_args(wildcards):
+    spec = sweep.compression_spec(config, float(wildcards.mu))
+    args = []
+    if spec["save_range"]:
+        args.append("--save-range " + ":".join(canon(x) for x in spec["save_range"]))
+    if spec["save_phi"]:
+        args.append("--save-phi " + ",".join(canon(x) for x in spec["save_phi"]))
+    return " ".join(args)
+
+
+def compress_stop(wildcards):
+    return canon(sweep.compression_spec(config, float(wildcards.mu))["phi_stop"])
+
+
+def shear_extra():
+    sh = config["shear"]
+    args = []
+    if sh["measure_period"] is not None:
+        args.append(f"--measure-period {sh['measure_period']}")
+    if sh["T_start"] is not None:
+        args.append(f"--T-start {canon(sh['T_start'])}")
+    return " ".join(args)
+
+
+def write_text(path, text, log):
+    """Write ``text`` to ``path`` atomically (the resolved config)."""
+    from jamshear.provenance import atomic_path
+
+    with atomic_path(path) as tmp:
+        Path(tmp).write_text(text, encoding="utf-8")
+    Path(log).write_text(f"wrote {path}\n", encoding="utf-8")
+
+
+def aggregate_job(input, output, params, log):
+    """Run jamshear.dataset.aggregate for the aggregate / aggregate_scan rules."""
+    from jamshear.dataset import aggregate
+
+    phi_c = input.get("phi_c") or None
+    aggregate(
+        list(input.runs),
+        output.dataset,
+        loops_out=output.get("loops"),
+        loop_keys=params.loop_keys,
+        config_text=Path(input.config).read_text(encoding="utf-8"),
+        phi_c_csv=phi_c[0] if isinstance(phi_c, list) else phi_c,
+    )
+    Path(log[0]).write_text(
+        f"aggregated {len(input.runs)} runs into {output.dataset}\n", encoding="utf-8"
+    )
+
+
+def figure_inputs():
+    out = {
+        "dataset": P["dataset"],
+        "loops": P["loops"],
+        "exponents": P["exponents"],
+        "config": P["config"],
+    }
+    if HAS_SCAN:
+        out["phi_c"] = P["phi_c"]
+    return out
+
+
+TARGETS = (
+    [P["dataset"], P["loops"], P["exponents"], P["report"]]
+    + phi_c_csv()
+    + [P["figure_png"].format(fig=f) for f in FIGS]
+    + [P["figure_pdf"].format(fig=f) for f in FIGS]
+)

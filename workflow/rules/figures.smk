@@ -1,0 +1,59 @@
+# Step 9: one rule per figure (fig01 ... fig17) and the reproduction report.
+
+
+for _fig in sweep.FIGURES:
+
+    rule:
+        name:
+            _fig
+        input:
+            **figure_inputs(),
+        output:
+            png=report(
+                P["figure_png"].format(fig=_fig),
+                category="Figures",
+                labels={"figure": _fig},
+            ),
+            pdf=P["figure_pdf"].format(fig=_fig),
+        log:
+            side("logs", P["figure_png"].format(fig=_fig)),
+        benchmark:
+            side("benchmarks", P["figure_png"].format(fig=_fig))
+        conda:
+            "../envs/jamshear.yaml"
+        resources:
+            runtime=15,
+            mem_mb=4000,
+        params:
+            number=int(_fig[3:]),
+            adir=lambda wildcards, input: os.path.dirname(input.exponents),
+        shell:
+            "jamshear figures --dataset {input.dataset} --analysis-dir {params.adir}"
+            " --config {input.config} --fig {params.number} --out {output.png}"
+            " > {log} 2>&1"
+            " && (test -s {output.pdf} || jamshear figures --dataset {input.dataset}"
+            " --analysis-dir {params.adir} --config {input.config}"
+            " --fig {params.number} --out {output.pdf} >> {log} 2>&1)"
+
+
+rule report:
+    input:
+        **figure_inputs(),
+        figures=[P["figure_png"].format(fig=f) for f in FIGS]
+        + [P["figure_pdf"].format(fig=f) for f in FIGS],
+    output:
+        report(P["report"], category="Report"),
+    log:
+        side("logs", P["report"]),
+    benchmark:
+        side("benchmarks", P["report"])
+    conda:
+        "../envs/jamshear.yaml"
+    resources:
+        runtime=15,
+        mem_mb=4000,
+    params:
+        adir=lambda wildcards, input: os.path.dirname(input.exponents),
+    shell:
+        "jamshear report --dataset {input.dataset} --analysis-dir {params.adir}"
+        " --config {input.config} --out {output} > {log} 2>&1"

@@ -1,0 +1,427 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: jamshear pipeline configuration
+description: >
+  Configuration of the Snakemake pipeline reproducing Otsuki & Hayakawa, PRE 95,
+  062902 (2017). Validated by jamshear.sweep.load_config (the Snakefile calls it
+  before any job runs), which also fills the defaults given here. Units: d0 = m0 =
+  k_n = tau = 1. Every object rejects unknown keys. Floats are used in file names
+  through jamshear.naming.canon (10 significant digits). Besides this schema,
+  load_config checks: every absolute phi of a run and every phi of the phi_c scan is
+  a saved compression state; save_range/save_phi lie on the compression grid
+  phi_init + k dphi; each run block has exactly one of phi / phi_offset; seeds of
+  blocks are listed in `seeds`; measure_period <= periods.
+type: object
+additionalProperties: false
+required: [system, seeds, compression, shear, phi_c, figures]
+
+$defs:
+  mu:
+    description: friction coefficient mu (>= 0; 0 is frictionless)
+    type: number
+    minimum: 0
+  phi:
+    description: packing fraction, in (0, 1)
+    type: number
+    exclusiveMinimum: 0
+    exclusiveMaximum: 1
+  positive:
+    type: number
+    exclusiveMinimum: 0
+  seed:
+    description: integer seed of an initial configuration (a "sample")
+    type: integer
+    minimum: 0
+  mu_list:
+    type: array
+    minItems: 1
+    items: {$ref: "#/$defs/mu"}
+  phi_list:
+    type: array
+    minItems: 1
+    items: {$ref: "#/$defs/phi"}
+  positive_list:
+    type: array
+    minItems: 1
+    items: {$ref: "#/$defs/positive"}
+  offset_list:
+    description: offsets phi - phi_c(mu, seed), each in (0, 1)
+    type: array
+    minItems: 1
+    items:
+      type: number
+      exclusiveMinimum: 0
+      exclusiveMaximum: 1
+  seed_list:
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items: {$ref: "#/$defs/seed"}
+  phi_range:
+    description: the grid start, start + step, ..., stop (stop included)
+    type: object
+    additionalProperties: false
+    required: [start, stop, step]
+    properties:
+      start: {$ref: "#/$defs/phi"}
+      stop: {$ref: "#/$defs/phi"}
+      step:
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+  run_block:
+    description: >
+      A product of parameter lists: one shear run per (seed, mu, phi or phi_offset,
+      gamma0, omega). Give exactly one of `phi` (absolute packing fractions, each a
+      saved compression state) or `phi_offset` (phi = phi_c(mu, seed) + offset,
+      snapped to the nearest saved state above phi_c; resolved after the phi_c
+      checkpoint).
+    type: object
+    additionalProperties: false
+    required: [mu, gamma0]
+    properties:
+      mu: {$ref: "#/$defs/mu_list"}
+      phi: {$ref: "#/$defs/phi_list"}
+      phi_offset: {$ref: "#/$defs/offset_list"}
+      gamma0:
+        description: strain amplitudes gamma0 (> 0)
+        $ref: "#/$defs/positive_list"
+      omega:
+        description: angular frequencies omega in 1/tau (> 0); default [shear.omega]
+        $ref: "#/$defs/positive_list"
+      seeds:
+        description: samples to run; default `figure_seeds`
+        $ref: "#/$defs/seed_list"
+  figure:
+    description: >
+      What one figure needs. `runs` lists run blocks; `phi_c_mu` lists the friction
+      coefficients whose phi_c scan (gamma0 = phi_c.gamma0 at every seed) the figure
+      uses (phi_c(mu), G_lin and G0 from the scan); `seeds` the samples the figure
+      shows (e.g. the two samples of Fig. 16); `loops: true` puts the stress-strain
+      loop of every run of the figure into results/loops.nc.
+    type: object
+    additionalProperties: false
+    properties:
+      description: {type: string}
+      runs:
+        type: array
+        items: {$ref: "#/$defs/run_block"}
+        default: []
+      phi_c_mu: {$ref: "#/$defs/mu_list"}
+      seeds: {$ref: "#/$defs/seed_list"}
+      loops: {type: boolean, default: false}
+    default: {}
+
+properties:
+  title:
+    description: free text stored in the dataset attributes
+    type: string
+    default: jamshear reproduction of Otsuki & Hayakawa, PRE 95, 062902 (2017)
+
+  system:
+    description: the particle system and the contact law (paper Sec. II)
+    type: object
+    additionalProperties: false
+    required: [N]
+    properties:
+      N:
+        description: number of disks (50:50 bidisperse, so even); paper 4000
+        type: integer
+        minimum: 2
+        multipleOf: 2
+      phi_init:
+        description: packing fraction of the random initial state; paper 0.75
+        $ref: "#/$defs/phi"
+        default: 0.75
+      T_th:
+        description: kinetic-temperature threshold of mechanical equilibrium; paper 1e-8
+        $ref: "#/$defs/positive"
+        default: 1.0e-8
+      dt:
+        description: leapfrog time step in tau; paper 0.05
+        $ref: "#/$defs/positive"
+        default: 0.05
+      history:
+        description: tangential-spring rule while sliding (PHYSICS.md)
+        enum: [paper, coulomb-truncate]
+        default: paper
+      k_n: {description: normal spring constant, $ref: "#/$defs/positive", default: 1.0}
+      k_t: {description: tangential spring constant, $ref: "#/$defs/positive", default: 1.0}
+      eta_n: {description: normal dashpot, type: number, minimum: 0, default: 1.0}
+      eta_t: {description: tangential dashpot, type: number, minimum: 0, default: 1.0}
+
+  seeds:
+    description: >
+      every initial configuration (sample) of the study; the phi_c scan runs each of
+      them (unless phi_c.seeds says otherwise)
+    $ref: "#/$defs/seed_list"
+
+  figure_seeds:
+    description: default `seeds` of a run block; default the first entry of `seeds`
+    $ref: "#/$defs/seed_list"
+
+  compression:
+    description: >
+      One compression per (seed, mu) from the same initial state in steps of dphi
+      (Eqs. 12-13), saving the states at save_range and save_phi (and nothing else,
+      so that sweep changes inside the saved set do not touch compressions). It stops
+      at the largest saved phi.
+    type: object
+    additionalProperties: false
+    required: [dphi]
+    properties:
+      dphi:
+        description: compression increment; paper 1e-4
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+      save_range:
+        description: states saved at start:stop:step (passed as --save-range)
+        $ref: "#/$defs/phi_range"
+      save_phi:
+        description: further states saved (passed as --save-phi)
+        type: array
+        items: {$ref: "#/$defs/phi"}
+        default: []
+      overrides:
+        description: >
+          per-mu saved sets replacing save_range and save_phi for the listed mu
+          (first matching entry wins); e.g. a window near a lower phi_c at large mu
+        type: array
+        default: []
+        items:
+          type: object
+          additionalProperties: false
+          required: [mu]
+          properties:
+            mu: {$ref: "#/$defs/mu_list"}
+            save_range: {$ref: "#/$defs/phi_range"}
+            save_phi:
+              type: array
+              items: {$ref: "#/$defs/phi"}
+              default: []
+
+  shear:
+    description: oscillatory shear gamma(t) = gamma0 (1 - cos wt) (paper Sec. II)
+    type: object
+    additionalProperties: false
+    required: [omega]
+    properties:
+      omega:
+        description: >
+          default angular frequency in 1/tau (paper 1e-4; App. A: G does not depend
+          on omega for omega tau < 1e-2, so reduced configurations may use 1e-3)
+        $ref: "#/$defs/positive"
+      periods:
+        description: number of periods per run
+        type: integer
+        minimum: 1
+        default: 2
+      measure_period:
+        description: the period (1-based) whose G, G'' and loop are reported; null = last
+        type: [integer, "null"]
+        minimum: 1
+        default: null
+      samples_per_period:
+        description: time-series samples per period
+        type: integer
+        minimum: 8
+        default: 500
+      T_start:
+        description: >
+          temperature threshold of the state a shear run starts from (a quieter start
+          than T_th, PHYSICS.md practical notes); null = the compression state as saved
+        type: ["number", "null"]
+        exclusiveMinimum: 0
+        default: null
+
+  phi_c:
+    description: >
+      The jamming point phi_c(mu, seed) (App. D): a scan of shear runs at gamma0 on a
+      phi grid for every seed and every mu that needs phi_c (phi_c.mu, the figures'
+      phi_c_mu, and the mu of every run block with phi_offset). The criterion
+      (G_th, noise) is set in `analysis`.
+    type: object
+    additionalProperties: false
+    required: [scan]
+    properties:
+      gamma0:
+        description: strain amplitude of the scan; paper 1e-7
+        $ref: "#/$defs/positive"
+        default: 1.0e-7
+      omega:
+        description: angular frequency of the scan; null = shear.omega
+        type: ["number", "null"]
+        exclusiveMinimum: 0
+        default: null
+      mu:
+        description: further mu to scan (besides those the figures ask for)
+        type: array
+        items: {$ref: "#/$defs/mu"}
+        default: []
+      seeds:
+        description: seeds to scan; null = all `seeds`
+        oneOf:
+          - {type: "null"}
+          - {$ref: "#/$defs/seed_list"}
+        default: null
+      scan:
+        description: the default phi grid of the scan (each point a saved state)
+        $ref: "#/$defs/phi_range"
+      windows:
+        description: per-mu phi grids replacing `scan` (first matching entry wins)
+        type: array
+        default: []
+        items:
+          type: object
+          additionalProperties: false
+          required: [mu, start, stop, step]
+          properties:
+            mu: {$ref: "#/$defs/mu_list"}
+            start: {$ref: "#/$defs/phi"}
+            stop: {$ref: "#/$defs/phi"}
+            step:
+              type: number
+              exclusiveMinimum: 0
+              exclusiveMaximum: 1
+      on_missing:
+        description: >
+          what a run block with phi_offset does when phi_c(mu, seed) was not found
+          (the scan never jammed): stop with an error, or skip those runs
+        enum: [error, skip]
+        default: error
+
+  analysis:
+    description: settings of jamshear.analysis.run_analysis (see its docstring)
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      G_th: {description: "App. D threshold, k_n", $ref: "#/$defs/positive", default: 1.0e-3}
+      noise_factor:
+        description: a point counts only if G > noise_factor x its noise estimate
+        type: number
+        minimum: 0
+        default: 3.0
+      persist:
+        description: phi_c needs this many following scan points to pass too
+        type: integer
+        minimum: 0
+        default: 1
+      gamma0_phi_c:
+        description: amplitude of the phi_c scan; filled from phi_c.gamma0 (must agree)
+        $ref: "#/$defs/positive"
+      glin_max_gamma0:
+        description: largest gamma0 used for G_lin
+        $ref: "#/$defs/positive"
+        default: 1.0e-6
+      glin_rtol: {description: plateau tolerance of G_lin, $ref: "#/$defs/positive", default: 0.05}
+      Q_phis:
+        description: packing fractions of Q_peak (Fig. 14)
+        $ref: "#/$defs/phi_list"
+        default: [0.845, 0.87]
+      Q_gamma0_min: {description: Q_peak searched above this gamma0, $ref: "#/$defs/positive", default: 1.0e-4}
+      Q_smooth: {description: smoothing of ln G before Q, type: integer, minimum: 0, default: 0}
+      scaling_mu:
+        description: mu used in the Eq. 17 fit; null = all mu > 0
+        oneOf:
+          - {type: "null"}
+          - {$ref: "#/$defs/mu_list"}
+        default: null
+      scaling_dphi_max:
+        description: largest phi - phi_c in the Eq. 17 fit; null = all
+        type: ["number", "null"]
+        exclusiveMinimum: 0
+        default: null
+      scaling_p0:
+        description: start values (b1, b2, A0, A1) of the Eq. 17 fit
+        type: array
+        minItems: 4
+        maxItems: 4
+        items: {type: number}
+        default: [1.0, 0.9, -1.0, 1.1]
+      glin_law_min_points:
+        description: points above phi_c needed to fit Eq. 24 per mu
+        type: integer
+        minimum: 2
+        default: 4
+
+  figures:
+    description: >
+      the parameter sets of Figs. 1-17 (fig01 ... fig17); a missing figure needs no
+      runs of its own (it is drawn from whatever the dataset holds)
+    type: object
+    additionalProperties: false
+    properties:
+      fig01: {$ref: "#/$defs/figure", description: "G vs gamma0 at phi = 0.87, several mu"}
+      fig02: {$ref: "#/$defs/figure", description: "stress-strain loops, gamma0 = 1e-6, phi = 0.87"}
+      fig03: {$ref: "#/$defs/figure", description: "G vs phi, mu = 1e-2, several gamma0"}
+      fig04: {$ref: "#/$defs/figure", description: "G vs phi, mu = 1e-5, several gamma0"}
+      fig05: {$ref: "#/$defs/figure", description: "scaling collapse (Eq. 17), phi - phi_c offsets"}
+      fig06: {$ref: "#/$defs/figure", description: "G0(mu) at phi_c (from the scan)"}
+      fig07: {$ref: "#/$defs/figure", description: "G0 vs Z0 - 3 (from the scan)"}
+      fig08: {$ref: "#/$defs/figure", description: "Z0(mu) (from the scan)"}
+      fig09: {$ref: "#/$defs/figure", description: "G_lin - G0 vs phi - phi_c (Eq. 23)"}
+      fig10: {$ref: "#/$defs/figure", description: "G vs omega, mu = 1, gamma0 = 1e-7"}
+      fig11: {$ref: "#/$defs/figure", description: "G'' vs omega, mu = 1, gamma0 = 1e-7"}
+      fig12: {$ref: "#/$defs/figure", description: "G vs gamma0 at phi = 0.845"}
+      fig13: {$ref: "#/$defs/figure", description: "Q vs gamma0 at phi = 0.845"}
+      fig14: {$ref: "#/$defs/figure", description: "Q_peak(mu) at phi = 0.845 and 0.870"}
+      fig15: {$ref: "#/$defs/figure", description: "loops at mu = 1e-6 (and mu = 0), phi = 0.87"}
+      fig16: {$ref: "#/$defs/figure", description: "G vs phi for two samples, mu = 0.01, gamma0 = 1e-7"}
+      fig17: {$ref: "#/$defs/figure", description: "phi_c(mu)"}
+
+  select:
+    description: >
+      restrict the pipeline to a subset (e.g. --config 'select={figures: [fig03]}');
+      empty = everything
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      figures:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items:
+          enum: [fig01, fig02, fig03, fig04, fig05, fig06, fig07, fig08, fig09,
+                 fig10, fig11, fig12, fig13, fig14, fig15, fig16, fig17]
+      mu: {$ref: "#/$defs/mu_list"}
+      seeds: {$ref: "#/$defs/seed_list"}
+
+  cost:
+    description: >
+      cost model of jamshear.sweep.cost/estimate and of the jobs' runtime resources
+      (the lead tunes it from `jamshear bench`)
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      ns_per_particle_step:
+        description: engine time per particle and step, ns (one core)
+        $ref: "#/$defs/positive"
+        default: 40.0
+      engine_start_s:
+        description: fixed start cost of an engine job (prepare, compress, shear), s
+        type: number
+        minimum: 0
+        default: 3.0
+      job_s:
+        description: cost of a non-engine job (moduli, aggregate, analysis, figures), s
+        type: number
+        minimum: 0
+        default: 1.5
+      prepare_steps:
+        description: assumed steps to relax the random initial state
+        type: integer
+        minimum: 0
+        default: 20000
+      relax_steps:
+        description: assumed mean relaxation steps per compression step
+        type: integer
+        minimum: 0
+        default: 1000
+      runtime_factor:
+        description: safety factor of the runtime resource (minutes) over the estimate
+        type: number
+        minimum: 1
+        default: 3.0
