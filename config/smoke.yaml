@@ -20,6 +20,10 @@ compression:
   dphi: 0.01
   save_range: {start: 0.78, stop: 0.9, step: 0.01}
   save_phi: []
+  overrides:
+    # mu = 1 at N = 64: above phi ~ 0.86 the relaxation to T < T_th hits the engine's
+    # step limit (~100 s per compression), so that compression stops at 0.86
+    - {mu: [1.0], save_range: {start: 0.78, stop: 0.86, step: 0.01}}
 
 shear:
   omega: 0.1

@@ -165,7 +165,9 @@ def _slurm_job_states(run_output: str) -> dict[str, str]:
 
 # --------------------------------------------------------------------------- static
 
-#: settings of profiles/slurm that the workflow profile must not change
+#: settings of profiles/slurm that the workflow profile must not change. (`resources`
+#: and `cores` may differ: in cluster mode mem_mb/_cores are per-job ("local") scoped,
+#: so they only bound the width of a group job.)
 PROTECTED = {"executor", "jobs", "retries", "default-resources", "set-resources", "groups",
              "group-components", "latency-wait", "max-jobs-per-second",
              "seconds-between-status-checks", "max-status-checks-per-second"}
@@ -200,8 +202,8 @@ def test_default_profile_does_not_override_slurm_profile():
     the cluster settings."""
     default = _load_profile(REPO / "profiles" / "default")
     slurm = _load_profile(PROFILE)
-    clashes = {k: (default[k], slurm[k]) for k in default
-               if k in slurm and default[k] != slurm[k]
+    clashes = {k: (default[k], slurm.get(k)) for k in default
+               if default[k] != slurm.get(k)
                and (k in PROTECTED or k.startswith("slurm-"))}
     assert not clashes, (
         "profiles/default overrides these profiles/slurm settings (default, slurm): "
@@ -363,6 +365,14 @@ def test_smoke_pipeline_through_slurm_matches_local_run(local_slurm, tmp_path):
     assert rc == 0, f"smoke pipeline through SLURM failed (rc={rc}); logs printed above"
     states = _slurm_job_states(output)
     assert states, "nothing was submitted to SLURM"
+    failed = {k: v for k, v in states.items() if v.split("|")[1] != "COMPLETED"}
+    assert not failed, f"SLURM jobs that did not complete: {failed}"
+    # what went to SLURM: .snakemake/slurm_logs/rule_<rule> or group_<group>
+    submitted = {p.name for p in (slurm_dir / ".snakemake" / "slurm_logs").iterdir()}
+    stray = sorted(s for s in submitted
+                   if s.startswith("rule_") and s[5:].startswith(LOCAL_RULE_PATTERNS))
+    assert not stray, f"these should be localrules but were submitted to SLURM: {stray}"
+    assert any(s.startswith("group_") for s in submitted), f"no group job: {submitted}"
 
     rc, local_output = run_snakemake(["--cores", "2", *target], local_dir, "snakemake-local.log")
     if rc != 0:

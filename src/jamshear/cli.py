@@ -54,7 +54,7 @@ def _float(
             lo_s = "" if lo is None else ("(" if lo_open else "[") + f"{lo:g}"
             hi_s = "" if hi is None else f"{hi:g}" + (")" if hi_open else "]")
             rng = (
-                f"{lo_s}, {hi_s}"
+                f"in {lo_s}, {hi_s}"
                 if lo is not None and hi is not None
                 else (
                     f"> {lo:g}"
@@ -64,7 +64,7 @@ def _float(
                     else f"< {hi:g}"
                 )
             )
-            raise argparse.ArgumentTypeError(f"{v:g} is not allowed: must be in {rng}")
+            raise argparse.ArgumentTypeError(f"{v:g} is not allowed: must be {rng}")
         return v
 
     conv.__name__ = name
@@ -184,6 +184,14 @@ def build_parser() -> argparse.ArgumentParser:
         type=POS,
         default=None,
         help="relax further to T < T_start before shearing (quieter start)",
+    )
+    p.add_argument("--T-start-max-steps", type=_int("steps", 1), default=200_000,
+                   help="at most this many relaxation steps for --T-start (200000)")
+    p.add_argument(
+        "--T-start-max-steps",
+        type=_int("steps", 1),
+        default=200_000,
+        help="at most this many relaxation steps for --T-start (200000)",
     )
     p.add_argument("--mu", type=NONNEG, default=None, help="must match the state's mu if given")
     p.add_argument(
@@ -382,6 +390,7 @@ def cmd_shear(a: argparse.Namespace) -> None:
         a.measure_period,
         a.samples_per_period,
         a.T_start,
+        T_start_max_steps=a.T_start_max_steps,
         restart_every=restart_every,
         attrs={"source": str(a.inp)},
         quiet=a.quiet,

@@ -262,10 +262,14 @@ def restart_paths(out: str | os.PathLike[str]) -> tuple[Path, Path]:
 def _checksum(f: h5py.File) -> str:
     h = hashlib.sha256()
 
-    def visit(name: str, obj: object) -> None:
+    def visit(name: str, obj: h5py.Group | h5py.Dataset) -> None:
+        h.update(name.encode())
         if isinstance(obj, h5py.Dataset):
-            h.update(name.encode())
+            h.update(f"{obj.dtype.str}{obj.shape}".encode())
             h.update(np.ascontiguousarray(obj[()]).tobytes())
+        for key in sorted(obj.attrs):  # group/dataset attributes (e.g. /state step, box)
+            h.update(key.encode())
+            h.update(repr(obj.attrs[key]).encode())
 
     f.visititems(visit)
     for key in sorted(f.attrs):
@@ -301,7 +305,10 @@ def _write_restart(
 
 
 def _read_restart(path: Path, fp: str, quiet: bool) -> tuple | None:
-    """(state, steps_done, sigma, samples) from a valid restart, else None (with a warning)."""
+    """(state, steps_done, sigma, samples) from a valid restart, else None (with a warning).
+
+    Warnings are printed even when ``quiet``: a restart file is never dropped silently.
+    """
     if not path.exists():
         return None
     try:
@@ -314,7 +321,6 @@ def _read_restart(path: Path, fp: str, quiet: bool) -> tuple | None:
                 log(
                     f"warning: {path} belongs to a different run (arguments or input differ); "
                     "ignoring it",
-                    quiet,
                 )
                 return None
             done = int(f.attrs["steps_done"])
@@ -325,7 +331,7 @@ def _read_restart(path: Path, fp: str, quiet: bool) -> tuple | None:
             raise ValueError("series length does not match steps_done")
         return state, done, sigma, samples
     except Exception as exc:  # noqa: BLE001 - any failure means: do not use this file
-        log(f"warning: ignoring restart file {path}: {exc}", quiet)
+        log(f"warning: ignoring restart file {path}: {exc}")
         return None
 
 
@@ -379,7 +385,11 @@ def shear(
     )
     fp = _fingerprint(state, args)
     rpath, rprev = restart_paths(out)
-    resumed = _read_restart(rpath, fp, quiet) or _read_restart(rprev, fp, quiet)
+    resumed, used = None, rpath
+    for used in (rpath, rprev):
+        resumed = _read_restart(used, fp, quiet)
+        if resumed is not None:
+            break
     if resumed is not None:
         rstate, done, sig_done, samples = resumed
         sim = Simulation(rstate)
@@ -390,7 +400,7 @@ def shear(
         )
         relax_steps = int(rstate.attrs["relax_steps_before_shear"])
         T_at_start = float(rstate.attrs["T_at_start"])
-        log(f"shear: resuming from {rpath.name} at step {done}/{n_total}", quiet)
+        log(f"shear: resuming from {used.name} at step {done}/{n_total}", quiet)
     else:
         sim = Simulation(state)
         relax_steps = 0
@@ -484,6 +494,7 @@ def shear(
         "dt": float(dt),
         "T_start": float(T_start) if T_start is not None else float("nan"),
         "T_at_start": T_at_start,
+        "T_start_max_steps": int(T_start_max_steps),
         "relax_steps_before_shear": int(relax_steps),
         "n_steps": int(n_total),
         "steps_per_period": 2.0 * math.pi / (omega * dt),

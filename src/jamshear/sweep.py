@@ -774,7 +774,6 @@ def paths(cfg: Mapping[str, Any]) -> dict[str, str]:
         "dataset": f"{RESULTS}/dataset.nc",
         "loops": f"{RESULTS}/loops.nc",
         "phi_c": f"{RESULTS}/analysis/phi_c.csv",
-        "scan_analysis": f"{RESULTS}/analysis/scan",
         "analysis_dir": f"{RESULTS}/analysis",
         "exponents": f"{RESULTS}/analysis/exponents.json",
         "figure_png": f"{RESULTS}/figures/{{fig}}.png",

@@ -1,7 +1,7 @@
 # Steps 6 and 8: phi_c(mu, seed) from the scan (checkpoint) and the fits.
 #
-# The phi_c checkpoint analyses results/dataset_scan.nc (App. D, noise-aware criterion
-# of jamshear.analysis) into results/analysis/phi_c.csv; the runs defined relative to
+# The phi_c checkpoint (jamshear phi-c) analyses results/dataset_scan.nc (App. D,
+# noise-aware criterion of jamshear.analysis) into results/analysis/phi_c.csv; the runs defined relative to
 # phi_c are read from it (common.smk: relative_files). The final analysis is given
 # that same table (--phi-c), so phi_c is computed once.
 
@@ -21,12 +21,9 @@ checkpoint phi_c:
     resources:
         runtime=30,
         mem_mb=4000,
-    params:
-        outdir=P["scan_analysis"],
     shell:
-        "jamshear analyze --dataset {input.dataset} --config {input.config}"
-        " --out-dir {params.outdir} > {log} 2>&1"
-        " && cp {params.outdir}/phi_c.csv {output.csv}"
+        "jamshear phi-c --dataset {input.dataset} --config {input.config}"
+        " --out {output.csv} > {log} 2>&1"
 
 
 rule analyze:

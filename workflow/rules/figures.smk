@@ -1,4 +1,5 @@
-# Step 9: one rule per figure (fig01 ... fig17) and the reproduction report.
+# Step 9: one rule per figure (fig01 ... fig17; `jamshear figures` writes the PNG and
+# the PDF beside it) and the reproduction report.
 
 
 for _fig in sweep.FIGURES:
@@ -28,12 +29,9 @@ for _fig in sweep.FIGURES:
             number=int(_fig[3:]),
             adir=lambda wildcards, input: os.path.dirname(input.exponents),
         shell:
-            "jamshear figures --dataset {input.dataset} --analysis-dir {params.adir}"
-            " --config {input.config} --fig {params.number} --out {output.png}"
-            " > {log} 2>&1"
-            " && (test -s {output.pdf} || jamshear figures --dataset {input.dataset}"
+            "jamshear figures --dataset {input.dataset} --loops {input.loops}"
             " --analysis-dir {params.adir} --config {input.config}"
-            " --fig {params.number} --out {output.pdf} >> {log} 2>&1)"
+            " --fig {params.number} --out {output.png} > {log} 2>&1"
 
 
 rule report:
@@ -54,6 +52,9 @@ rule report:
         mem_mb=4000,
     params:
         adir=lambda wildcards, input: os.path.dirname(input.exponents),
+        figdir=lambda wildcards, input: os.path.dirname(input.figures[0]),
+        benchdir=P["benchmarks"],
     shell:
         "jamshear report --dataset {input.dataset} --analysis-dir {params.adir}"
-        " --config {input.config} --out {output} > {log} 2>&1"
+        " --config {input.config} --figures-dir {params.figdir}"
+        " --benchmarks-dir {params.benchdir} --out {output} > {log} 2>&1"
