@@ -11,6 +11,11 @@
 
 import sys
 
+try:
+    import jamshear
+except ImportError:  # not installed: use the source tree next to this Snakefile
+    sys.path.insert(0, f"{workflow.basedir}/src")
+
 from jamshear.errors import JamshearError
 from jamshear.sweep import load_config
 

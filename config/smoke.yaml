@@ -1,7 +1,10 @@
 # jamshear -- smoke configuration: the whole DAG (prepare ... 17 figures + report) on
 # a tiny system in a few minutes on 2 cores. The numbers mean nothing physically
 # (N = 64, omega = 0.1 > the omega-independent range of App. A, one period, coarse
-# grids); they exist so that every rule runs and every figure has data.
+# grids); they exist so that every rule runs and every figure has data. The largest
+# friction is mu = 0.1 (the paper's mu = 1 in Figs. 5-11, 17): at N = 64, mu = 1
+# does not relax below T_th = 1e-8 above phi ~ 0.83 within the engine's step limit
+# (~3 min per compression).
 #   snakemake --cores 2 reproduce-paper --configfile config/smoke.yaml
 
 title: jamshear smoke test (not physics)
@@ -20,10 +23,6 @@ compression:
   dphi: 0.01
   save_range: {start: 0.78, stop: 0.9, step: 0.01}
   save_phi: []
-  overrides:
-    # mu = 1 at N = 64: above phi ~ 0.86 the relaxation to T < T_th hits the engine's
-    # step limit (~100 s per compression), so that compression stops at 0.86
-    - {mu: [1.0], save_range: {start: 0.78, stop: 0.86, step: 0.01}}
 
 shear:
   omega: 0.1
@@ -39,7 +38,7 @@ phi_c:
   seeds: null
   scan: {start: 0.8, stop: 0.86, step: 0.02}
   windows:
-    - {mu: [1.0], start: 0.78, stop: 0.84, step: 0.02}
+    - {mu: [0.1], start: 0.78, stop: 0.84, step: 0.02}
   on_missing: skip      # N = 64 may not jam inside the window: skip, do not fail
 
 analysis:
@@ -62,19 +61,19 @@ figures:
       - {mu: [1.0e-5], phi: [0.84, 0.88], gamma0: [1.0e-6]}
   fig05:
     runs:
-      - {mu: [0.01, 1.0], phi_offset: [0.02], gamma0: [1.0e-6, 1.0e-4]}
+      - {mu: [0.01, 0.1], phi_offset: [0.02], gamma0: [1.0e-6, 1.0e-4]}
   fig06:
-    phi_c_mu: [0.01, 1.0]
+    phi_c_mu: [0.01, 0.1]
   fig07:
-    phi_c_mu: [0.01, 1.0]
+    phi_c_mu: [0.01, 0.1]
   fig08:
-    phi_c_mu: [0.01, 1.0]
+    phi_c_mu: [0.01, 0.1]
   fig09:
     runs:
-      - {mu: [0.01, 1.0], phi_offset: [0.02], gamma0: [1.0e-7]}
+      - {mu: [0.01, 0.1], phi_offset: [0.02], gamma0: [1.0e-7]}
   fig10:
     runs:
-      - &omega_sweep {mu: [1.0], phi_offset: [0.02], gamma0: [1.0e-7], omega: [0.05, 0.1]}
+      - &omega_sweep {mu: [0.1], phi_offset: [0.02], gamma0: [1.0e-7], omega: [0.05, 0.1]}
   fig11:
     runs:
       - *omega_sweep
@@ -96,7 +95,7 @@ figures:
     phi_c_mu: [0.01]
     seeds: [1, 2]
   fig17:
-    phi_c_mu: [0.01, 1.0]
+    phi_c_mu: [0.01, 0.1]
 
 cost:
   engine_start_s: 3.0

@@ -21,7 +21,7 @@ from jamshear.state import State, bidisperse_diameters, box_length_for
 
 
 # ----------------------------------------------------------------------------- helpers
-def two_disks(dt: float, v0: float = 0.01, velocity_mode: int = 1) -> tuple[float, float]:
+def two_disks(dt: float, v0: float = 0.01, velocity_mode: int = 2) -> tuple[float, float]:
     """Head-on collision of two large disks; returns (restitution, contact time)."""
     box = 10.0
     pos = np.array([[4.0, 5.0], [5.0 + 6 * v0 * dt, 5.0]])
@@ -58,7 +58,7 @@ def test_restitution_converges_to_exp_minus_pi():
 
 def test_restitution_at_paper_dt_is_reported():
     """At dt = 0.05 both dashpot velocity estimates deviate by under 10 % (README numbers)."""
-    e_ext, _ = two_disks(0.05, velocity_mode=1)
+    e_ext, _ = two_disks(0.05, velocity_mode=2)
     e_half, _ = two_disks(0.05, velocity_mode=0)
     e_exact = math.exp(-math.pi)
     assert abs(e_ext / e_exact - 1) < 0.10
@@ -72,7 +72,7 @@ def _pair(delta, vt=0.0, xi=0.1, mu=0.5, history=HISTORY_PAPER, k_t=1.0, eta_t=1
     # i above j, n = (0, 1), t = (-1, 0); relative tangential velocity vt along t
     dy = 1.0 - xi
     return contact_force(
-        0.0, dy, -vt, 0.0, 0.0, 0.0, 1.0, 1.0, delta, 1.0, k_t, 1.0, eta_t, mu, 0.05, history
+        0.0, dy, -vt, 0.0, 0.0, 0.0, 1.0, 1.0, delta, 1.0, k_t, 1.0, eta_t, mu, history
     )
 
 
@@ -99,7 +99,7 @@ def test_slide_force_is_coulomb_cap():
 
 def test_open_contact_resets_history():
     touching, fx, fy, *_rest = contact_force(
-        0.0, 1.2, 0, 0, 0, 0, 1.0, 1.0, 0.3, 1, 1, 1, 1, 0.5, 0.05, 0
+        0.0, 1.2, 0, 0, 0, 0, 1.0, 1.0, 0.3, 1, 1, 1, 1, 0.5, 0
     )
     assert not touching and fx == 0.0 and fy == 0.0 and _rest[2] == 0.0 and _rest[3] < 0
 
@@ -110,19 +110,23 @@ def test_closed_tangential_loop_dissipates(history):
     dt = 0.05
     delta = 0.0
     work = 0.0  # work done by the external drive = -sum F_t v_t dt
+    n_slide = 0
     for step in range(4000):
-        vt = 0.01 * math.sin(2 * math.pi * step / 1000)
+        vt = 0.01 * math.sin(2 * math.pi * (step + 0.5) / 1000)
         touching, fx, fy, ti, tj, delta, xi, pw, sliding = _pair(
             delta, vt=vt, mu=0.3, history=history
         )
         ft_along_t = -fx  # t = (-1, 0)
         work -= ft_along_t * vt * dt
+        n_slide += sliding
+        if not sliding:  # Eq. 7: the history integrates only while sticking
+            delta += vt * dt
+    assert n_slide > 0  # the loop reaches the Coulomb cap (amplitude 0.016 > mu F / k_t = 0.03?)
     assert work > 0.0
-    # spring returns to (near) its start: the loop is closed, the positive work is dissipation
 
 
 # ----------------------------------------------------------------------------- conservation
-def _elastic_packing(dt: float) -> Simulation:
+def _elastic_packing(dt: float, params: ContactParams | None = None) -> Simulation:
     diam = bidisperse_diameters(128)
     box = box_length_for(diam, 0.88)
     rng = np.random.default_rng(7)
@@ -130,8 +134,9 @@ def _elastic_packing(dt: float) -> Simulation:
     relax = Simulation(st, max_step_displacement=1.0)
     relax.relax(1e-30, 4000, 4000)  # damped: remove the big overlaps of random placement
     st = relax.to_state()
-    st.params = ContactParams(eta_n=0.0, eta_t=0.0, mu=0.0)
+    st.params = params or ContactParams(eta_n=0.0, eta_t=0.0, mu=0.0)
     st.dt = dt
+    st.neighbours.tangential_displacement[:] = 0.0
     st.velocity = np.random.default_rng(8).normal(scale=2e-3, size=(128, 2))
     st.force_prev[:] = 0.0
     return Simulation(st)
@@ -155,6 +160,38 @@ def test_energy_conserved_second_order():
     # oscillation amplitude / 10
     n = e1.size // 10
     assert abs(e1[-n:].mean() - e1[:n].mean()) < 0.1 * err1 * e1[0]
+
+
+def test_energy_conserved_with_tangential_springs():
+    """All contacts sticking (mu large), no dashpots: rotation + tangential springs conserve E.
+
+    Checks the torque sign (Eq. 8) against v_t (Eq. 6) and the leapfrog update of the
+    history (updating it with the velocity at t_n instead pumps energy in without
+    bound). Small velocities keep the contact network fixed: a contact that opens
+    discards its spring energy k_t delta^2 / 2 (history reset, a property of the model,
+    not an integration error), which would mask the dt^2 scaling.
+    """
+    diam = bidisperse_diameters(128)
+    box = box_length_for(diam, 0.88)
+    st = State.from_arrays(np.random.default_rng(7).random((128, 2)) * box, diam, box)
+    relax = Simulation(st, max_step_displacement=1.0)
+    relax.relax(1e-30, 40_000, 40_000)  # damped, frictionless: a stable contact network
+    base = relax.to_state()
+    errs = []
+    for dt in (0.05, 0.025):
+        s2 = base.copy()
+        s2.params = ContactParams(eta_n=0.0, eta_t=0.0, mu=100.0)
+        s2.dt = dt
+        s2.neighbours.tangential_displacement[:] = 0.0
+        s2.velocity = np.random.default_rng(8).normal(scale=1e-5, size=(128, 2))
+        s2.force_prev[:] = 0.0
+        tr = Simulation(s2).run(int(round(500.0 / dt)))
+        e = tr["U"] + tr["KE"] + tr["KE_rot"]
+        assert np.ptp(tr["n_contact"]) == 0  # the network did not change
+        assert tr["KE_rot"].mean() > 0.1 * tr["KE"].mean()  # rotations really take part
+        errs.append(float(np.max(np.abs(e - e[0])) / tr["KE"][0]))
+    assert errs[0] < 1e-2  # 1 % of the kinetic energy (0.6 % measured)
+    assert 3.5 < errs[0] / errs[1] < 4.5  # second order (4.00 measured)
 
 
 def test_momentum_conserved_to_roundoff(dense_state):
@@ -310,8 +347,22 @@ def test_moduli_of_kelvin_voigt_signal():
     np.testing.assert_allclose(m["G_loss"], 1.5 * omega, rtol=1e-6)
 
 
-def test_kelvin_voigt_dense_packing(dense_state, tmp_path):
-    """App. A: G independent of omega, G'' proportional to omega, at small gamma0."""
+@pytest.fixture(scope="module")
+def dense_state_mu1(tmp_path_factory) -> State:
+    """N = 64 packing at mu = 1 (App. A's friction), phi = 0.87."""
+    init, _ = prepare(64, 0.75, 3, ContactParams(mu=1.0), quiet=True)
+    out = tmp_path_factory.mktemp("dense1") / "comp.h5"
+    compress(init, out, 1.0, 0.87, 0.002, save_phis=[0.87], quiet=True)
+    return io.load_state(out, phi=0.87)
+
+
+def test_kelvin_voigt_dense_packing(dense_state_mu1, tmp_path):
+    """App. A (mu = 1): G independent of omega, G'' proportional to omega, at small gamma0.
+
+    (At mu = 0.01 weak contacts slide even at gamma0 = 1e-5 and add a rate-independent
+    frictional loss to G'', so App. A's mu = 1 is the clean Kelvin-Voigt case.)
+    """
+    dense_state = dense_state_mu1
     res = {}
     for omega in (1e-2, 3e-3, 1e-3):
         # a quieter start (T_start, PHYSICS.md practical notes): the compression state is

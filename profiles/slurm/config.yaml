@@ -60,11 +60,14 @@ default-resources:
   mem_mb: "2000 * attempt"
   # CPUs per job: the rule's `threads` (1 unless a rule says otherwise)
 
-# Grouping, so that the queue is not flooded with thousands of minute-long jobs:
-#  * group "run": each shear run with its moduli job (a 2-job chain, the bulk of the
-#    sweep); 8 such chains share one SLURM job;
-#  * group "setup": prepare(seed) with its compress(seed, mu) jobs; up to 4 seeds per
-#    SLURM job.
+# Grouping, so that the queue is not flooded with thousands of minute-long jobs
+# (config/paper.yaml: ~4400 shear runs of a few minutes and as many moduli jobs):
+#  * group "run": each shear run with its moduli job (a 2-job chain), and
+#    `group-components: run=2` puts several chains into one SLURM job. Snakemake 9
+#    applies group-components once per DAG pass and this workflow's DAG (phi_c
+#    checkpoint) has two at start and one more per checkpoint, so run=2 bundles
+#    4 chains, at most 8; run=8 would give 64-512 chains and days-long group jobs.
+#  * group "setup": prepare(seed) with its compress(seed, mu) jobs: one job per seed.
 # Inside a group job the jobs run side by side on at most `cores` CPUs (below) and one
 # after another beyond that; the group's runtime is the sum over those serial layers,
 # its mem_mb the sum over one layer. Rules not listed are submitted one job each,
@@ -75,7 +78,6 @@ groups:
   prepare: setup
   compress: setup
 group-components:
-  run: 8
-  setup: 4
+  run: 2
 # Width of a group job: at most this many CPUs (and jobs side by side) per SLURM job.
 cores: 4

@@ -32,7 +32,11 @@ def make_packing(n: int, phi: float, mu: float, seed: int = 1, relax_steps: int 
 
 
 def run_benchmark(
-    n: int = 4000, phi: float = 0.87, mu: float = 0.01, steps: int = 2000, repeats: int = 3,
+    n: int = 4000,
+    phi: float = 0.87,
+    mu: float = 0.01,
+    steps: int = 2000,
+    repeats: int = 3,
     seed: int = 1,
 ) -> dict[str, float]:
     """Time the shear kernel; returns a dict with ns_per_particle_step and context."""

@@ -185,8 +185,6 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="relax further to T < T_start before shearing (quieter start)",
     )
-    p.add_argument("--T-start-max-steps", type=_int("steps", 1), default=200_000,
-                   help="at most this many relaxation steps for --T-start (200000)")
     p.add_argument(
         "--T-start-max-steps",
         type=_int("steps", 1),
@@ -611,7 +609,23 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"jamshear {a.cmd}: interrupted", file=sys.stderr)
         return 130
+    except SystemError as exc:  # Ctrl-C during a numba kernel call arrives wrapped
+        if not _caused_by_interrupt(exc):
+            raise
+        print(f"jamshear {a.cmd}: interrupted", file=sys.stderr)
+        return 130
     return 0
+
+
+def _caused_by_interrupt(exc: BaseException | None) -> bool:
+    """Whether a KeyboardInterrupt is in the chain of causes of ``exc``."""
+    for _ in range(32):  # chains are short; a bound guards against cycles
+        if exc is None:
+            return False
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        exc = exc.__cause__ or exc.__context__
+    return False
 
 
 if __name__ == "__main__":

@@ -10,7 +10,12 @@ Split in the spirit of LAMMPS's granular sub-models:
                     "coulomb-truncate" (k_t |delta_t| = mu F_n^el while sliding)
 
 :func:`contact_force` is the whole law for one pair; the kernel inlines it and the
-tests call it directly.
+tests call it directly. Time integration of the history (Eq. 7) is leapfrog, like the
+positions: the force at t_n uses delta(t_n); if the contact sticks, the integrator
+then advances delta(t_{n+1}) = delta(t_n) + dt v_t(t_{n+1/2}) with the half-step
+velocities (:func:`stick_increment`), at the start of the next force evaluation. A
+history updated with the velocity at t_n instead is not symplectic and pumps energy
+into the tangential springs.
 """
 
 from __future__ import annotations
@@ -38,13 +43,14 @@ def tangential_force(
     k_t: float,
     eta_t: float,
     mu: float,
-    dt: float,
     history: int,
 ) -> tuple[float, float, bool]:
     """Coulomb-capped tangential spring-dashpot.
 
-    Returns (F_t, delta_new, sliding). ``F_t`` is the component along t_ij of the
-    force on particle i; ``delta_new`` the tangential history after this step.
+    Returns (F_t, delta_kept, sliding). ``F_t`` is the component along t_ij of the
+    force on particle i. ``delta_kept`` is the history to keep: ``delta`` itself when
+    sticking (the integrator adds dt v_t at the next half step) or under the paper rule,
+    the Coulomb-truncated value under "coulomb-truncate".
     """
     ft_trial = -k_t * delta - eta_t * vt
     cap = mu * f_el
@@ -53,8 +59,19 @@ def tangential_force(
     ft_slide = math.copysign(cap, ft_trial)
     ft = ft_trial if stick else ft_slide
     d_slide = -ft_slide / k_t if (history == HISTORY_TRUNCATE and k_t > 0.0) else delta
-    delta_new = delta + vt * dt if stick else d_slide
-    return ft, delta_new, not stick
+    delta_kept = delta if stick else d_slide
+    return ft, delta_kept, not stick
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def stick_increment(
+    dx: float, dy: float, dvx: float, dvy: float, wi: float, wj: float, di: float, dj: float
+) -> float:
+    """v_t (Eq. 6) for separation (dx, dy) and relative velocity (dvx, dvy): the rate of delta_t."""
+    r = math.sqrt(dx * dx + dy * dy)
+    if r <= 0.0:
+        return 0.0
+    return (-dvx * dy + dvy * dx) / r - 0.5 * (di * wi + dj * wj)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -73,7 +90,6 @@ def contact_force(
     eta_n: float,
     eta_t: float,
     mu: float,
-    dt: float,
     history: int,
 ) -> tuple[bool, float, float, float, float, float, float, float, bool]:
     """Force of particle j on particle i for one pair.
@@ -82,9 +98,10 @@ def contact_force(
     streaming velocity, ``wi, wj`` angular velocities, ``di, dj`` diameters, ``delta``
     the tangential history.
 
-    Returns ``(touching, fx, fy, torque_i, torque_j, delta_new, xi, ft_times_vt, sliding)``.
-    When the disks do not touch (xi < 0) every force is 0 and ``delta_new = 0``
-    (the history is reset when a contact opens). ``ft_times_vt`` is the power of the
+    Returns ``(touching, fx, fy, torque_i, torque_j, delta_kept, xi, ft_times_vt, sliding)``.
+    When the disks do not touch (xi < 0) every force is 0 and ``delta_kept = 0``
+    (the history is reset when a contact opens). While sticking, the caller advances
+    the history by dt v_t at the half step (see the module docstring). ``ft_times_vt`` is the power of the
     tangential force on the relative sliding motion (> 0 flags the paper-rule trap).
     """
     r2 = dx * dx + dy * dy
@@ -105,7 +122,7 @@ def contact_force(
     vn = dvx * nx + dvy * ny
     vt = dvx * tx + dvy * ty - 0.5 * (di * wi + dj * wj)
     f_el, fn = normal_force(xi, vn, k_n, eta_n)
-    ft, delta_new, sliding = tangential_force(delta, vt, f_el, k_t, eta_t, mu, dt, history)
+    ft, delta_new, sliding = tangential_force(delta, vt, f_el, k_t, eta_t, mu, history)
     fx = fn * nx + ft * tx
     fy = fn * ny + ft * ty
     return True, fx, fy, -0.5 * di * ft, -0.5 * dj * ft, delta_new, xi, ft * vt, sliding

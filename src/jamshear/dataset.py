@@ -157,11 +157,19 @@ def read_loop_keys(source: Any) -> list[dict[str, float]]:
 
 
 def _key_of(a: Mapping[str, Any]) -> tuple[float, float, float, float, int]:
-    return (_canon(a["mu"]), _canon(a["phi"]), _canon(a["gamma0"]), _canon(a["omega"]), int(a["seed"]))
+    return (
+        _canon(a["mu"]),
+        _canon(a["phi"]),
+        _canon(a["gamma0"]),
+        _canon(a["omega"]),
+        int(a["seed"]),
+    )
 
 
 def _key_str(k: Sequence[Any]) -> str:
-    return ", ".join(f"{n}={v:g}" if n != "seed" else f"seed={v}" for n, v in zip(INDEX, k, strict=True))
+    return ", ".join(
+        f"{n}={v:g}" if n != "seed" else f"seed={v}" for n, v in zip(INDEX, k, strict=True)
+    )
 
 
 def _measured_slice(run: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -283,9 +291,7 @@ def aggregate(
         "N": ("run", col("n", np.int64)),
         "period": ("period", np.arange(1, n_period + 1, dtype=np.int64)),
     }
-    ds = xr.Dataset(
-        {name: (VARIABLES[name][0], arr) for name, arr in data.items()}, coords=coords
-    )
+    ds = xr.Dataset({name: (VARIABLES[name][0], arr) for name, arr in data.items()}, coords=coords)
     for name, (_, units, long_name) in VARIABLES.items():
         _attach(ds[name], units, long_name)
     for name, (units, long_name) in COORDS.items():

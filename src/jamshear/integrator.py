@@ -3,9 +3,13 @@
 One call of :func:`advance` runs up to ``nsteps`` steps entirely in numba. Step n:
 
 1. forces at t_n from positions r(n) and a velocity estimate v(n) for the dashpots:
-   ``velocity_mode = 0`` uses the half-step velocity v(n - 1/2) (plain leapfrog),
-   ``velocity_mode = 1`` (default) extrapolates v(n) = v(n - 1/2) + dt/2 F(n-1)/m,
-   which brings the restitution coefficient at dt = 0.05 close to exp(-pi);
+   ``velocity_mode = 0`` uses the half-step velocities v(n - 1/2), w(n - 1/2) (plain
+   leapfrog; restitution converges to exp(-pi) only to first order in dt);
+   ``velocity_mode = 2`` (default) extrapolates the translational velocity,
+   v(n) = v(n - 1/2) + dt/2 F(n-1)/m (second order: restitution within 0.1 % of
+   exp(-pi) at dt = 0.002), and keeps w(n - 1/2): extrapolating the angular velocity
+   too (``velocity_mode = 1``) is unstable for the stiff rotational-tangential
+   dashpot of small disks (I = m d^2/8) and a dense mu = 1 packing never relaxes;
    relative velocities include the streaming part gdot(t_n) dy_ij;
 2. kick: p(n + 1/2) = p(n - 1/2) + dt [F(n) - gdot(t_n) p_y(n) x^] (SLLOD; p_y(n) is
    the mean of the two half steps), w(n + 1/2) = w(n - 1/2) + dt T(n) / I;
@@ -27,7 +31,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .contact import contact_force
+from .contact import contact_force, stick_increment
 from .neighbours import build_list, carry_history, wrap_positions
 
 # indices into the scalar array ``sc``
@@ -93,6 +97,7 @@ def advance(
     shear_step0,
     relax_min_steps,
     T_th,
+    want_energy,
     out,
     status,
 ):
@@ -101,6 +106,7 @@ def advance(
     Arrays are updated in place; the neighbour arrays are returned because a
     rebuild replaces them: ``(start, nbr_j, kx, ky, delta, inc)``. ``out`` has shape
     (nsteps, OUT_SIZE) and receives the observables at t_n of every step done.
+    The elastic energy column is computed only if ``want_energy`` (it costs ~10 %).
     If ``T_th > 0`` the call stops after the first step n >= relax_min_steps (counted
     from ``step_start``) whose temperature T(n + 1/2) < T_th.
     """
@@ -122,9 +128,10 @@ def advance(
     inv_m = 1.0 / mass
     inv_i = 1.0 / inertia
     # packed per-particle data gathered by the pair loop: x, y, vx, vy, w, d (one cache line)
-    pk = np.empty((n, 8))
+    pk = np.empty((n, 9))
     fk = np.zeros((n, 4))  # packed accumulators: fx, fy, torque
-    half = 0.5 * dt if velocity_mode == 1 else 0.0
+    half = 0.5 * dt if velocity_mode >= 1 else 0.0
+    half_rot = 0.5 * dt if velocity_mode == 1 else 0.0
     status[ST_STEPS] = 0
     status[ST_RELAXED] = 0
     for s in range(nsteps):
@@ -138,14 +145,24 @@ def advance(
             gamma_np1 = gamma_n
             gdot = 0.0
         shift = gamma_n * box
+        # streaming rate at the previous half step, for the history increment
+        if shear_on and step > shear_step0:
+            gdot_half = (
+                gamma_n - strain_at(step - 1, gamma_base, gamma0, omega, shear_step0, dt)
+            ) / dt
+        else:
+            gdot_half = 0.0
         # velocity estimate at t_n for the dashpots
         for i in range(n):
             pk[i, 0] = pos[i, 0]
             pk[i, 1] = pos[i, 1]
             pk[i, 2] = vel[i, 0] + half * fprev[i, 0] * inv_m[i]
             pk[i, 3] = vel[i, 1] + half * fprev[i, 1] * inv_m[i]
-            pk[i, 4] = angvel[i] + half * tprev[i] * inv_i[i]
+            pk[i, 4] = angvel[i] + half_rot * tprev[i] * inv_i[i]
             pk[i, 5] = diam[i]
+            pk[i, 6] = vel[i, 0]
+            pk[i, 7] = vel[i, 1]
+            pk[i, 8] = angvel[i]
             fk[i, 0] = 0.0
             fk[i, 1] = 0.0
             fk[i, 2] = 0.0
@@ -161,6 +178,9 @@ def advance(
             vyi = pk[i, 3]
             wi = pk[i, 4]
             di = pk[i, 5]
+            vhxi = pk[i, 6]
+            vhyi = pk[i, 7]
+            whi = pk[i, 8]
             fxi = 0.0
             fyi = 0.0
             ti = 0.0
@@ -177,13 +197,38 @@ def advance(
                     continue
                 dvx = vxi - pk[j, 2] + gdot * dy
                 dvy = vyi - pk[j, 3]
+                flag = inc[k]
+                d0 = delta[k]
+                if flag == 1:  # touching and sticking at the last evaluation: leapfrog step
+                    d0 += dt * stick_increment(
+                        dx,
+                        dy,
+                        vhxi - pk[j, 6] + gdot_half * dy,
+                        vhyi - pk[j, 7],
+                        whi,
+                        pk[j, 8],
+                        di,
+                        dj,
+                    )
                 touching, fx, fy, t_i, t_j, dnew, xi, pw, sliding = contact_force(
-                    dx, dy, dvx, dvy, wi, pk[j, 4], di, dj, delta[k],
-                    k_n, k_t, eta_n, eta_t, mu, dt, history,
+                    dx,
+                    dy,
+                    dvx,
+                    dvy,
+                    wi,
+                    pk[j, 4],
+                    di,
+                    dj,
+                    d0,
+                    k_n,
+                    k_t,
+                    eta_n,
+                    eta_t,
+                    mu,
+                    history,
                 )
-                d_old = delta[k]
                 delta[k] = dnew
-                inc[k] = 1
+                inc[k] = 3 if sliding else 1
                 ncontact += 1
                 nslide += 1 if (sliding and pw > 0.0) else 0
                 fxi += fx
@@ -194,7 +239,8 @@ def advance(
                 fk[j, 2] += t_j
                 sig_c -= dx * fy
                 pvir += dx * fx + dy * fy
-                u_el += 0.5 * k_n * xi * xi + 0.5 * k_t * d_old * d_old
+                if want_energy:
+                    u_el += 0.5 * k_n * xi * xi + 0.5 * k_t * d0 * d0
             fk[i, 0] += fxi
             fk[i, 1] += fyi
             fk[i, 2] += ti

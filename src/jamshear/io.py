@@ -318,8 +318,10 @@ class _Checker:
                     name,
                     f"contains {what} (first at index {_fmt_shape(idx)}: {_attr_in(arr[idx])!r})",
                 )
-        elif kind == "u" and arr.size and (arr.min() < 0 or arr.max() > 1):
-            raise self.field_error(name, "values must be 0 or 1")
+        elif kind == "u" and arr.size and (arr.min() < 0 or arr.max() > 3):
+            raise self.field_error(
+                name, "values must be 0..3 (bit 0: in contact, bit 1: sliding)"
+            )
         return np.ascontiguousarray(arr, dtype=_KIND_DTYPE[kind])
 
     @staticmethod
@@ -465,7 +467,7 @@ def _state_contacts(state: State) -> tuple[np.ndarray, np.ndarray]:
     """The contacts to store: from the neighbour list, else ``attrs['_contacts']``."""
     nb = state.neighbours
     if nb is not None:
-        mask = np.asarray(nb.in_contact) == 1
+        mask = (np.asarray(nb.in_contact) & 1) == 1
         return np.asarray(nb.pairs)[mask], np.asarray(nb.tangential_displacement)[mask]
     seeded = state.attrs.get("_contacts")
     if seeded is not None:
@@ -558,7 +560,8 @@ def write_state_group(h5group: h5py.Group, state: State, *, _src: str | None = N
     file, ``/final_state`` of a run file). The group gets its own ``schema`` /
     ``schema_version`` and state attributes, plus the items of ``state.attrs``
     (skipping None, keys starting with ``_`` and provenance keys, which belong to the
-    file root). ``/contacts`` holds the neighbour entries with ``in_contact == 1``
+    file root). ``/contacts`` holds the neighbour entries with bit 0 of ``in_contact`` set
+    (bit 1 flags a contact that was sliding at the last force evaluation)
     (or ``state.attrs['_contacts']`` when the state has no neighbour list), and
     ``/neighbours`` the full list when ``state.neighbours`` is not None.
     Raises :class:`SchemaError` (``cannot write ...: field ...``) if the state holds
@@ -682,7 +685,7 @@ def _read_state_group(path: PathLike, g: h5py.Group) -> State:
         nba = chk.attrs(nb_grp.attrs, _NEIGHBOUR_ATTRS, base=nb_grp.name)
         if not nba["skin"] > 0:
             raise chk.attr_error("skin", f"must be > 0, got {nba['skin']!r}", nb_grp.name)
-        mask = nbd["neighbours/in_contact"] == 1
+        mask = (nbd["neighbours/in_contact"] & 1) == 1
         if not (
             np.array_equal(nbd["neighbours/pairs"][mask], data["contacts/pairs"])
             and np.array_equal(

@@ -56,7 +56,7 @@ class Simulation:
         self,
         state: State,
         skin: float | None = None,
-        velocity_mode: int = 1,
+        velocity_mode: int = 2,
         max_step_displacement: float = 0.1,
     ) -> None:
         st = state.copy()
@@ -186,6 +186,7 @@ class Simulation:
         T_th: float = 0.0,
         relax_min_steps: int = 0,
         out: np.ndarray | None = None,
+        want_energy: bool = False,
     ) -> tuple[int, bool, np.ndarray]:
         """Run up to ``nsteps`` steps in one kernel call.
 
@@ -232,6 +233,7 @@ class Simulation:
             int(s0),
             int(relax_min_steps),
             float(T_th),
+            bool(want_energy),
             out,
             status,
         )
@@ -264,7 +266,7 @@ class Simulation:
             shear = Oscillation(shear.gamma0, shear.omega, self.step, self.strain)
         out = np.empty((max(nsteps, 0), K.OUT_SIZE))
         step0 = self.step
-        self.advance(nsteps, shear=shear, out=out)
+        self.advance(nsteps, shear=shear, out=out, want_energy=record)
         if not record:
             return {}
         trace = {name: out[:, c].copy() for c, name in enumerate(OUT_COLUMNS)}

@@ -59,6 +59,7 @@ __all__ = [
     "resolve_relative",
     "run_path",
     "saved_phis",
+    "scan_config",
     "scan_phis",
     "scan_runs",
     "selected_figures",
@@ -188,7 +189,8 @@ def _format_error(err: Any) -> str:
     if kw == "required":
         missing = [k for k in err.validator_value if k not in inst]
         key = missing[0] if missing else "?"
-        return f"config error: {_path_str(path + [key])}: required key is missing (schema rule: required)"
+        where = _path_str(path + [key])
+        return f"config error: {where}: required key is missing (schema rule: required)"
     if kw == "minItems" and isinstance(inst, list) and not inst:
         problem = "empty list: give at least one value"
     elif kw in ("minimum", "exclusiveMinimum", "maximum", "exclusiveMaximum"):
@@ -271,7 +273,17 @@ def load_config(
     if errors:
         import jsonschema
 
-        err = jsonschema.exceptions.best_match(errors)
+        # the shallowest error (as best_match), ties broken in key-path order; a oneOf
+        # error is then replaced by its most relevant sub-error
+        first = min(
+            errors,
+            key=lambda e: (
+                e.validator in ("anyOf", "oneOf"),
+                len(e.absolute_path),
+                [str(x) for x in e.absolute_path],
+            ),
+        )
+        err = jsonschema.exceptions.best_match([first])
         raise JamshearError(_format_error(err))
     _fill_derived(cfg)
     _check_semantics(cfg)
@@ -418,10 +430,9 @@ def _check_semantics(cfg: dict[str, Any]) -> None:
                                 f"{canon(top)}) beyond the last saved state {canon(max(saved))} "
                                 f"for mu={canon(mu)}",
                             )
-    for key in ("mu",):
-        for i, v in enumerate(sel.get(key, [])):
-            if not any(_close(v, m) or v == m for m in _all_config_mus(cfg)):
-                _fail(f"select.mu[{i}]", f"{v} is not a mu of any figure or of phi_c")
+    for i, v in enumerate(sel.get("mu", [])):
+        if not any(_close(v, m) or v == m for m in _all_config_mus(cfg)):
+            _fail(f"select.mu[{i}]", f"{v} is not a mu of any figure or of phi_c")
 
 
 def _all_config_mus(cfg: Mapping[str, Any]) -> list[float]:
@@ -724,6 +735,23 @@ def resolve_relative(
     return _dedup_sorted(keys)
 
 
+def scan_config(cfg: Mapping[str, Any]) -> dict[str, Any]:
+    """The part of the config the phi_c scan and its analysis depend on.
+
+    The same config with no figures, ``phi_c.mu`` / ``phi_c.seeds`` set to the scanned
+    mu and seeds, and no ``select`` / ``cost``: results/config_scan.yaml, the config
+    of aggregate_scan and of the phi_c checkpoint, so that editing a figure does not
+    rerun the checkpoint. Valid input for :func:`load_config`.
+    """
+    out = copy.deepcopy(dict(cfg))
+    out["phi_c"]["mu"] = phi_c_mus(cfg)
+    out["phi_c"]["seeds"] = phi_c_seeds(cfg) or None
+    out["figures"] = {}
+    for key in ("select", "cost"):
+        out.pop(key, None)
+    return out
+
+
 def all_runs(cfg: Mapping[str, Any], phi_c: Any = None) -> list[RunKey]:
     """Every run: :func:`fixed_runs` plus, given a phi_c table, the resolved relative runs."""
     keys = fixed_runs(cfg)
@@ -770,6 +798,7 @@ def paths(cfg: Mapping[str, Any]) -> dict[str, str]:
         "run": f"{cmp_}/runs/{run}.h5",
         "moduli": f"{cmp_}/moduli/{run}.json",
         "config": f"{RESULTS}/config.yaml",
+        "config_scan": f"{RESULTS}/config_scan.yaml",
         "dataset_scan": f"{RESULTS}/dataset_scan.nc",
         "dataset": f"{RESULTS}/dataset.nc",
         "loops": f"{RESULTS}/loops.nc",
@@ -825,7 +854,7 @@ def compress_steps(cfg: Mapping[str, Any], mu: float) -> int:
 
 def _target_rules(cfg: Mapping[str, Any], target: str) -> dict[str, int]:
     figs = selected_figures(cfg)
-    out = {"resolved_config": 1, "aggregate": 1, "analyze": 1}
+    out = {"resolved_config": 2, "aggregate": 1, "analyze": 1}
     out.update({f: 1 for f in figs})
     out["report"] = 1
     out[target] = 1
@@ -922,7 +951,11 @@ def estimate(
     loaded config; ``ns_per_particle_step`` defaults to the config's cost block.
     """
     cfg = config if _is_loaded(config) else load_config(config)
-    ns = cfg["cost"]["ns_per_particle_step"] if ns_per_particle_step is None else ns_per_particle_step
+    ns = (
+        cfg["cost"]["ns_per_particle_step"]
+        if ns_per_particle_step is None
+        else ns_per_particle_step
+    )
     out = {}
     for rule, c in cost(cfg, phi_c).items():
         out[rule] = (c["particle_steps"] * ns * 1e-9 + c["fixed_s"]) / 3600.0
@@ -931,8 +964,11 @@ def estimate(
 
 
 def _is_loaded(config: Any) -> bool:
-    return isinstance(config, Mapping) and "cost" in config and "figures" in config and all(
-        f in config["figures"] for f in FIGURES
+    return (
+        isinstance(config, Mapping)
+        and "cost" in config
+        and "figures" in config
+        and all(f in config["figures"] for f in FIGURES)
     )
 
 
@@ -942,9 +978,7 @@ def format_estimate(cfg: Mapping[str, Any], ns: float | None = None, cores: int 
     cst = cost(cfg)
     lines = [f"{'rule':<16}{'jobs':>8}{'particle-steps':>16}{'core-h':>11}"]
     for rule, c in cst.items():
-        lines.append(
-            f"{rule:<16}{int(c['jobs']):>8}{c['particle_steps']:>16.3g}{est[rule]:>11.3f}"
-        )
+        lines.append(f"{rule:<16}{int(c['jobs']):>8}{c['particle_steps']:>16.3g}{est[rule]:>11.3f}")
     lines.append(f"{'total':<16}{'':>8}{'':>16}{est['total']:>11.3f}")
     lines.append(
         f"wall time on {cores} core(s), perfect packing: {est['total'] / cores:.3f} h "
@@ -974,8 +1008,9 @@ def main(argv: list[str] | None = None) -> int:
         for k in fixed_runs(cfg):
             print(k.seed, canon(k.mu), canon(k.phi), canon(k.gamma0), canon(k.omega))
         for r in relative_runs(cfg):
-            print(r.seed, canon(r.mu), f"phi_c+{canon(r.phi_offset)}", canon(r.gamma0),
-                  canon(r.omega))
+            print(
+                r.seed, canon(r.mu), f"phi_c+{canon(r.phi_offset)}", canon(r.gamma0), canon(r.omega)
+            )
         return 0
     print(format_estimate(cfg, args.ns_per_particle_step, args.cores))
     return 0

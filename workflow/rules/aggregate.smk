@@ -1,14 +1,18 @@
-# Step 5: the resolved config, the scan dataset (for phi_c) and the full dataset.
+# Step 5: the resolved configs, the scan dataset (for phi_c) and the full dataset.
 
 
 rule resolved_config:
     output:
-        P["config"],
+        f"{sweep.RESULTS}/{{name}}.yaml",
     log:
-        side("logs", P["config"]),
+        f"{P['logs']}/{{name}}.log",
+    benchmark:
+        f"{P['benchmarks']}/{{name}}.tsv"
+    wildcard_constraints:
+        name="config|config_scan",
     localrule: True
     params:
-        text=CONFIG_TEXT,
+        text=lambda wildcards: CONFIG_TEXT[wildcards.name],
     run:
         write_text(output[0], params.text, log[0])
 
@@ -17,7 +21,7 @@ rule aggregate_scan:
     input:
         runs=files(SCAN),
         moduli=files(SCAN, "moduli"),
-        config=P["config"],
+        config=P["config_scan"],
     output:
         dataset=P["dataset_scan"],
     log:

@@ -9,7 +9,7 @@
 checkpoint phi_c:
     input:
         dataset=P["dataset_scan"],
-        config=P["config"],
+        config=P["config_scan"],
     output:
         csv=P["phi_c"],
     log:

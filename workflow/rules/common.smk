@@ -3,6 +3,7 @@
 # Everything about the sweep comes from jamshear.sweep (no physics here): the rules
 # only turn run keys into file names and call the jamshear CLI.
 
+import functools
 import os
 from pathlib import Path
 
@@ -29,8 +30,15 @@ FIXED_SET = set(FIXED)
 LOOPS = sweep.loop_runs(config)
 HAS_SCAN = bool(SCAN)
 HAS_RELATIVE = bool(sweep.relative_runs(config))
-#: the validated config with its defaults, as stored in results/config.yaml
-CONFIG_TEXT = yaml.safe_dump(dict(config), sort_keys=False, default_flow_style=None)
+#: the validated config with its defaults (results/config.yaml) and the part of it the
+#: phi_c scan depends on (results/config_scan.yaml: editing a figure leaves it alone);
+#: keys sorted, so the text (a rule param, watched for reruns) depends only on content
+CONFIG_TEXT = {
+    "config": yaml.safe_dump(dict(config), sort_keys=True, default_flow_style=None),
+    "config_scan": yaml.safe_dump(
+        sweep.scan_config(config), sort_keys=True, default_flow_style=None
+    ),
+}
 #: environment of every engine call: one thread per job (Snakemake schedules cores)
 ENV1 = "NUMBA_NUM_THREADS={threads} OMP_NUM_THREADS={threads} MKL_NUM_THREADS={threads}"
 
@@ -56,10 +64,16 @@ def relative_files(kind):
 
     def inner(wildcards):
         csv = checkpoints.phi_c.get().output.csv
-        keys = sweep.resolve_relative(config, csv)
+        keys = resolved_relative(csv, os.stat(csv).st_mtime_ns)
         return [sweep.run_path(config, k, kind) for k in keys if k not in FIXED_SET]
 
     return inner
+
+
+@functools.lru_cache(maxsize=4)
+def resolved_relative(csv, mtime_ns):
+    """The phi_offset runs resolved with phi_c.csv (once per version of the file)."""
+    return tuple(sweep.resolve_relative(config, csv))
 
 
 def phi_c_csv():
@@ -70,6 +84,25 @@ def minutes(rule, steps=0):
     """runtime resource (minutes) of one job: the cost model x cost.runtime_factor."""
     s = sweep.job_seconds(config, rule, steps)
     return max(5, int(s * config["cost"]["runtime_factor"] / 60.0) + 1)
+
+
+#: runtime resources (minutes): the longest job of the rule (static values keep the DAG
+#: of a paper-scale config fast to build)
+SHEAR_MINUTES = minutes(
+    "shear",
+    max(
+        [sweep.shear_steps(config, k.omega) for k in FIXED]
+        + [sweep.shear_steps(config, k.omega) for k in sweep.relative_runs(config)],
+        default=0,
+    ),
+)
+COMPRESS_MINUTES = minutes(
+    "compress",
+    max(
+        [sweep.compress_steps(config, mu) for _, mu in sweep.compressions(config)],
+        default=0,
+    ),
+)
 
 
 def compress_args(wildcards):

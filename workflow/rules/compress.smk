@@ -17,9 +17,7 @@ rule compress:
         "../envs/jamshear.yaml"
     threads: 1
     resources:
-        runtime=lambda wc: minutes(
-            "compress", sweep.compress_steps(config, float(wc.mu))
-        ),
+        runtime=COMPRESS_MINUTES,
         mem_mb=4000,
     params:
         dphi=canon(config["compression"]["dphi"]),

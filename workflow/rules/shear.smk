@@ -17,7 +17,7 @@ rule shear:
         "../envs/jamshear.yaml"
     threads: 1
     resources:
-        runtime=lambda wc: minutes("shear", sweep.shear_steps(config, float(wc.omega))),
+        runtime=SHEAR_MINUTES,
         mem_mb=2000,
     params:
         periods=config["shear"]["periods"],

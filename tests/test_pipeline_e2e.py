@@ -1,0 +1,169 @@
+"""End to end: the whole pipeline on config/smoke.yaml in a temporary directory.
+
+    snakemake --cores 2 reproduce-paper --snakefile Snakefile
+              --configfile config/smoke.yaml --directory <tmp>
+
+then: every documented output exists, the dataset opens with xarray and has the
+documented variables and coordinates, the figures are non-empty PNGs (and PDFs), a
+second dry run has nothing to do, changing one sweep value reruns only the jobs it
+affects, and Snakemake's HTML report builds.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import xarray as xr
+import yaml
+
+from jamshear import dataset, sweep
+
+REPO = Path(__file__).resolve().parents[1]
+SNAKEFILE = REPO / "Snakefile"
+SMOKE = REPO / "config" / "smoke.yaml"
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+VARS = {
+    "G_storage",
+    "G_loss",
+    "G_storage_noise",
+    "G_loss_noise",
+    "G_storage_period",
+    "G_loss_period",
+    "pressure",
+    "Z",
+    "n_slide_gain",
+}
+COORDS = {"mu", "phi", "gamma0", "omega", "seed", "phi_offset", "N", "period"}
+
+
+def snakemake(args, workdir, timeout=900):
+    cmd = [
+        sys.executable,
+        "-m",
+        "snakemake",
+        *args,
+        "--snakefile",
+        str(SNAKEFILE),
+        "--directory",
+        str(workdir),
+    ]
+    return subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, timeout=timeout)
+
+
+def job_table(text):
+    lines = text.splitlines()
+    try:
+        start = next(i for i, ln in enumerate(lines) if ln.strip() == "Job stats:")
+    except StopIteration:
+        return {}
+    out = {}
+    for ln in lines[start + 3 :]:
+        parts = ln.split()
+        if not parts or parts[0] == "total":
+            break
+        out[parts[0]] = int(parts[1])
+    return out
+
+
+@pytest.fixture(scope="module")
+def smoke_run(tmp_path_factory):
+    work = tmp_path_factory.mktemp("smoke")
+    proc = snakemake(["--cores", "2", "reproduce-paper", "--configfile", str(SMOKE)], work)
+    if proc.returncode != 0:
+        pytest.fail("smoke pipeline failed:\n" + proc.stderr[-6000:])
+    return work
+
+
+@pytest.mark.slow
+def test_every_output_exists(smoke_run):
+    r = smoke_run / "results"
+    for rel in (
+        "dataset.nc",
+        "dataset_scan.nc",
+        "loops.nc",
+        "config.yaml",
+        "config_scan.yaml",
+        "report.md",
+        "analysis/phi_c.csv",
+        "analysis/exponents.json",
+    ):
+        assert (r / rel).is_file() and (r / rel).stat().st_size > 0, rel
+    for fig in sweep.FIGURES:
+        png = r / "figures" / f"{fig}.png"
+        pdf = r / "figures" / f"{fig}.pdf"
+        assert png.read_bytes()[:8] == PNG_MAGIC, png
+        assert png.stat().st_size > 1000, png
+        assert pdf.read_bytes()[:5] == b"%PDF-", pdf
+    # a benchmark file for every job that ran
+    b = r / "benchmarks"
+    for rel in (
+        "dataset.tsv",
+        "dataset_scan.tsv",
+        "analysis/phi_c.tsv",
+        "analysis/exponents.tsv",
+        "report.tsv",
+        "config.tsv",
+        "config_scan.tsv",
+        *(f"figures/{f}.tsv" for f in sweep.FIGURES),
+    ):
+        assert (b / rel).is_file(), rel
+    cfg = sweep.load_config(SMOKE)
+    for key in sweep.fixed_runs(cfg):
+        run = Path(sweep.run_path(cfg, key)).relative_to("results")
+        assert (b / run.with_suffix(".tsv")).is_file(), run
+    assert not list(r.rglob("*.tmp"))
+
+
+@pytest.mark.slow
+def test_dataset_and_loops(smoke_run):
+    r = smoke_run / "results"
+    cfg = sweep.load_config(SMOKE)
+    with xr.open_dataset(r / "dataset.nc", engine="h5netcdf") as raw:
+        assert VARS <= set(raw.data_vars)
+        assert COORDS <= set(raw.coords)
+        for name in list(raw.data_vars) + list(raw.coords):
+            assert raw[name].attrs.get("units") and raw[name].attrs.get("long_name"), name
+        assert yaml.safe_load(raw.attrs["config"])["system"]["N"] == 64
+        assert "git_commit" in raw.attrs
+    ds = dataset.open_dataset(r / "dataset.nc")
+    assert ds.sizes["run"] >= len(sweep.fixed_runs(cfg))
+    assert ds.sel(mu=0.01, phi=0.87).sizes["run"] >= 1
+    assert set(ds.N.values.tolist()) == {64}
+    loops = dataset.open_loops(r / "loops.nc")
+    assert loops.sizes["loop"] == len(sweep.loop_runs(cfg))
+    assert {"gamma", "sigma"} <= set(loops.data_vars)
+    scan = dataset.open_dataset(r / "dataset_scan.nc")
+    assert scan.sizes["run"] == len(sweep.scan_runs(cfg))
+
+
+@pytest.mark.slow
+def test_nothing_to_do_then_only_affected_jobs(smoke_run, tmp_path):
+    proc = snakemake(
+        ["-n", "--cores", "2", "reproduce-paper", "--configfile", str(SMOKE)], smoke_run
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "Nothing to be done" in proc.stdout + proc.stderr, proc.stdout[-3000:]
+    # one more gamma0 in fig01 (mu = 0.01, 0): two shear + two moduli jobs, no compression
+    cfg = yaml.safe_load(SMOKE.read_text())
+    cfg["figures"]["fig01"]["runs"][0]["gamma0"] = [1.0e-6, 1.0e-3, 1.0e-2]
+    changed = tmp_path / "changed.yaml"
+    changed.write_text(yaml.safe_dump(cfg))
+    proc = snakemake(
+        ["-n", "--cores", "2", "reproduce-paper", "--configfile", str(changed), "--quiet", "rules"],
+        smoke_run,
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    jobs = job_table(proc.stdout + proc.stderr)
+    assert jobs.get("shear") == 2 and jobs.get("moduli") == 2, jobs
+    assert "compress" not in jobs and "prepare" not in jobs and "phi_c" not in jobs, jobs
+
+
+@pytest.mark.slow
+def test_snakemake_html_report(smoke_run):
+    proc = snakemake(["--report", "report.html", "--configfile", str(SMOKE)], smoke_run)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert (smoke_run / "report.html").stat().st_size > 10_000
