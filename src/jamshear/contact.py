@@ -101,8 +101,9 @@ def contact_force(
     Returns ``(touching, fx, fy, torque_i, torque_j, delta_kept, xi, ft_times_vt, sliding)``.
     When the disks do not touch (xi < 0) every force is 0 and ``delta_kept = 0``
     (the history is reset when a contact opens). While sticking, the caller advances
-    the history by dt v_t at the half step (see the module docstring). ``ft_times_vt`` is the power of the
-    tangential force on the relative sliding motion (> 0 flags the paper-rule trap).
+    the history by dt v_t at the half step (see the module docstring).
+    ``ft_times_vt`` is the power of the tangential force on the relative sliding
+    motion (> 0 flags the paper-rule trap).
     """
     r2 = dx * dx + dy * dy
     dij = 0.5 * (di + dj)
