@@ -19,6 +19,20 @@ from .simulation import Oscillation, Simulation
 from .state import State, bidisperse_diameters, box_length_for
 
 
+def machine_description() -> str:
+    """CPU model and core count, for quoting benchmark figures."""
+    model = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    model = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    return f"{model}, {os.cpu_count()} cpus"
+
+
 def make_packing(n: int, phi: float, mu: float, seed: int = 1, relax_steps: int = 3000) -> State:
     """A dense random packing at phi: random positions, relaxed by the dynamics."""
     diam = bidisperse_diameters(n)
@@ -66,6 +80,6 @@ def run_benchmark(
         "Z": z,
         "rebuilds_during_timing": sim.rebuilds - reb0,
         "prepare_s": t_prep,
-        "machine": f"{platform.machine()} {platform.processor() or ''} {os.cpu_count()} cpus".strip(),
+        "machine": machine_description(),
         "numba_threads": int(os.environ.get("NUMBA_NUM_THREADS", "0") or 0),
     }
