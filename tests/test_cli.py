@@ -199,7 +199,22 @@ def test_bad_input_gives_one_error_line_and_no_output(
     "opt, argv",
     [
         # --phi is no option of compress (if taken for --phi-stop, 2 is out of range)
-        ("--phi", ["compress", "--in", "{init}", "--mu", "0.01", "--phi", "2", "--dphi", "0.01"]),
+        (
+            "--phi",
+            [
+                "compress",
+                "--in",
+                "{init}",
+                "--mu",
+                "0.01",
+                "--phi-stop",
+                "0.8",
+                "--phi",
+                "2",
+                "--dphi",
+                "0.01",
+            ],
+        ),
         # --gamma is no option of run (if taken for --gamma0, -1 is out of range)
         ("--gamma", ["run", "--in", "{init}", "--steps", "10", "--gamma", "-1", "--omega", "1"]),
     ],

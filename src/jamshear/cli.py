@@ -25,7 +25,12 @@ EXIT_PREEMPTED = 143
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse with one-line errors (no usage dump)."""
+    """argparse with one-line errors (no usage dump) and no abbreviated options
+    (``--phi`` must not silently mean ``--phi-stop``)."""
+
+    def __init__(self, *args: object, **kw: object) -> None:
+        kw.setdefault("allow_abbrev", False)
+        super().__init__(*args, **kw)  # type: ignore[arg-type]
 
     def error(self, message: str) -> None:  # type: ignore[override]
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")

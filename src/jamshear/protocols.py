@@ -379,6 +379,7 @@ def shear(
         periods=periods,
         samples_per_period=samples_per_period,
         T_start=T_start,
+        T_start_max_steps=T_start_max_steps,
         dt=dt,
         params=state.params.as_dict(),
         step=state.step,
@@ -414,6 +415,7 @@ def shear(
                     quiet,
                 )
         osc = Oscillation(gamma0, omega, sim.step, sim.strain)
+        sim.slide_gain = 0  # count the paper-rule trap during the shear only
         sim.attrs.update(
             shear_step0=osc.step0,
             shear_gamma_base=osc.gamma_base,

@@ -76,6 +76,11 @@ class Simulation:
         self.time = float(st.time)
         self.seed = int(st.seed)
         self.attrs = {k: v for k, v in st.attrs.items() if not k.startswith("_")}
+        # reference point of the time axis: carried through restarts in attrs
+        self._step0 = int(st.attrs.get("time_origin_step", st.step))
+        self._time0 = float(st.attrs.get("time_origin", st.time))
+        self.attrs["time_origin_step"] = self._step0
+        self.attrs["time_origin"] = self._time0
         self.slide_gain = int(st.attrs.get("n_slide_gain", 0) or 0)
         self.rebuilds = 0
         self.sc = np.zeros(K.SC_SIZE)
@@ -240,7 +245,9 @@ class Simulation:
         self.start, self.nbr_j, self.kx, self.ky, self.delta, self.inc = res
         done = int(status[K.ST_STEPS])
         self.step += done
-        self.time += done * self.dt
+        # time is a function of the step alone, so that however a run is cut into
+        # calls (restarts, sampling) the same step gives bit-identical times
+        self.time = self._time0 + (self.step - self._step0) * self.dt
         self.rebuilds += int(status[K.ST_REBUILDS])
         self.slide_gain += int(status[K.ST_SLIDE_GAIN])
         if status[K.ST_ERROR]:
