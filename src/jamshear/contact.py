@@ -117,13 +117,43 @@ def contact_force(
     else:  # coincident centres: any direction; keep it deterministic
         nx = 1.0
         ny = 0.0
+    xi = dij - r
+    fx, fy, t_i, t_j, delta_new, power, sliding = pair_force(
+        nx, ny, xi, dvx, dvy, wi, wj, di, dj, delta, k_n, k_t, eta_n, eta_t, mu, history
+    )
+    return True, fx, fy, t_i, t_j, delta_new, xi, power, sliding
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def pair_force(
+    nx: float,
+    ny: float,
+    xi: float,
+    dvx: float,
+    dvy: float,
+    wi: float,
+    wj: float,
+    di: float,
+    dj: float,
+    delta: float,
+    k_n: float,
+    k_t: float,
+    eta_n: float,
+    eta_t: float,
+    mu: float,
+    history: int,
+) -> tuple[float, float, float, float, float, float, bool]:
+    """The contact law for a touching pair with unit normal (nx, ny) and overlap xi >= 0.
+
+    Shared by :func:`contact_force` and the kernel (which computes the geometry once
+    per pair). Returns ``(fx, fy, torque_i, torque_j, delta_kept, ft_times_vt, sliding)``.
+    """
     tx = -ny
     ty = nx
-    xi = dij - r
     vn = dvx * nx + dvy * ny
     vt = dvx * tx + dvy * ty - 0.5 * (di * wi + dj * wj)
     f_el, fn = normal_force(xi, vn, k_n, eta_n)
     ft, delta_new, sliding = tangential_force(delta, vt, f_el, k_t, eta_t, mu, history)
     fx = fn * nx + ft * tx
     fy = fn * ny + ft * ty
-    return True, fx, fy, -0.5 * di * ft, -0.5 * dj * ft, delta_new, xi, ft * vt, sliding
+    return fx, fy, -0.5 * di * ft, -0.5 * dj * ft, delta_new, ft * vt, sliding

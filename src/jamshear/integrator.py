@@ -8,8 +8,8 @@ One call of :func:`advance` runs up to ``nsteps`` steps entirely in numba. Step 
    ``velocity_mode = 2`` (default) extrapolates the translational velocity,
    v(n) = v(n - 1/2) + dt/2 F(n-1)/m (second order: restitution within 0.1 % of
    exp(-pi) at dt = 0.002), and keeps w(n - 1/2): extrapolating the angular velocity
-   too (``velocity_mode = 1``) is unstable for the stiff rotational-tangential
-   dashpot of small disks (I = m d^2/8) and a dense mu = 1 packing never relaxes;
+   too was tried and is unstable for the stiff rotational-tangential dashpot of
+   small disks (I = m d^2/8): a dense mu = 1 packing never relaxes;
    relative velocities include the streaming part gdot(t_n) dy_ij;
 2. kick: p(n + 1/2) = p(n - 1/2) + dt [F(n) - gdot(t_n) p_y(n) x^] (SLLOD; p_y(n) is
    the mean of the two half steps), w(n + 1/2) = w(n - 1/2) + dt T(n) / I;
@@ -31,7 +31,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .contact import contact_force, stick_increment
+from .contact import pair_force
 from .neighbours import build_list, carry_history, wrap_positions
 
 # indices into the scalar array ``sc``
@@ -127,13 +127,26 @@ def advance(
             dmax = diam[i]
     inv_m = 1.0 / mass
     inv_i = 1.0 / inertia
-    # packed per-particle data gathered by the pair loop: x, y, vx, vy, w, d (one cache line)
-    pk = np.empty((n, 9))
+    # packed per-particle data gathered by the pair loop (64 bytes, one cache line):
+    # x, y, vx and vy estimated at t_n, w(n - 1/2), d, vx and vy at n - 1/2
+    pk = np.empty((n, 8))
     fk = np.zeros((n, 4))  # packed accumulators: fx, fy, torque
-    half = 0.5 * dt if velocity_mode >= 1 else 0.0
-    half_rot = 0.5 * dt if velocity_mode == 1 else 0.0
+    half = 0.5 * dt if velocity_mode == 2 else 0.0
     status[ST_STEPS] = 0
     status[ST_RELAXED] = 0
+    # pack once; afterwards the drift loop writes the next step's row for each particle
+    for i in range(n):
+        pk[i, 0] = pos[i, 0]
+        pk[i, 1] = pos[i, 1]
+        pk[i, 2] = vel[i, 0] + half * fprev[i, 0] * inv_m[i]
+        pk[i, 3] = vel[i, 1] + half * fprev[i, 1] * inv_m[i]
+        pk[i, 4] = angvel[i]
+        pk[i, 5] = diam[i]
+        pk[i, 6] = vel[i, 0]
+        pk[i, 7] = vel[i, 1]
+        fk[i, 0] = 0.0
+        fk[i, 1] = 0.0
+        fk[i, 2] = 0.0
     for s in range(nsteps):
         step = step_start + s
         if shear_on:
@@ -153,19 +166,6 @@ def advance(
         else:
             gdot_half = 0.0
         # velocity estimate at t_n for the dashpots
-        for i in range(n):
-            pk[i, 0] = pos[i, 0]
-            pk[i, 1] = pos[i, 1]
-            pk[i, 2] = vel[i, 0] + half * fprev[i, 0] * inv_m[i]
-            pk[i, 3] = vel[i, 1] + half * fprev[i, 1] * inv_m[i]
-            pk[i, 4] = angvel[i] + half_rot * tprev[i] * inv_i[i]
-            pk[i, 5] = diam[i]
-            pk[i, 6] = vel[i, 0]
-            pk[i, 7] = vel[i, 1]
-            pk[i, 8] = angvel[i]
-            fk[i, 0] = 0.0
-            fk[i, 1] = 0.0
-            fk[i, 2] = 0.0
         sig_c = 0.0
         pvir = 0.0
         u_el = 0.0
@@ -180,7 +180,6 @@ def advance(
             di = pk[i, 5]
             vhxi = pk[i, 6]
             vhyi = pk[i, 7]
-            whi = pk[i, 8]
             fxi = 0.0
             fyi = 0.0
             ti = 0.0
@@ -191,30 +190,27 @@ def advance(
                 dy = yi_ - pk[j, 1] + kyk * box
                 dj = pk[j, 5]
                 dij = 0.5 * (di + dj)
-                if dx * dx + dy * dy > dij * dij:
+                r2 = dx * dx + dy * dy
+                if r2 > dij * dij:
                     delta[k] = 0.0
                     inc[k] = 0
                     continue
-                dvx = vxi - pk[j, 2] + gdot * dy
-                dvy = vyi - pk[j, 3]
-                flag = inc[k]
+                r = math.sqrt(r2)
+                inv_r = 1.0 / r if r > 0.0 else 0.0
+                nx = dx * inv_r if r > 0.0 else 1.0
+                ny = dy * inv_r
                 d0 = delta[k]
-                if flag == 1:  # touching and sticking at the last evaluation: leapfrog step
-                    d0 += dt * stick_increment(
-                        dx,
-                        dy,
-                        vhxi - pk[j, 6] + gdot_half * dy,
-                        vhyi - pk[j, 7],
-                        whi,
-                        pk[j, 8],
-                        di,
-                        dj,
-                    )
-                touching, fx, fy, t_i, t_j, dnew, xi, pw, sliding = contact_force(
-                    dx,
-                    dy,
-                    dvx,
-                    dvy,
+                if inc[k] == 1:  # touching and sticking at the last evaluation: leapfrog step
+                    dvhx = vhxi - pk[j, 6] + gdot_half * dy
+                    dvhy = vhyi - pk[j, 7]
+                    d0 += dt * (-dvhx * ny + dvhy * nx - 0.5 * (di * wi + dj * pk[j, 4]))
+                xi = dij - r
+                fx, fy, t_i, t_j, dnew, pw, sliding = pair_force(
+                    nx,
+                    ny,
+                    xi,
+                    vxi - pk[j, 2] + gdot * dy,
+                    vyi - pk[j, 3],
                     wi,
                     pk[j, 4],
                     di,
@@ -291,6 +287,17 @@ def advance(
             fprev[i, 0] = fk[i, 0]
             fprev[i, 1] = fk[i, 1]
             tprev[i] = fk[i, 2]
+            # next step's packed row (velocity estimate for t_{n+1})
+            pk[i, 0] = pos[i, 0]
+            pk[i, 1] = pos[i, 1]
+            pk[i, 2] = vx1 + half * fk[i, 0] * inv_m[i]
+            pk[i, 3] = vy1 + half * fk[i, 1] * inv_m[i]
+            pk[i, 4] = w1
+            pk[i, 6] = vx1
+            pk[i, 7] = vy1
+            fk[i, 0] = 0.0
+            fk[i, 1] = 0.0
+            fk[i, 2] = 0.0
         sc[SC_STRAIN] = gamma_np1
         sc[SC_TV] += abs(dgamma)
         temp = ke / n
@@ -313,6 +320,9 @@ def advance(
         if 2.0 * dmx + sc[SC_TV] * (dmax + 2.0 * dmx) >= skin:
             shift1 = gamma_np1 * box
             wrap_positions(pos, box, shift1)
+            for i in range(n):
+                pk[i, 0] = pos[i, 0]
+                pk[i, 1] = pos[i, 1]
             start_n, nbr_n, kx_n, ky_n = build_list(pos, diam, box, shift1, skin)
             delta, inc = carry_history(start, nbr_j, delta, inc, start_n, nbr_n)
             start = start_n

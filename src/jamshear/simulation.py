@@ -62,6 +62,10 @@ class Simulation:
         st = state.copy()
         self.params: ContactParams = st.params
         self.dt = float(st.dt)
+        if velocity_mode not in (0, 2):
+            raise JamshearError(
+                f"velocity_mode={velocity_mode!r} is not allowed: 0 (half-step) or 2 (extrapolated)"
+            )
         self.velocity_mode = int(velocity_mode)
         self.max_step_displacement = float(max_step_displacement)
         self.pos = st.position
