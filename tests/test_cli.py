@@ -1,4 +1,4 @@
-"""The ``jamshear`` command line (docs/CONTRACTS.md section 4), mostly run as subprocesses.
+"""The ``jamshear`` command line (docs/schema.md section 4), mostly run as subprocesses.
 
 * Invalid arguments and bad inputs give one clear error line, a non-zero exit, and
   leave no output (nor a stray temporary file) behind; a failed command leaves an

@@ -77,6 +77,15 @@ def _sh(cmd: str, timeout: int = 30) -> str:
     return out.stdout + out.stderr
 
 
+def rule_logs(workdir: Path, run_output: str, limit: int = 8) -> str:
+    """Tails of the logs of the failed jobs named in a Snakemake output."""
+    names = list(dict.fromkeys(re.findall(r"log: (\S+) \(check log file", run_output)))
+    parts = []
+    for name in names[:limit]:
+        parts += [f"===== rule log {name} =====", _tail(workdir / name, 40)]
+    return "\n".join(parts)
+
+
 def slurm_diagnostics(workdir: Path | None = None) -> str:
     """Everything worth reading when a run through SLURM went wrong."""
     parts = ["===== sacct (all jobs) =====",
@@ -259,6 +268,7 @@ def test_profile_runs_trivial_workflow(local_slurm, tmp_path):
     )
     if rc != 0:
         print(output[-20000:])
+        print(rule_logs(tmp_path, output))
         print(slurm_diagnostics(tmp_path))
     assert rc == 0, f"snakemake through SLURM failed (rc={rc}); logs printed above"
 
@@ -361,6 +371,7 @@ def test_smoke_pipeline_through_slurm_matches_local_run(local_slurm, tmp_path):
     )
     if rc != 0:
         print(output[-30000:])
+        print(rule_logs(slurm_dir, output))
         print(slurm_diagnostics(slurm_dir))
     assert rc == 0, f"smoke pipeline through SLURM failed (rc={rc}); logs printed above"
     states = _slurm_job_states(output)
@@ -377,6 +388,7 @@ def test_smoke_pipeline_through_slurm_matches_local_run(local_slurm, tmp_path):
     rc, local_output = run_snakemake(["--cores", "2", *target], local_dir, "snakemake-local.log")
     if rc != 0:
         print(local_output[-30000:])
+        print(rule_logs(local_dir, local_output))
     assert rc == 0, f"local smoke run failed (rc={rc})"
 
     for product in ("results/dataset.nc", "results/loops.nc"):

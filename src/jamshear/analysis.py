@@ -1,6 +1,6 @@
 """Analysis of the storage modulus: phi_c(mu), G_lin, the scaling law, Q, exponents.
 
-This module turns the aggregated dataset (``docs/CONTRACTS.md`` section 5: one
+This module turns the aggregated dataset (``docs/schema.md`` section 5: one
 ``run`` dimension with coordinates ``mu, phi, gamma0, omega, seed``) into the numbers
 the paper reports (section 6 outputs ``phi_c.csv`` and ``exponents.json``):
 
@@ -59,7 +59,7 @@ __all__ = [
     "write_phi_c_csv",
 ]
 
-#: columns of ``phi_c.csv`` (CONTRACTS.md section 6)
+#: columns of ``phi_c.csv`` (schema.md section 6)
 PHI_C_COLUMNS = ("mu", "seed", "phi_c", "phi_c_err")
 
 #: the paper's values (Eq. 20, App. E, Fig. 9 inset, Fig. 14), written into exponents.json

@@ -1,4 +1,4 @@
-"""Aggregation of shear-run files into the xarray dataset of docs/CONTRACTS.md section 5.
+"""Aggregation of shear-run files into the xarray dataset of docs/schema.md section 5.
 
 * :func:`aggregate` -- run files -> ``results/dataset.nc`` (one ``run`` dimension plus
   ``period``) and optionally the stress-strain loops -> ``results/loops.nc``

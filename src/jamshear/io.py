@@ -1,4 +1,4 @@
-"""HDF5 state, compression and run files (docs/CONTRACTS.md sections 1-3).
+"""HDF5 state, compression and run files (docs/schema.md sections 1-3).
 
 Every writer goes through :func:`jamshear.provenance.atomic_path`, so a file at its
 final name is always complete: a crash or an exception leaves the previous file (or
