@@ -6,9 +6,11 @@
 # Reductions with respect to the paper (and why they are safe):
 #   N = 1000 (paper 4000): the paper checked N-independence for N >= 4000; N = 1000
 #     keeps the qualitative picture (PHYSICS.md quotes N = 1000 reference values).
-#   omega = 1e-3 (paper 1e-4): App. A / Fig. 10: G does not depend on omega for
-#     omega tau < 1e-2; G'' ~ omega is shown by the omega sweep (Figs. 10-11), which
-#     keeps omega down to the paper's 1e-4.
+#   omega = 2e-3 (paper 1e-4): App. A / Fig. 10: G does not depend on omega for
+#     omega tau < 1e-2 (checked by tests/test_physics.py and by Fig. 10 of this run);
+#     G'' ~ omega is shown by the omega sweep (Figs. 10-11), which keeps omega from the
+#     paper's 1e-4 to 1e-1. (1e-3 was the first choice; at the measured engine speed,
+#     ~100 ns per particle-step on the 2-core machine, it does not fit in 60 min.)
 #   dphi = 1e-3 (paper 1e-4): the compression costs ~1/dphi relaxations, so 10x
 #     fewer; phi_c is then known to 1e-3 instead of 1e-4, the phi grids below are
 #     multiples of 1e-3, and the smallest phi - phi_c offsets of Figs. 5 and 9-11
@@ -38,7 +40,7 @@ compression:
   save_phi: []
 
 shear:
-  omega: 1.0e-3
+  omega: 2.0e-3        # App. A: G is flat in omega below 1e-2 (see the header)
   periods: 2            # the first loading differs from the steady loop
   measure_period: null  # null = the last period
   samples_per_period: 500
@@ -51,8 +53,8 @@ phi_c:
   seeds: null           # = all seeds
   scan: {start: 0.834, stop: 0.848, step: 0.002}     # mu <= 0.01 (phi_c ~ 0.84)
   windows:              # phi_c decreases with mu (Fig. 17); guesses to be tuned
-    - {mu: [0.05, 0.1], start: 0.824, stop: 0.844, step: 0.002}
-    - {mu: [0.3, 1.0], start: 0.792, stop: 0.837, step: 0.003}
+    - {mu: [0.05, 0.1], start: 0.826, stop: 0.842, step: 0.002}
+    - {mu: [0.3, 1.0], start: 0.795, stop: 0.83, step: 0.005}
   on_missing: error
 
 analysis:
@@ -78,7 +80,7 @@ figures:
     description: G vs phi at mu = 1e-2
     runs:
       - mu: [0.01]
-        phi: &phi_grid [0.836, 0.84, 0.844, 0.85, 0.86, 0.87, 0.89]
+        phi: &phi_grid [0.836, 0.84, 0.844, 0.85, 0.86, 0.87]
         gamma0: [1.0e-6, 1.0e-5, 1.0e-4, 1.0e-3]
   fig04:
     description: G vs phi at mu = 1e-5
@@ -91,7 +93,7 @@ figures:
     runs:
       - mu: [0.01, 0.1, 1.0]
         phi_offset: [0.002, 0.01, 0.03]
-        gamma0: [1.0e-7, 1.0e-6, 1.0e-5, 1.0e-4, 1.0e-3]
+        gamma0: [1.0e-6, 1.0e-5, 1.0e-4, 1.0e-3]
   fig06:
     description: G0(mu) from the phi_c scan (mu = 0 is the open circle)
     phi_c_mu: &pc_mu [0.0, 0.01, 0.1, 1.0]
@@ -112,7 +114,7 @@ figures:
     runs:
       - &omega_sweep
         mu: [1.0]
-        phi_offset: [0.001, 0.003, 0.03]
+        phi_offset: [0.003, 0.03]
         gamma0: [1.0e-7]
         omega: [1.0e-4, 1.0e-3, 1.0e-2, 1.0e-1]
   fig11:
@@ -124,7 +126,7 @@ figures:
     runs:
       - mu: [0.007, 0.004, 0.001, 1.0e-4, 1.0e-5, 0.0]
         phi: [0.845]
-        gamma0: &g_q [1.0e-7, 1.0e-6, 1.0e-5, 3.0e-5, 1.0e-4, 3.0e-4, 1.0e-3, 3.0e-3, 1.0e-2]
+        gamma0: &g_q [1.0e-6, 1.0e-5, 3.0e-5, 1.0e-4, 3.0e-4, 1.0e-3, 1.0e-2]
   fig13:
     description: Q vs gamma0 at phi = 0.845 (runs of fig12)
     runs:
@@ -147,10 +149,10 @@ figures:
     description: phi_c(mu)
     phi_c_mu: *pc_mu
 
-cost:
-  ns_per_particle_step: 40.0
-  engine_start_s: 3.0
+cost:                   # measured on the 2-core dev machine (README, Run time)
+  ns_per_particle_step: 100.0
+  engine_start_s: 2.0
   job_s: 1.5
-  prepare_steps: 20000
-  relax_steps: 1000
+  prepare_steps: 700000  # cooling of the random gas at phi_init (Haff's law)
+  relax_steps: 4000      # mean relaxation per compression step at N = 1000
   runtime_factor: 3.0

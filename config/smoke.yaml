@@ -36,7 +36,7 @@ phi_c:
   omega: null
   mu: []
   seeds: null
-  scan: {start: 0.8, stop: 0.86, step: 0.02}
+  scan: {start: 0.82, stop: 0.88, step: 0.02}
   windows:
     - {mu: [0.1], start: 0.78, stop: 0.84, step: 0.02}
   on_missing: skip      # N = 64 may not jam inside the window: skip, do not fail

@@ -474,9 +474,22 @@ def cmd_moduli(a: argparse.Namespace) -> None:
             lines = [",".join(cols)] + [",".join(repr(r[c]) for c in cols) for r in rows]
             tmp.write_text("\n".join(lines) + "\n")
         elif out.suffix == ".json":
-            tmp.write_text(json.dumps(doc, indent=1, default=_json_default, allow_nan=False))
+            tmp.write_text(
+                json.dumps(_finite(doc), indent=1, default=_json_default, allow_nan=False)
+            )
         else:
             raise JamshearError(f"--out {a.out}: unknown format, use .json or .csv")
+
+
+def _finite(o: object) -> object:
+    """NaN/inf -> None (JSON null), recursively: e.g. Z of a packing that is all rattlers."""
+    if isinstance(o, float) and not math.isfinite(o):
+        return None
+    if isinstance(o, dict):
+        return {k: _finite(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [_finite(v) for v in o]
+    return o
 
 
 def _json_default(o: object) -> object:
