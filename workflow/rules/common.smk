@@ -86,23 +86,29 @@ def minutes(rule, steps=0):
     return max(5, int(s * config["cost"]["runtime_factor"] / 60.0) + 1)
 
 
-#: runtime resources (minutes): the longest job of the rule (static values keep the DAG
-#: of a paper-scale config fast to build)
-SHEAR_MINUTES = minutes(
-    "shear",
-    max(
-        [sweep.shear_steps(config, k.omega) for k in FIXED]
-        + [sweep.shear_steps(config, k.omega) for k in sweep.relative_runs(config)],
-        default=0,
-    ),
-)
-COMPRESS_MINUTES = minutes(
-    "compress",
-    max(
-        [sweep.compress_steps(config, mu) for _, mu in sweep.compressions(config)],
-        default=0,
-    ),
-)
+def shear_runtime(wildcards, attempt):
+    """runtime (minutes) of one shear job from its own size (N x steps); a retry
+    (attempt 2, 3, after a walltime kill) asks for proportionally more."""
+    return minutes("shear", sweep.shear_steps(config, float(wildcards.omega))) * attempt
+
+
+def shear_mem_mb(wildcards, attempt):
+    """memory (MB) of one shear job: interpreter + numba (~500 MB), the per-step stress
+    series (8 bytes a step, twice while the run file is written), ~1 kB a particle."""
+    steps = sweep.shear_steps(config, float(wildcards.omega))
+    return int((500 + 16 * steps / 2**20 + config["system"]["N"] / 1000) * attempt)
+
+
+def compress_runtime(wildcards, attempt):
+    """runtime (minutes) of one compression, from N x its relaxation steps."""
+    return (
+        minutes("compress", sweep.compress_steps(config, float(wildcards.mu))) * attempt
+    )
+
+
+def compress_mem_mb(wildcards, attempt):
+    """memory (MB) of one compression: states are streamed to the file one by one."""
+    return int((600 + 2 * config["system"]["N"] / 1000) * attempt)
 
 
 def compress_args(wildcards):

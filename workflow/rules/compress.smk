@@ -17,8 +17,8 @@ rule compress:
         "../envs/jamshear.yaml"
     threads: 1
     resources:
-        runtime=COMPRESS_MINUTES,
-        mem_mb=4000,
+        runtime=compress_runtime,
+        mem_mb=compress_mem_mb,
     params:
         dphi=canon(config["compression"]["dphi"]),
         T_th=canon(config["system"]["T_th"]),

@@ -17,8 +17,8 @@ rule shear:
         "../envs/jamshear.yaml"
     threads: 1
     resources:
-        runtime=SHEAR_MINUTES,
-        mem_mb=2000,
+        runtime=shear_runtime,
+        mem_mb=shear_mem_mb,
     params:
         periods=config["shear"]["periods"],
         samples=config["shear"]["samples_per_period"],
