@@ -11,7 +11,7 @@ rerun-triggers:          # the defaults, spelled out: a changed param/code/input
   - input
   - software-env
   - code
-keep-going: false
+keep-going: true      # independent jobs go on when one fails (as on a cluster)
 show-failed-logs: true
-latency-wait: 5
+latency-wait: 60      # harmless locally; cluster file systems need it
 printshellcmds: false

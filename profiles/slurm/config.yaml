@@ -5,15 +5,16 @@
 # Run it on a login/submit node. Docs: docs/slurm.md.
 #
 # ACCOUNT AND PARTITION: not set here on purpose. Either uncomment the two lines
-# under `default-resources` below, or pass them on the command line, e.g.
-#   snakemake --profile profiles/slurm --default-resources slurm_account=myproj \
-#       slurm_partition=compute ...
-# (a --default-resources on the command line replaces the whole list below, so
-# repeat the runtime/mem_mb entries if you do that), or set SBATCH_ACCOUNT /
-# SBATCH_PARTITION in your environment (sbatch reads them). Without an account the
-# plugin guesses one from your recent jobs (sacct) and otherwise submits without.
+# under `default-resources` below, or pass them on the command line:
+#   snakemake --profile profiles/slurm reproduce-paper --configfile config/paper.yaml \
+#       --default-resources slurm_account=myproj slurm_partition=compute \
+#       "runtime=30*attempt" "mem_mb=2000*attempt"
+# (a --default-resources on the command line replaces the whole list below, hence
+# the repeated runtime/mem_mb). Without an account the plugin guesses one from your
+# recent jobs (sacct), else submits without -A; without a partition it uses the
+# cluster's default partition (the one `sinfo` marks with *).
 #
-# RESOURCES: runtime (minutes) and mem_mb of the compute rules (prepare, compress,
+# RESOURCES: runtime (minutes) and mem_mb of the big compute rules (compress,
 # shear) are derived from each run's size, N particles x MD steps, by the rules
 # themselves (see docs/slurm.md "How resources are derived"); they grow with
 # `attempt`, so a job that hit its time or memory limit is retried with more.

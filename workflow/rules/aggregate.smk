@@ -28,6 +28,7 @@ rule aggregate_scan:
         side("logs", P["dataset_scan"]),
     benchmark:
         side("benchmarks", P["dataset_scan"])
+    localrule: True
     resources:
         runtime=30,
         mem_mb=4000,
@@ -52,6 +53,7 @@ rule aggregate:
         side("logs", P["dataset"]),
     benchmark:
         side("benchmarks", P["dataset"])
+    localrule: True
     resources:
         runtime=60,
         mem_mb=8000,

@@ -16,6 +16,7 @@ checkpoint phi_c:
         side("logs", P["phi_c"]),
     benchmark:
         side("benchmarks", P["phi_c"])
+    localrule: True
     conda:
         "../envs/jamshear.yaml"
     resources:
@@ -37,6 +38,7 @@ rule analyze:
         side("logs", P["exponents"]),
     benchmark:
         side("benchmarks", P["exponents"])
+    localrule: True
     conda:
         "../envs/jamshear.yaml"
     resources:

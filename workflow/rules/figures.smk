@@ -20,6 +20,7 @@ for _fig in sweep.FIGURES:
             side("logs", P["figure_png"].format(fig=_fig)),
         benchmark:
             side("benchmarks", P["figure_png"].format(fig=_fig))
+        localrule: True
         conda:
             "../envs/jamshear.yaml"
         resources:
@@ -45,6 +46,7 @@ rule report:
         side("logs", P["report"]),
     benchmark:
         side("benchmarks", P["report"])
+    localrule: True
     conda:
         "../envs/jamshear.yaml"
     resources:

@@ -12,8 +12,9 @@ rule prepare:
         "../envs/jamshear.yaml"
     threads: 1
     resources:
-        runtime=minutes("prepare", config["cost"]["prepare_steps"]),
-        mem_mb=2000,
+        runtime=lambda wc, attempt: minutes("prepare", config["cost"]["prepare_steps"])
+        * attempt,
+        mem_mb=lambda wc, attempt: 1000 * attempt,
     params:
         n=config["system"]["N"],
         phi_init=canon(config["system"]["phi_init"]),
