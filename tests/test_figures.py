@@ -545,3 +545,13 @@ def test_project_config_parses():
         for key in ("mu", "phi", "gamma0", "phi_offset", "omega"):
             if fc.get(key) is not None:
                 assert all(isinstance(float(v), float) for v in fc[key]), (n, key)
+
+
+def test_unconstrained_fit_is_not_a_match():
+    """A fitted value with an error larger than itself agrees with anything: not tested."""
+    from jamshear.report import compare_value
+
+    verdict, _ = compare_value(7.68, 3.6e5, 1.0, 0.02)
+    assert verdict.startswith("not tested")
+    assert compare_value(1.01, 0.01, 1.0, 0.02)[0] == "holds"
+    assert compare_value(1.5, 0.01, 1.0, 0.02)[0] == "does not hold"

@@ -15,6 +15,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 import xarray as xr
 import yaml
@@ -131,6 +132,13 @@ def test_dataset_and_loops(smoke_run):
         assert "git_commit" in raw.attrs
     ds = dataset.open_dataset(r / "dataset.nc")
     assert ds.sizes["run"] >= len(sweep.fixed_runs(cfg))
+    # every run file the pipeline made is in the dataset, the runs placed relative to
+    # phi_c (after the checkpoint) included
+    run_files = sorted((r / "sim").rglob("runs/**/*.h5"))
+    assert ds.sizes["run"] == len(run_files)
+    n_relative = len(sweep.resolve_relative(cfg, r / "analysis" / "phi_c.csv"))
+    if n_relative:
+        assert np.isfinite(ds.phi_offset.values).sum() >= n_relative
     assert ds.sel(mu=0.01, phi=0.87).sizes["run"] >= 1
     assert set(ds.N.values.tolist()) == {64}
     loops = dataset.open_loops(r / "loops.nc")

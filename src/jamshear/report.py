@@ -122,10 +122,17 @@ def compare_value(
     """Verdict for a number with errors: holds if |ours - paper| <= n_sigma * sigma_c.
 
     Returns (verdict, distance in units of sigma_c). A NaN ``ours`` is "not tested";
-    NaN errors count as 0; with sigma_c = 0 only exact equality holds.
+    so is a value whose own error is larger than the value (or than the paper's
+    value): such a fit did not constrain the parameter, and agreeing "within 2 sigma"
+    would be vacuous. Other NaN errors count as 0; with sigma_c = 0 only exact
+    equality holds.
     """
     if ours is None or not math.isfinite(ours):
         return not_tested("no value in the analysis output"), math.nan
+    if ours_err is not None and math.isfinite(ours_err) and ours_err > max(
+        abs(ours), abs(paper)
+    ):
+        return not_tested(f"the fit does not constrain it (stderr {ours_err:.2g})"), math.nan
     oe = ours_err if ours_err is not None and math.isfinite(ours_err) else 0.0
     pe = paper_err if paper_err is not None and math.isfinite(paper_err) else 0.0
     sc = math.hypot(oe, pe)

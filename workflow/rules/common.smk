@@ -149,8 +149,10 @@ def aggregate_job(input, output, params, log):
     from jamshear.dataset import aggregate
 
     phi_c = input.get("phi_c") or None
+    # the fixed runs and, after the phi_c checkpoint, the runs placed relative to phi_c
+    runs = list(input.runs) + list(input.get("relative", []))
     aggregate(
-        list(input.runs),
+        runs,
         output.dataset,
         loops_out=output.get("loops"),
         loop_keys=params.loop_keys,
@@ -158,7 +160,7 @@ def aggregate_job(input, output, params, log):
         phi_c_csv=phi_c[0] if isinstance(phi_c, list) else phi_c,
     )
     Path(log[0]).write_text(
-        f"aggregated {len(input.runs)} runs into {output.dataset}\n", encoding="utf-8"
+        f"aggregated {len(runs)} runs into {output.dataset}\n", encoding="utf-8"
     )
 
 
