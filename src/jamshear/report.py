@@ -601,6 +601,12 @@ def _claims_omega(ds, an: AnalysisData, config: dict) -> list[Claim]:
     g0 = fc.get("gamma0", [1e-7])
     g0 = float(g0[0] if isinstance(g0, list) else g0)
     base = _sel(ds, mu=mu, gamma0=g0)
+    # one sample at a time: other seeds' runs at the same phi - phi_c (the phi_c scan)
+    # are different packings and must not be mixed into the omega comparison
+    seeds = fc.get("seeds") or config.get("figure_seeds")
+    if seeds and _n(base) and "seed" in base.variables:
+        keep = np.isin(np.asarray(base["seed"].values), np.asarray(seeds, dtype=np.int64))
+        base = base.isel(run=np.flatnonzero(keep))
     offs = fc.get("phi_offset")
     o = _offsets(base, an)
     if offs is None:
