@@ -319,9 +319,7 @@ class _Checker:
                     f"contains {what} (first at index {_fmt_shape(idx)}: {_attr_in(arr[idx])!r})",
                 )
         elif kind == "u" and arr.size and (arr.min() < 0 or arr.max() > 3):
-            raise self.field_error(
-                name, "values must be 0..3 (bit 0: in contact, bit 1: sliding)"
-            )
+            raise self.field_error(name, "values must be 0..3 (bit 0: in contact, bit 1: sliding)")
         return np.ascontiguousarray(arr, dtype=_KIND_DTYPE[kind])
 
     @staticmethod

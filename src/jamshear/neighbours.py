@@ -246,12 +246,18 @@ def pairs_from_csr(start: np.ndarray, nbr_j: np.ndarray) -> np.ndarray:
 
 
 def csr_from_pairs(pairs: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """(start, nbr_j) from an (M, 2) pair table sorted by (i, j)."""
+    """(start, nbr_j) from an (M, 2) pair table, which must be sorted by (i, j) with
+    0 <= i < j < N and no duplicates (the order :func:`build_list` produces)."""
+    from .errors import JamshearError
+
     pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
-    order = np.lexsort((pairs[:, 1], pairs[:, 0]))
-    if not np.array_equal(order, np.arange(pairs.shape[0])):
-        raise ValueError("neighbour pairs must be sorted by (i, j)")
-    counts = np.bincount(pairs[:, 0], minlength=n) if pairs.size else np.zeros(n, np.int64)
+    if pairs.shape[0]:
+        di = np.diff(pairs[:, 0])
+        if np.any(di < 0) or np.any((di == 0) & (np.diff(pairs[:, 1]) <= 0)):
+            raise JamshearError("/neighbours/pairs must be sorted by (i, j) without duplicates")
+        if pairs.min() < 0 or pairs.max() >= n or np.any(pairs[:, 0] >= pairs[:, 1]):
+            raise JamshearError("/neighbours/pairs must hold indices 0 <= i < j < N")
+    counts = np.bincount(pairs[:, 0], minlength=n) if pairs.shape[0] else np.zeros(n, np.int64)
     start = np.zeros(n + 1, dtype=np.int64)
     np.cumsum(counts, out=start[1:])
-    return start, pairs[:, 1].copy()
+    return start, np.ascontiguousarray(pairs[:, 1])

@@ -129,9 +129,7 @@ def compare_value(
     """
     if ours is None or not math.isfinite(ours):
         return not_tested("no value in the analysis output"), math.nan
-    if ours_err is not None and math.isfinite(ours_err) and ours_err > max(
-        abs(ours), abs(paper)
-    ):
+    if ours_err is not None and math.isfinite(ours_err) and ours_err > max(abs(ours), abs(paper)):
         return not_tested(f"the fit does not constrain it (stderr {ours_err:.2g})"), math.nan
     oe = ours_err if ours_err is not None and math.isfinite(ours_err) else 0.0
     pe = paper_err if paper_err is not None and math.isfinite(paper_err) else 0.0

@@ -20,7 +20,13 @@ import numpy as np
 
 from . import integrator as K
 from .errors import BlowUpError, JamshearError
-from .neighbours import build_list, seed_history, wrap_positions
+from .neighbours import (
+    build_list,
+    csr_from_pairs,
+    pairs_from_csr,
+    seed_history,
+    wrap_positions,
+)
 from .params import ContactParams
 from .state import Neighbours, State
 
@@ -100,7 +106,7 @@ class Simulation:
                 f"exceed 2 (d_max + skin) = {2.0 * (float(np.max(self.diam)) + skin):.4g}"
             )
         if nb is not None and nb.skin == skin:
-            self.start, self.nbr_j = _csr(nb.pairs, st.n)
+            self.start, self.nbr_j = csr_from_pairs(nb.pairs, st.n)
             self.kx = np.ascontiguousarray(nb.image[:, 0], dtype=np.int64)
             self.ky = np.ascontiguousarray(nb.image[:, 1], dtype=np.int64)
             self.delta = np.ascontiguousarray(nb.tangential_displacement, dtype=np.float64)
@@ -333,7 +339,7 @@ class Simulation:
         attrs = dict(self.attrs)
         attrs["n_slide_gain"] = self.slide_gain
         nb = Neighbours(
-            pairs=_pairs(self.start, self.nbr_j),
+            pairs=pairs_from_csr(self.start, self.nbr_j),
             image=np.stack([self.kx, self.ky], axis=1).astype(np.int64),
             tangential_displacement=self.delta.copy(),
             in_contact=self.inc.copy(),
@@ -364,26 +370,3 @@ class Simulation:
 def _chunk_steps(n: int) -> int:
     """Steps per kernel call: about 1e8 / N (a second or two), for progress and signals."""
     return int(min(max(2e7 // max(n, 1), 200), 100_000))
-
-
-def _pairs(start: np.ndarray, nbr_j: np.ndarray) -> np.ndarray:
-    counts = np.diff(start)
-    i = np.repeat(np.arange(start.shape[0] - 1, dtype=np.int64), counts)
-    return np.stack([i, nbr_j.astype(np.int64)], axis=1)
-
-
-def _csr(pairs: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
-    pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
-    if pairs.shape[0] and (
-        np.any(np.diff(pairs[:, 0]) < 0)
-        or np.any((np.diff(pairs[:, 0]) == 0) & (np.diff(pairs[:, 1]) <= 0))
-    ):
-        raise JamshearError("/neighbours/pairs must be sorted by (i, j) without duplicates")
-    if pairs.shape[0] and (
-        pairs.min() < 0 or pairs.max() >= n or np.any(pairs[:, 0] >= pairs[:, 1])
-    ):
-        raise JamshearError("/neighbours/pairs must hold indices 0 <= i < j < N")
-    counts = np.bincount(pairs[:, 0], minlength=n) if pairs.shape[0] else np.zeros(n, np.int64)
-    start = np.zeros(n + 1, dtype=np.int64)
-    np.cumsum(counts, out=start[1:])
-    return start, np.ascontiguousarray(pairs[:, 1])
