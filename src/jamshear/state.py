@@ -8,6 +8,7 @@ velocity estimate), and the Verlet list with every pair's tangential history.
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass, field
 
@@ -134,37 +135,8 @@ class State:
         return float(np.sum(np.pi * self.diameter**2 / 4.0) / self.box_length**2)
 
     def copy(self) -> State:
-        """A deep copy (arrays copied)."""
-        nb = None
-        if self.neighbours is not None:
-            o = self.neighbours
-            nb = Neighbours(
-                o.pairs.copy(),
-                o.image.copy(),
-                o.tangential_displacement.copy(),
-                o.in_contact.copy(),
-                o.displacement.copy(),
-                o.strain_since_build,
-                o.skin,
-            )
-        return State(
-            position=self.position.copy(),
-            velocity=self.velocity.copy(),
-            angular_velocity=self.angular_velocity.copy(),
-            diameter=self.diameter.copy(),
-            mass=self.mass.copy(),
-            box_length=self.box_length,
-            params=self.params,
-            dt=self.dt,
-            strain=self.strain,
-            time=self.time,
-            step=self.step,
-            seed=self.seed,
-            force_prev=self.force_prev.copy(),
-            torque_prev=self.torque_prev.copy(),
-            neighbours=nb,
-            attrs=dict(self.attrs),
-        )
+        """A deep copy (every array and the neighbour list copied)."""
+        return copy.deepcopy(self)
 
     @classmethod
     def from_arrays(
