@@ -75,13 +75,15 @@ def test_paper_config_has_the_papers_parameters():
 def test_default_config_sizes_and_budget():
     cfg = sweep.load_config(CONFIGS["config"])
     assert cfg["system"]["N"] == 1000
-    assert cfg["shear"]["omega"] == 1e-3
+    assert cfg["shear"]["omega"] == 2e-3  # App. A allows it; 1e-3 does not fit 60 min
     assert cfg["shear"]["periods"] == 2
     assert cfg["compression"]["dphi"] == 1e-3
     assert 3 <= len(cfg["seeds"]) <= 4
-    # shear work (relative runs counted unresolved: an upper bound) within ~40 min on
-    # 2 cores at the assumed 40 ns / particle-step + 3 s start cost
-    est = sweep.estimate(cfg, 40.0)
+    # the whole run (relative runs counted unresolved: an upper bound) within 60 min on
+    # 2 cores at the engine speed measured on this machine (cost.ns_per_particle_step;
+    # the measured default run took 51.5 min)
+    est = sweep.estimate(cfg, cfg["cost"]["ns_per_particle_step"])
+    assert cfg["cost"]["ns_per_particle_step"] >= 90
     assert est["shear"] / 2 <= 42 / 60
     assert est["total"] / 2 <= 60 / 60
 
@@ -248,8 +250,12 @@ def test_snap_and_resolve_relative_runs():
     table[(1.0, 1)] = 0.8
     runs = sweep.resolve_relative(cfg, table)
     assert runs and all(k.phi in sweep.saved_phis(cfg, k.mu) for k in runs)
-    mu1 = {k.phi for k in runs if k.mu == 1.0 and k.gamma0 == 1e-7 and k.omega == 1e-3}
+    # fig09 at the default omega: phi_c + 0.001, 0.003, 0.01, 0.03
+    mu1 = {k.phi for k in runs if k.mu == 1.0 and k.gamma0 == 1e-7 and k.omega == 2e-3}
     assert {0.801, 0.803, 0.81, 0.83} <= mu1
+    # the omega sweep of figs. 10-11 (omega = 1e-3 among others): phi_c + 0.003, 0.03
+    sweep_w = {k.phi for k in runs if k.mu == 1.0 and k.gamma0 == 1e-7 and k.omega == 1e-3}
+    assert {0.803, 0.83} <= sweep_w
     n_all = len(sweep.all_runs(cfg, table))
     assert n_all <= len(sweep.fixed_runs(cfg)) + len(sweep.relative_runs(cfg))
     counts = sweep.job_counts(cfg, table)
@@ -410,7 +416,7 @@ def test_select_one_figure_from_the_command_line(tmp_path):
     cfg = raw("config")
     cfg["select"] = {"figures": ["fig03"]}
     c = sweep.load_config(cfg)
-    assert counts["shear"] == len(sweep.absolute_runs(c, "fig03")) == 28
+    assert counts["shear"] == len(sweep.absolute_runs(c, "fig03")) == 24  # 6 phi x 4 gamma0
     assert "phi_c" not in counts and "aggregate_scan" not in counts
 
 
