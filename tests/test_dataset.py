@@ -11,6 +11,7 @@ import xarray as xr
 
 from jamshear import dataset, io
 from jamshear.errors import JamshearError
+from jamshear.provenance import VOLATILE_ATTRS
 
 DOCUMENTED_VARS = {
     "G_storage",
@@ -130,6 +131,10 @@ def test_aggregate_is_deterministic_in_run_order(tmp_path, runs):
     dataset.aggregate(list(reversed(runs)), tmp_path / "y.nc")
     x = dataset.open_dataset(tmp_path / "x.nc")
     y = dataset.open_dataset(tmp_path / "y.nc")
+    # provenance time stamps differ when the two writes straddle a second
+    for d in (x, y):
+        for key in VOLATILE_ATTRS:
+            d.attrs.pop(key, None)
     xr.testing.assert_identical(x.drop_vars("run_file"), y.drop_vars("run_file"))
 
 
