@@ -9,13 +9,13 @@ Split in the spirit of LAMMPS's granular sub-models:
 * history rule:     "paper" (delta_t frozen while sliding, Eq. 7) or
                     "coulomb-truncate" (k_t |delta_t| = mu F_n^el while sliding)
 
-:func:`contact_force` is the whole law for one pair; the kernel inlines it and the
-tests call it directly. Time integration of the history (Eq. 7) is leapfrog, like the
-positions: the force at t_n uses delta(t_n); if the contact sticks, the integrator
-then advances delta(t_{n+1}) = delta(t_n) + dt v_t(t_{n+1/2}) with the half-step
-velocities (:func:`stick_increment`), at the start of the next force evaluation. A
-history updated with the velocity at t_n instead is not symplectic and pumps energy
-into the tangential springs.
+:func:`contact_force` is the whole law for one pair (the tests call it directly);
+the kernel computes the pair geometry once and calls the same :func:`pair_force`.
+Time integration of the history (Eq. 7) is leapfrog, like the positions: the force
+at t_n uses delta(t_n); if the contact sticks, the kernel then advances
+delta(t_{n+1}) = delta(t_n) + dt v_t(t_{n+1/2}) with the half-step velocities, at
+the start of the next force evaluation. A history updated with the velocity at t_n
+instead is not symplectic and pumps energy into the tangential springs.
 """
 
 from __future__ import annotations
@@ -61,17 +61,6 @@ def tangential_force(
     d_slide = -ft_slide / k_t if (history == HISTORY_TRUNCATE and k_t > 0.0) else delta
     delta_kept = delta if stick else d_slide
     return ft, delta_kept, not stick
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def stick_increment(
-    dx: float, dy: float, dvx: float, dvy: float, wi: float, wj: float, di: float, dj: float
-) -> float:
-    """v_t (Eq. 6) for separation (dx, dy) and relative velocity (dvx, dvy): the rate of delta_t."""
-    r = math.sqrt(dx * dx + dy * dy)
-    if r <= 0.0:
-        return 0.0
-    return (-dvx * dy + dvy * dx) / r - 0.5 * (di * wi + dj * wj)
 
 
 @njit(cache=True, inline="always", error_model="numpy")

@@ -229,15 +229,6 @@ def seed_history(
     return delta, inc
 
 
-def build_neighbours(
-    pos: np.ndarray, diam: np.ndarray, box: float, strain: float, skin: float
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Wrap ``pos`` in place and build the list (Python convenience wrapper)."""
-    shift = strain * box
-    wrap_positions(pos, box, shift)
-    return build_list(pos, diam, box, shift, skin)
-
-
 def pairs_from_csr(start: np.ndarray, nbr_j: np.ndarray) -> np.ndarray:
     """Expand CSR to an (M, 2) array of (i, j)."""
     counts = np.diff(start)

@@ -205,7 +205,7 @@ def compress(
             steps, ok, temp = sim.relax(T_th, relax_min_steps, max_relax_steps)
             if not ok:
                 unrelaxed += 1
-            obs = _last_observables(sim)
+            obs = sim.observables()  # P at the relaxed state (probe step on a copy)
             z, zraw, _ = sim.coordination()
             cols["phi"].append(phi)
             cols["pressure"].append(obs["pressure"])
@@ -229,11 +229,6 @@ def compress(
     if unrelaxed:
         log(f"warning: {unrelaxed} compression steps did not reach T < {T_th:g}", quiet)
     return log_cols
-
-
-def _last_observables(sim: Simulation) -> dict[str, float]:
-    """Pressure etc. from the step just taken (recomputed with a probe step on a copy)."""
-    return sim.observables()
 
 
 # ---------------------------------------------------------------------------- shear

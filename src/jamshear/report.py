@@ -598,13 +598,9 @@ def _claims_omega(ds, an: AnalysisData, config: dict) -> list[Claim]:
     mu = float(mu[0] if isinstance(mu, list) else mu)
     g0 = fc.get("gamma0", [1e-7])
     g0 = float(g0[0] if isinstance(g0, list) else g0)
-    base = _sel(ds, mu=mu, gamma0=g0)
-    # one sample at a time: other seeds' runs at the same phi - phi_c (the phi_c scan)
-    # are different packings and must not be mixed into the omega comparison
-    seeds = fc.get("seeds") or config.get("figure_seeds")
-    if seeds and _n(base) and "seed" in base.variables:
-        keep = np.isin(np.asarray(base["seed"].values), np.asarray(seeds, dtype=np.int64))
-        base = base.isel(run=np.flatnonzero(keep))
+    # one sample at a time (the figure's seeds): other seeds' runs at the same
+    # phi - phi_c (the phi_c scan) are different packings, not other frequencies
+    base = _sel(ds, mu=mu, gamma0=g0, seed=_cfg_seeds(fc))
     offs = fc.get("phi_offset")
     o = _offsets(base, an)
     if offs is None:
