@@ -432,4 +432,8 @@ def test_run_advances_the_step(packing: SimpleNamespace, jamshear_main, tmp_path
 def test_bench_prints_ns_per_particle_step(tmp_path: Path) -> None:
     r = ok(jamshear("bench", "--n", "256", "--steps", "50", "--repeats", "1", cwd=tmp_path))
     assert re.search(r"\d+(\.\d+)? ns/particle-step \(N=256\b", r.stdout), r.stdout
-    assert len(r.stdout.strip().splitlines()) == 1
+    lines = r.stdout.strip().splitlines()
+    assert len(lines) == 2, r.stdout
+    # the per-pass breakdown names every pass of a kernel step
+    for name in ("gather", "geometry", "contact_law", "scatter", "kick_drift", "post_kick"):
+        assert re.search(rf"\b{name} \d+\.\d", lines[1]), lines[1]

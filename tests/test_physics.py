@@ -285,6 +285,21 @@ def test_restart_mid_run_is_bit_identical(dense_state, tmp_path):
     assert np.array_equal(ta["sigma"], np.concatenate([tb1["sigma"], tb2["sigma"]]))
 
 
+def test_run_cut_into_calls_is_bit_identical(dense_state):
+    """A run split into calls of odd lengths (each call re-packs the kernel's rows from
+    the saved velocities and forces) equals one call, bit for bit, under shear."""
+    osc = Oscillation(gamma0=0.2, omega=0.05, step0=dense_state.step, gamma_base=dense_state.strain)
+    a = Simulation(dense_state)
+    ta = a.run(2000, shear=osc)
+    b = Simulation(dense_state)
+    parts = [b.run(k, shear=osc) for k in (1, 333, 17, 649, 1000)]
+    assert a.rebuilds > 0  # the split also crosses neighbour-list rebuilds
+    for name in ("pos", "vel", "angvel", "delta", "fprev", "tprev"):
+        assert np.array_equal(getattr(a, name), getattr(b, name)), name
+    for col in ("sigma", "pressure", "T"):
+        assert np.array_equal(ta[col], np.concatenate([p[col] for p in parts])), col
+
+
 def test_history_carried_across_rebuilds(dense_state):
     """Forcing list rebuilds (tiny skin) must not change the dynamics beyond round-off."""
     osc = Oscillation(

@@ -4,6 +4,10 @@ The packing is N random disks at phi, relaxed (overlaps removed by the dynamics)
 for ``relax_steps`` steps at friction mu, then sheared with gamma0 = 1e-4,
 omega = 1e-4 for ``steps`` steps on one thread. The first (JIT-compile) call is
 excluded; the figure is the best of ``repeats`` timed calls.
+
+:func:`pass_breakdown` times the kernel's passes one by one on the same state
+(gather, geometry, contact law, scatter, kick + drift, estimate + checks), to show
+where a step goes.
 """
 
 from __future__ import annotations
@@ -52,8 +56,10 @@ def run_benchmark(
     steps: int = 2000,
     repeats: int = 3,
     seed: int = 1,
+    passes: bool = True,
 ) -> dict[str, float]:
-    """Time the shear kernel; returns a dict with ns_per_particle_step and context."""
+    """Time the shear kernel; returns a dict with ns_per_particle_step and context
+    (and, if ``passes``, the per-pass breakdown of :func:`pass_breakdown`)."""
     t0 = time.perf_counter()
     st = make_packing(n, phi, mu, seed)
     t_prep = time.perf_counter() - t0
@@ -68,6 +74,7 @@ def run_benchmark(
         sim.advance(steps, shear=osc, out=out)
         best = min(best, time.perf_counter() - t)
     z, _, _ = sim.coordination()
+    per_pass = pass_breakdown(sim) if passes else {}
     return {
         "n": n,
         "phi": phi,
@@ -76,10 +83,106 @@ def run_benchmark(
         "ns_per_particle_step": best / (steps * n) * 1e9,
         "steps_per_s": steps / best,
         "pairs_in_list": int(sim.nbr_j.size),
-        "contacts": int(sim.inc.sum()),
+        "contacts": int(np.count_nonzero(sim.inc)),
         "Z": z,
         "rebuilds_during_timing": sim.rebuilds - reb0,
         "prepare_s": t_prep,
         "machine": machine_description(),
         "numba_threads": int(os.environ.get("NUMBA_NUM_THREADS", "0") or 0),
+        "passes_ns_per_particle": per_pass,
     }
+
+
+def pass_breakdown(sim: Simulation, repeats: int = 200) -> dict[str, float]:
+    """ns per particle of each pass of one kernel step, timed separately on copies of
+    the simulation's arrays (best of 3 x ``repeats`` calls from Python, so each figure
+    includes ~1 us of call overhead; at N = 4000 that is < 0.3 ns per particle)."""
+    from . import integrator as K
+
+    n = sim.n
+    box = float(sim.sc[K.SC_BOX])
+    p = sim.params
+    pi, pj, ox, oy, dij, code = K.flat_pairs(
+        sim.start, sim.nbr_j, sim.kx, sim.ky, sim.inc, sim.diam, box
+    )
+    m = pi.shape[0]
+    rad = 0.5 * sim.diam
+    pk = np.zeros(8 * n)
+    pk[0::8] = sim.pos[:, 0]
+    pk[1::8] = sim.pos[:, 1]
+    pk[2::8] = sim.vel[:, 0]
+    pk[3::8] = sim.vel[:, 1]
+    pk[4::8] = rad * sim.angvel
+    pk[5::8] = sim.diam
+    pk[6::8] = sim.vel[:, 0]
+    pk[7::8] = sim.vel[:, 1]
+    g = np.empty((7, m))
+    geo = np.empty((3, m))
+    fpair = np.empty((3, m))
+    red = np.zeros(8)
+    fk = np.zeros(4 * n)
+    delta = sim.delta.copy()
+    soa = [
+        np.ascontiguousarray(a)
+        for a in (sim.pos[:, 0], sim.pos[:, 1], sim.vel[:, 0], sim.vel[:, 1], sim.angvel)
+    ]
+    soa += [np.zeros(n), np.zeros(n)]
+    inv_m = 1.0 / sim.mass
+    inv_i = 1.0 / sim.inertia
+    lim2 = (0.1 * sim.diam) ** 2
+    fk_kick = np.zeros(4 * n)
+    pk_kick = pk.copy()
+    dt = sim.dt
+    shift = float(sim.strain) * box
+    cases = {
+        "gather": lambda: K.gather_pairs(pk, pi, pj, ox, oy, shift, box, g),
+        "geometry": lambda: K.geometry_pass(g, dij, geo),
+        "contact_law": lambda: K.contact_pass(
+            g,
+            geo,
+            delta,
+            code,
+            fpair,
+            1e-8,
+            1e-8,
+            dt,
+            p.k_n,
+            p.k_t,
+            p.eta_n,
+            p.eta_t,
+            p.mu,
+            p.history_code,
+            False,
+            red,
+        ),
+        "scatter": lambda: (fk.fill(0.0), K.scatter_pairs(fpair, pi, pj, fk)),
+        "kick_drift": lambda: K.kick_drift(
+            *soa,
+            fk_kick,
+            inv_m,
+            inv_i,
+            sim.mass,
+            sim.inertia,
+            rad,
+            pk_kick,
+            dt,
+            0.5 * dt,
+            1e-8,
+            1e-9,
+            red,
+        ),
+        "post_kick": lambda: K.post_kick(
+            soa[2], soa[3], fk_kick, inv_m, 0.5 * dt, pk_kick, soa[5], soa[6], lim2, dt
+        ),
+    }
+    out: dict[str, float] = {}
+    for name, fn in cases.items():
+        fn()
+        best = float("inf")
+        for _ in range(3):
+            t = time.perf_counter()
+            for _ in range(repeats):
+                fn()
+            best = min(best, time.perf_counter() - t)
+        out[name] = best / repeats / n * 1e9
+    return out

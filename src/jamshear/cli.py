@@ -515,6 +515,8 @@ def cmd_bench(a: argparse.Namespace) -> None:
         f"step, best of {a.repeats}, 1 thread, {r['machine']}; {r['pairs_in_list'] / r['n']:.2f} "
         f"list pairs and {r['contacts'] / r['n']:.2f} contacts per particle)"
     )
+    parts = ", ".join(f"{k} {v:.1f}" for k, v in r["passes_ns_per_particle"].items())
+    print(f"  per pass, ns/particle (timed separately): {parts}")
 
 
 def cmd_aggregate(a: argparse.Namespace) -> None:
@@ -592,7 +594,7 @@ def cmd_estimate(a: argparse.Namespace) -> None:
     if ns is None:
         from .bench import run_benchmark
 
-        ns = run_benchmark(1000, 0.87, 0.01, 500, 2)["ns_per_particle_step"]
+        ns = run_benchmark(1000, 0.87, 0.01, 500, 2, passes=False)["ns_per_particle_step"]
     print(format_estimate(cfg, ns))
 
 

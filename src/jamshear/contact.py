@@ -107,10 +107,11 @@ def contact_force(
         nx = 1.0
         ny = 0.0
     xi = dij - r
-    fx, fy, t_i, t_j, delta_new, power, sliding = pair_force(
-        nx, ny, xi, dvx, dvy, wi, wj, di, dj, delta, k_n, k_t, eta_n, eta_t, mu, history
+    w_roll = 0.5 * (di * wi + dj * wj)
+    fx, fy, ft, delta_new, power, sliding = pair_force(
+        nx, ny, xi, dvx, dvy, w_roll, delta, k_n, k_t, eta_n, eta_t, mu, history
     )
-    return True, fx, fy, t_i, t_j, delta_new, xi, power, sliding
+    return True, fx, fy, -0.5 * di * ft, -0.5 * dj * ft, delta_new, xi, power, sliding
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -120,10 +121,7 @@ def pair_force(
     xi: float,
     dvx: float,
     dvy: float,
-    wi: float,
-    wj: float,
-    di: float,
-    dj: float,
+    w_roll: float,
     delta: float,
     k_n: float,
     k_t: float,
@@ -131,18 +129,23 @@ def pair_force(
     eta_t: float,
     mu: float,
     history: int,
-) -> tuple[float, float, float, float, float, float, bool]:
+) -> tuple[float, float, float, float, float, bool]:
     """The contact law for a touching pair with unit normal (nx, ny) and overlap xi >= 0.
 
+    ``(dvx, dvy)`` is v_i - v_j (streaming part included) and
+    ``w_roll = (d_i w_i + d_j w_j) / 2`` the rotational part of the tangential
+    relative velocity, v_t = (v_i - v_j) . t_ij - w_roll with t_ij = (-n_y, n_x).
     Shared by :func:`contact_force` and the kernel (which computes the geometry once
-    per pair). Returns ``(fx, fy, torque_i, torque_j, delta_kept, ft_times_vt, sliding)``.
+    per pair and vectorises this call over the pair list, so it is branch-free).
+    Returns ``(fx, fy, F_t, delta_kept, F_t v_t, sliding)``; the torques are
+    ``-d_i F_t / 2`` on i and ``-d_j F_t / 2`` on j.
     """
     tx = -ny
     ty = nx
     vn = dvx * nx + dvy * ny
-    vt = dvx * tx + dvy * ty - 0.5 * (di * wi + dj * wj)
+    vt = dvx * tx + dvy * ty - w_roll
     f_el, fn = normal_force(xi, vn, k_n, eta_n)
     ft, delta_new, sliding = tangential_force(delta, vt, f_el, k_t, eta_t, mu, history)
     fx = fn * nx + ft * tx
     fy = fn * ny + ft * ty
-    return fx, fy, -0.5 * di * ft, -0.5 * dj * ft, delta_new, ft * vt, sliding
+    return fx, fy, ft, delta_new, ft * vt, sliding

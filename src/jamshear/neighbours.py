@@ -74,6 +74,7 @@ def build_list(
         if diam[i] > dmax:
             dmax = diam[i]
     rlist = dmax + skin
+    inv_box = 1.0 / box
     nc = int(math.floor(box / rlist))
     counts = np.zeros(n, dtype=np.int64)
     # pass 1 counts, pass 2 fills; identical traversal order in both
@@ -133,7 +134,7 @@ def build_list(
                             if j > i:
                                 dy = yi - pos[j, 1] + ky_img * box
                                 dx = xi - pos[j, 0] + ky_img * shift
-                                kx = -math.floor(dx / box + 0.5)
+                                kx = -math.floor(dx * inv_box + 0.5)
                                 dx += kx * box
                                 rc = 0.5 * (diam[i] + diam[j]) + skin
                                 if dx * dx + dy * dy < rc * rc:
