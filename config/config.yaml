@@ -10,7 +10,8 @@
 #     omega tau < 1e-2 (checked by tests/test_physics.py and by Fig. 10 of this run);
 #     G'' ~ omega is shown by the omega sweep (Figs. 10-11), which keeps omega from the
 #     paper's 1e-4 to 1e-1. (1e-3 was the first choice; at the measured engine speed,
-#     ~100 ns per particle-step on the 2-core machine, it does not fit in 60 min.)
+#     ~58 ns per particle-step on the 2-core machine, the cost model gives 0.88 h on
+#     2 cores with perfect packing, too close to 60 min; 2e-3 gives 0.59 h.)
 #   dphi = 1e-3 (paper 1e-4): the compression costs ~1/dphi relaxations, so 10x
 #     fewer; phi_c is then known to 1e-3 instead of 1e-4, the phi grids below are
 #     multiples of 1e-3, and the smallest phi - phi_c offsets of Figs. 5 and 9-11
@@ -150,9 +151,10 @@ figures:
     phi_c_mu: *pc_mu
 
 cost:                   # measured on the 2-core dev machine (README, Run time)
-  ns_per_particle_step: 100.0
+  ns_per_particle_step: 60.0
   engine_start_s: 2.0
   job_s: 1.5
-  prepare_steps: 700000  # cooling of the random gas at phi_init (Haff's law)
+  prepare_steps: 2700000  # cooling of the random gas at phi_init (Haff's law); seeds
+                          # 1-3 took 2.2e6, 2.4e6, 3.5e6 steps at N = 1000
   relax_steps: 4000      # mean relaxation per compression step at N = 1000
   runtime_factor: 3.0

@@ -80,10 +80,10 @@ def test_default_config_sizes_and_budget():
     assert cfg["compression"]["dphi"] == 1e-3
     assert 3 <= len(cfg["seeds"]) <= 4
     # the whole run (relative runs counted unresolved: an upper bound) within 60 min on
-    # 2 cores at the engine speed measured on this machine (cost.ns_per_particle_step;
-    # the measured default run took 51.5 min)
+    # 2 cores at the engine speed measured on this machine (cost.ns_per_particle_step:
+    # jamshear bench gives 55-58; the measured default run took 36 min)
     est = sweep.estimate(cfg, cfg["cost"]["ns_per_particle_step"])
-    assert cfg["cost"]["ns_per_particle_step"] >= 90
+    assert cfg["cost"]["ns_per_particle_step"] >= 55
     assert est["shear"] / 2 <= 42 / 60
     assert est["total"] / 2 <= 60 / 60
 

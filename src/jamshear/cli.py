@@ -379,8 +379,8 @@ def cmd_shear(a: argparse.Namespace) -> None:
         )
     restart_every = a.restart_every
     if restart_every is None and not a.no_restart:
-        # about 10 minutes of work at ~100 ns per particle-step
-        restart_every = max(1000, int(600.0 / (100e-9 * st.n)))
+        # about 10 minutes of work at ~60 ns per particle-step (README, Run time)
+        restart_every = max(1000, int(600.0 / (60e-9 * st.n)))
     if a.no_restart:
         restart_every = None
     install_sigterm_handler()
