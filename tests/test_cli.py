@@ -250,8 +250,9 @@ def test_interrupted_compress_leaves_nothing_behind(
 ) -> None:
     """Ctrl-C (SIGINT) in the middle of a compression, i.e. during a kernel call: no output,
     no temporary file, and one 'interrupted' line with exit status 130 (no traceback)."""
-    # 600 compression steps: many seconds, of which about one is run
-    argv = "compress --mu 0.01 --phi-stop 0.87 --dphi 0.0002 --out out.h5 --quiet".split()
+    # 6000 compression steps: ~10 s even with the fast kernel (600 took ~1.2 s, a race
+    # with the 1 s wait below), of which about one is run
+    argv = "compress --mu 0.01 --phi-stop 0.87 --dphi 0.00002 --out out.h5 --quiet".split()
     argv += ["--in", str(packing.init)]
     proc = subprocess.Popen(
         [*JAMSHEAR, *argv], cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True

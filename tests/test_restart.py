@@ -36,11 +36,13 @@ RESTART_EVERY = 3000
 
 
 def shear_args(comp: Path, gamma0: str = "1e-4", *extra: str) -> list[str]:
-    """N = 64, 2 periods of 12566 steps (a fraction of a second), restarts every 3000."""
+    """N = 64, 6 periods of 12566 steps (~0.3 s of kernel time: long enough that a signal
+    sent after the first restart file appears still finds the run going), restarts every
+    3000."""
     return [
         "shear", "--in", str(comp), "--phi", "0.87", "--gamma0", gamma0, "--omega", "0.01",
-        "--samples-per-period", "20", "--restart-every", str(RESTART_EVERY), *extra,
-        "--out", OUT,
+        "--periods", "6", "--samples-per-period", "20", "--restart-every", str(RESTART_EVERY),
+        *extra, "--out", OUT,
     ]  # fmt: skip
 
 
