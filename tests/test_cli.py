@@ -250,12 +250,19 @@ def test_interrupted_compress_leaves_nothing_behind(
 ) -> None:
     """Ctrl-C (SIGINT) in the middle of a compression, i.e. during a kernel call: no output,
     no temporary file, and one 'interrupted' line with exit status 130 (no traceback)."""
-    # 6000 compression steps: ~10 s even with the fast kernel (600 took ~1.2 s, a race
-    # with the 1 s wait below), of which about one is run
+    # 6000 compression steps: ~6 s (600 took ~1.2 s with the current kernel, too close
+    # to the 1 s wait below), of which about one is run
     argv = "compress --mu 0.01 --phi-stop 0.87 --dphi 0.00002 --out out.h5 --quiet".split()
     argv += ["--in", str(packing.init)]
     proc = subprocess.Popen(
-        [*JAMSHEAR, *argv], cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+        [*JAMSHEAR, *argv],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        # a suite started in the background (nohup ... &) hands its children SIGINT
+        # ignored, and Python then installs no KeyboardInterrupt handler: restore it
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     try:
         t0 = time.monotonic()
@@ -271,7 +278,7 @@ def test_interrupted_compress_leaves_nothing_behind(
         if proc.poll() is None:
             proc.kill()
             proc.wait()
-    assert not (tmp_path / "out.h5").exists()
+    assert not (tmp_path / "out.h5").exists(), f"exit {proc.returncode}: {err}"
     assert temp_files(tmp_path) == []
     assert "Traceback" not in err, err
     # 130, or death by SIGINT (what Python does after an unhandled KeyboardInterrupt)

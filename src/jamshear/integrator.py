@@ -35,14 +35,17 @@ then
   gather + law loop is latency-bound (the sqrt -> division -> Coulomb test chain
   does not overlap across pairs) and was 1.7x slower;
 * :func:`scatter_pairs` adds the pair forces to the particles (Newton's third law);
-* :func:`kick_drift` works on structure-of-arrays copies of the particle data and
-  packs the rows for the next gather.
+* :func:`kick_drift` (vectorised) works on structure-of-arrays copies of the
+  particle data and packs the rows for the next gather;
+* :func:`post_kick` writes the dashpot velocity estimate and runs the checks.
 
-The two vectorised passes use the fast-math flags in ``_FASTMATH`` (re-association,
+The three vectorised passes use the fast-math flags in ``_FASTMATH`` (re-association,
 FMA contraction, no signed zeros; never "no NaNs"): their sums (stress, virial,
 energies) are taken in a vector order instead of the sequential one. A compiled pass
-is a fixed function of its inputs, so runs (and restarts) stay bit-identical on a
-machine; on a machine with another vector width the last bits may differ.
+is a fixed function of its inputs, so runs (and restarts, and runs cut into calls)
+stay bit-identical on a machine; on a machine with another vector width the last
+bits may differ. Measured at N = 4000 (README "Run time"): 55 ns per particle-step,
+against 101 for the fused scalar loop this replaced.
 """
 
 from __future__ import annotations
@@ -442,10 +445,10 @@ def advance(
     If ``T_th > 0`` the call stops after the first step n >= relax_min_steps (counted
     from ``step_start``) whose temperature T(n + 1/2) < T_th.
 
-    Each step runs the passes gather -> contact law -> scatter over a flat pair list
-    (so that the contact law vectorises), then kick + drift on structure-of-arrays
-    copies of the particle data, checks and, when the skin criterion trips, a
-    rebuild.
+    Each step runs the passes gather -> geometry -> contact law -> scatter over a flat
+    pair list (so that geometry and contact law vectorise), then kick + drift on
+    structure-of-arrays copies of the particle data, the velocity estimate and checks
+    and, when the skin criterion trips, a rebuild.
     """
     n = pos.shape[0]
     box = sc[SC_BOX]
