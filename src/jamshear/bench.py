@@ -105,34 +105,27 @@ def pass_breakdown(sim: Simulation, repeats: int = 200) -> dict[str, float]:
     pi, pj, ox, oy, dij, code = K.flat_pairs(
         sim.start, sim.nbr_j, sim.kx, sim.ky, sim.inc, sim.diam, box
     )
-    m = pi.shape[0]
     rad = 0.5 * sim.diam
-    pk = np.zeros(8 * n)
-    pk[0::8] = sim.pos[:, 0]
-    pk[1::8] = sim.pos[:, 1]
-    pk[2::8] = sim.vel[:, 0]
-    pk[3::8] = sim.vel[:, 1]
-    pk[4::8] = rad * sim.angvel
-    pk[5::8] = sim.diam
-    pk[6::8] = sim.vel[:, 0]
-    pk[7::8] = sim.vel[:, 1]
-    g = np.empty((7, m))
-    geo = np.empty((3, m))
-    fpair = np.empty((3, m))
-    red = np.zeros(8)
-    fk = np.zeros(4 * n)
-    delta = sim.delta.copy()
+    inv_m = 1.0 / sim.mass
+    inv_i = 1.0 / sim.inertia
+    dt = sim.dt
     soa = [
         np.ascontiguousarray(a)
         for a in (sim.pos[:, 0], sim.pos[:, 1], sim.vel[:, 0], sim.vel[:, 1], sim.angvel)
     ]
     soa += [np.zeros(n), np.zeros(n)]
-    inv_m = 1.0 / sim.mass
-    inv_i = 1.0 / sim.inertia
+    fk_prev = np.zeros(4 * n)
+    fk_prev[0::4] = sim.fprev[:, 0]
+    fk_prev[1::4] = sim.fprev[:, 1]
+    pk = np.empty(8 * n)
+    K.pack_rows(*soa[:5], rad, sim.diam, fk_prev, inv_m, 0.5 * dt, pk)
+    g, geo, fpair = K.pair_workspace(pi.shape[0])
+    red = np.zeros(8)
+    fk = np.zeros(4 * n)
+    delta = sim.delta.copy()
     lim2 = (0.1 * sim.diam) ** 2
     fk_kick = np.zeros(4 * n)
     pk_kick = pk.copy()
-    dt = sim.dt
     shift = float(sim.strain) * box
     cases = {
         "gather": lambda: K.gather_pairs(pk, pi, pj, ox, oy, shift, box, g),

@@ -367,21 +367,44 @@ def kick_drift(
     red[5] = kr_old
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _estimate(v, f, inv_m, half):
+    """Velocity estimate at t_n for the dashpots, v(n) = v(n - 1/2) + dt/2 F(n-1)/m.
+    Strict arithmetic, one expression for both callers (:func:`pack_rows` at the
+    start of a call, from the saved forces; :func:`post_kick` after every kick), so
+    that a run cut into several calls is bit-identical to one call."""
+    return v + half * f * inv_m
+
+
 @njit(cache=True, error_model="numpy")
-def pack_estimate(vx, vy, fk, inv_m, half, pk):
-    """Velocity estimate at t_n for the dashpots, v(n) = v(n - 1/2) + dt/2 F(n-1)/m,
-    into the packed rows, at the start of a call (from the saved forces). Strict
-    arithmetic, the same expression as :func:`post_kick`, so that a run cut into
-    several calls is bit-identical to one call."""
-    for i in range(vx.shape[0]):
-        pk[8 * i + 2] = vx[i] + half * fk[4 * i] * inv_m[i]
-        pk[8 * i + 3] = vy[i] + half * fk[4 * i + 1] * inv_m[i]
+def pack_rows(x, y, vx, vy, w, rad, diam, fk, inv_m, half, pk):
+    """Fill the packed rows (8 per particle) that :func:`gather_pairs` reads:
+    x, y, the velocity estimate at t_n, rad w, d, and the half-step velocity; ``fk``
+    holds the forces of the last evaluation (4 per particle)."""
+    for i in range(x.shape[0]):
+        b = 8 * i
+        pk[b] = x[i]
+        pk[b + 1] = y[i]
+        pk[b + 2] = _estimate(vx[i], fk[4 * i], inv_m[i], half)
+        pk[b + 3] = _estimate(vy[i], fk[4 * i + 1], inv_m[i], half)
+        pk[b + 4] = rad[i] * w[i]
+        pk[b + 5] = diam[i]
+        pk[b + 6] = vx[i]
+        pk[b + 7] = vy[i]
+
+
+@njit(cache=True)
+def pair_workspace(m):
+    """Per-step buffers of the passes for M pairs: ``(g, geo, fpair)``, shapes
+    (7, M), (3, M), (3, M) (see :func:`gather_pairs`, :func:`geometry_pass`,
+    :func:`contact_pass`)."""
+    return np.empty((7, m)), np.empty((3, m)), np.empty((3, m))
 
 
 @njit(cache=True, error_model="numpy")
 def post_kick(vx, vy, fk, inv_m, half, pk, dispx, dispy, lim2, dt):
-    """After the kick: the velocity estimate for the next step (as in
-    :func:`pack_estimate`), and the checks. Returns (first particle whose last step
+    """After the kick: the velocity estimate for the next step (:func:`_estimate`),
+    and the checks. Returns (first particle whose last step
     exceeded its limit or is not finite, or -1; the largest squared non-affine
     displacement since the last build)."""
     n = lim2.shape[0]
@@ -390,8 +413,8 @@ def post_kick(vx, vy, fk, inv_m, half, pk, dispx, dispy, lim2, dt):
     for i in range(n):
         vxi = vx[i]
         vyi = vy[i]
-        pk[8 * i + 2] = vxi + half * fk[4 * i] * inv_m[i]
-        pk[8 * i + 3] = vyi + half * fk[4 * i + 1] * inv_m[i]
+        pk[8 * i + 2] = _estimate(vxi, fk[4 * i], inv_m[i], half)
+        pk[8 * i + 3] = _estimate(vyi, fk[4 * i + 1], inv_m[i], half)
         step2 = dt * dt * (vxi * vxi + vyi * vyi)
         if not (step2 <= lim2[i]):
             if err < 0:
@@ -486,19 +509,11 @@ def advance(
     status[ST_STEPS] = 0
     status[ST_RELAXED] = 0
     for i in range(n):
-        pk[8 * i] = x[i]
-        pk[8 * i + 1] = y[i]
-        pk[8 * i + 4] = rad[i] * w[i]
-        pk[8 * i + 5] = diam[i]
-        pk[8 * i + 6] = vx[i]
-        pk[8 * i + 7] = vy[i]
         fk[4 * i] = fprev[i, 0]
         fk[4 * i + 1] = fprev[i, 1]
-    pack_estimate(vx, vy, fk, inv_m, half, pk)
+    pack_rows(x, y, vx, vy, w, rad, diam, fk, inv_m, half, pk)
     pi, pj, ox, oy, dij, code = flat_pairs(start, nbr_j, kx, ky, inc, diam, box)
-    g = np.empty((7, nbr_j.shape[0]))
-    geo = np.empty((3, nbr_j.shape[0]))
-    fpair = np.empty((3, nbr_j.shape[0]))
+    g, geo, fpair = pair_workspace(nbr_j.shape[0])
     for s in range(nsteps):
         step = step_start + s
         if shear_on:
@@ -615,9 +630,7 @@ def advance(
             kx = kx_n
             ky = ky_n
             pi, pj, ox, oy, dij, code = flat_pairs(start, nbr_j, kx, ky, inc, diam, box)
-            g = np.empty((7, nbr_j.shape[0]))
-            geo = np.empty((3, nbr_j.shape[0]))
-            fpair = np.empty((3, nbr_j.shape[0]))
+            g, geo, fpair = pair_workspace(nbr_j.shape[0])
             sc[SC_TV] = 0.0
             status[ST_REBUILDS] += 1
         if T_th > 0.0 and s + 1 >= relax_min_steps and temp < T_th:
