@@ -17,7 +17,7 @@ except ImportError:  # not installed: use the source tree next to this Snakefile
     sys.path.insert(0, f"{workflow.basedir}/src")
 
 from jamshear.errors import JamshearError
-from jamshear.sweep import load_config
+from jamshear.pipeline.sweep import load_config
 
 if not workflow.overwrite_configfiles:
 

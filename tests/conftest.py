@@ -66,7 +66,8 @@ def _main_here(args: Sequence[object], cwd: Path) -> tuple[int, str, str]:
     Saves the interpreter and kernel start-up of a subprocess. An argparse error gives its
     exit status; the SIGTERM handler that ``shear`` installs is undone afterwards.
     """
-    from jamshear import cli, protocols
+    from jamshear import cli
+    from jamshear.engine import protocols
 
     out, err = io.StringIO(), io.StringIO()
     handler = signal.getsignal(signal.SIGTERM)

@@ -26,7 +26,7 @@ import h5py
 import numpy as np
 import pytest
 
-from jamshear import io
+from jamshear.engine import io
 from jamshear.provenance import VOLATILE_ATTRS
 
 JAMSHEAR = (sys.executable, "-m", "jamshear.cli")

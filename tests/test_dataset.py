@@ -1,4 +1,4 @@
-"""jamshear.dataset: aggregation of run files into results/dataset.nc and loops.nc."""
+"""jamshear.pipeline.dataset: aggregation of run files into results/dataset.nc and loops.nc."""
 
 from __future__ import annotations
 
@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from jamshear import dataset, io
+from jamshear.engine import io
 from jamshear.errors import JamshearError
+from jamshear.pipeline import dataset
 from jamshear.provenance import VOLATILE_ATTRS
 
 DOCUMENTED_VARS = {

@@ -1,4 +1,4 @@
-"""Tests of jamshear.io: state / compression / run files, validation, comparison."""
+"""Tests of jamshear.engine.io: state / compression / run files, validation, comparison."""
 
 from __future__ import annotations
 
@@ -8,10 +8,10 @@ import h5py
 import numpy as np
 import pytest
 
-from jamshear import io
+from jamshear.engine import io
+from jamshear.engine.params import ContactParams
+from jamshear.engine.state import Neighbours, State, box_length_for
 from jamshear.errors import JamshearError, SchemaError
-from jamshear.params import ContactParams
-from jamshear.state import Neighbours, State, box_length_for
 
 N = 6
 
@@ -186,7 +186,10 @@ def _break(path, how):
     [
         ("mass_shape", r"field /particles/mass: expected shape \(N,\)=\(6,\), got \(3, 2\)"),
         ("no_position", r"field /particles/position: missing"),
-        ("schema", r"attribute schema: expected one of jamshear.state.*, got 'something.else'"),
+        (
+            "schema",
+            r"attribute schema: expected one of jamshear.state.*, got 'something.else'",
+        ),
         ("nan_position", r"field /particles/position: contains NaN"),
         ("int_mass", r"field /particles/mass: expected dtype float"),
         ("no_step", r"attribute step: missing"),

@@ -10,14 +10,14 @@ import math
 import numpy as np
 import pytest
 
-from jamshear import io
-from jamshear.contact import HISTORY_PAPER, HISTORY_TRUNCATE, contact_force
+from jamshear.engine import io
+from jamshear.engine.contact import HISTORY_PAPER, HISTORY_TRUNCATE, contact_force
+from jamshear.engine.moduli import moduli_per_period
+from jamshear.engine.params import ContactParams
+from jamshear.engine.protocols import compress, prepare, shear
+from jamshear.engine.simulation import Oscillation, Simulation
+from jamshear.engine.state import State, bidisperse_diameters, box_length_for
 from jamshear.errors import BlowUpError
-from jamshear.moduli import moduli_per_period
-from jamshear.params import ContactParams
-from jamshear.protocols import compress, prepare, shear
-from jamshear.simulation import Oscillation, Simulation
-from jamshear.state import State, bidisperse_diameters, box_length_for
 
 
 # ----------------------------------------------------------------------------- helpers

@@ -20,7 +20,7 @@ import pytest
 import xarray as xr
 import yaml
 
-from jamshear import dataset, sweep
+from jamshear.pipeline import dataset, sweep
 
 REPO = Path(__file__).resolve().parents[1]
 SNAKEFILE = REPO / "Snakefile"

@@ -26,8 +26,8 @@ import h5py
 import numpy as np
 import pytest
 
-from jamshear import io
 from jamshear.cli import EXIT_PREEMPTED
+from jamshear.engine import io
 
 JAMSHEAR = (sys.executable, "-m", "jamshear.cli")
 OUT = "run.h5"

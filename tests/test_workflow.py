@@ -1,8 +1,8 @@
-"""The Snakemake workflow and its configuration (jamshear.sweep).
+"""The Snakemake workflow and its configuration (jamshear.pipeline.sweep).
 
-Config validation goes through jamshear.sweep.load_config, the function the Snakefile
+Config validation goes through jamshear.pipeline.sweep.load_config, the function the Snakefile
 calls; dry runs use the snakemake CLI with --directory in a temporary folder and
-compare the job table with jamshear.sweep.job_counts.
+compare the job table with jamshear.pipeline.sweep.job_counts.
 """
 
 from __future__ import annotations
@@ -18,9 +18,9 @@ from pathlib import Path
 import pytest
 import yaml
 
-from jamshear import sweep
 from jamshear.errors import JamshearError
 from jamshear.naming import CANON_FLOAT_RE, canon, is_canon
+from jamshear.pipeline import sweep
 
 REPO = Path(__file__).resolve().parents[1]
 SNAKEFILE = REPO / "Snakefile"

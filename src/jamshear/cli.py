@@ -17,8 +17,8 @@ import math
 import sys
 from pathlib import Path
 
-from . import __version__
-from .errors import JamshearError, Preempted
+from jamshear import __version__
+from jamshear.errors import JamshearError, Preempted
 
 EXIT_USAGE = 2
 EXIT_PREEMPTED = 143
@@ -286,9 +286,9 @@ def _check_out(path: str) -> Path:
 
 # ----------------------------------------------------------------------------- commands
 def cmd_prepare(a: argparse.Namespace) -> None:
-    from . import io
-    from .params import ContactParams
-    from .protocols import prepare
+    from jamshear.engine import io
+    from jamshear.engine.params import ContactParams
+    from jamshear.engine.protocols import prepare
 
     params = ContactParams(a.k_n, a.k_t, a.eta_n, a.eta_t, a.mu, a.history)
     out = _check_out(a.out)
@@ -316,8 +316,8 @@ def cmd_prepare(a: argparse.Namespace) -> None:
 
 
 def cmd_compress(a: argparse.Namespace) -> None:
-    from . import io
-    from .protocols import compress, parse_save_range
+    from jamshear.engine import io
+    from jamshear.engine.protocols import compress, parse_save_range
 
     out = _check_out(a.out)
     save = []
@@ -347,7 +347,7 @@ def cmd_compress(a: argparse.Namespace) -> None:
 
 
 def _load_for_run(a: argparse.Namespace):
-    from . import io
+    from jamshear.engine import io
 
     kind = io.file_kind(a.inp)
     if kind == "compression" and a.phi is None:
@@ -360,8 +360,8 @@ def _load_for_run(a: argparse.Namespace):
 
 
 def cmd_shear(a: argparse.Namespace) -> None:
-    from .naming import canon
-    from .protocols import install_sigterm_handler, shear
+    from jamshear.engine.protocols import install_sigterm_handler, shear
+    from jamshear.naming import canon
 
     out = _check_out(a.out)
     st = _load_for_run(a)
@@ -407,8 +407,8 @@ def cmd_shear(a: argparse.Namespace) -> None:
 
 
 def cmd_run(a: argparse.Namespace) -> None:
-    from . import io
-    from .protocols import run_steps
+    from jamshear.engine import io
+    from jamshear.engine.protocols import run_steps
 
     out = _check_out(a.out)
     st = _load_for_run(a)
@@ -417,8 +417,8 @@ def cmd_run(a: argparse.Namespace) -> None:
 
 
 def cmd_moduli(a: argparse.Namespace) -> None:
-    from . import io
-    from .provenance import atomic_path
+    from jamshear.engine import io
+    from jamshear.provenance import atomic_path
 
     run = io.read_run(a.inp)
     mod = run["moduli"]
@@ -503,7 +503,7 @@ def _json_default(o: object) -> object:
 
 
 def cmd_bench(a: argparse.Namespace) -> None:
-    from .bench import run_benchmark
+    from jamshear.engine.bench import run_benchmark
 
     r = run_benchmark(a.n, a.phi, a.mu, a.steps, a.repeats)
     if a.json:
@@ -520,7 +520,7 @@ def cmd_bench(a: argparse.Namespace) -> None:
 
 
 def cmd_aggregate(a: argparse.Namespace) -> None:
-    from .dataset import aggregate
+    from jamshear.pipeline.dataset import aggregate
 
     if a.runs_list is not None:
         runs = [ln.strip() for ln in Path(a.runs_list).read_text().splitlines() if ln.strip()]
@@ -531,7 +531,7 @@ def cmd_aggregate(a: argparse.Namespace) -> None:
 
 
 def _config(path: Path) -> dict:
-    from .sweep import load_config
+    from jamshear.pipeline.sweep import load_config
 
     return load_config(path)
 
@@ -539,7 +539,7 @@ def _config(path: Path) -> dict:
 def cmd_phi_c(a: argparse.Namespace) -> None:
     import xarray as xr
 
-    from . import analysis
+    from jamshear import analysis
 
     cfg = _config(a.config)
     ana = cfg.get("analysis", {})
@@ -558,7 +558,7 @@ def cmd_phi_c(a: argparse.Namespace) -> None:
 def cmd_analyze(a: argparse.Namespace) -> None:
     import xarray as xr
 
-    from . import analysis
+    from jamshear import analysis
 
     cfg = _config(a.config)
     with xr.open_dataset(a.dataset, engine="h5netcdf") as ds:
@@ -570,14 +570,14 @@ def cmd_figures(a: argparse.Namespace) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
-    from .figures import make_figure
+    from jamshear.figures import make_figure
 
     cfg = _config(a.config)
     make_figure(a.fig, a.dataset, a.loops, a.analysis_dir, cfg, a.out)
 
 
 def cmd_report(a: argparse.Namespace) -> None:
-    from .report import write_report
+    from jamshear.report import write_report
 
     cfg = _config(a.config)
     extra = {}
@@ -587,12 +587,12 @@ def cmd_report(a: argparse.Namespace) -> None:
 
 
 def cmd_estimate(a: argparse.Namespace) -> None:
-    from .sweep import format_estimate
+    from jamshear.pipeline.sweep import format_estimate
 
     cfg = _config(a.config)
     ns = a.ns
     if ns is None:
-        from .bench import run_benchmark
+        from jamshear.engine.bench import run_benchmark
 
         ns = run_benchmark(1000, 0.87, 0.01, 500, 2, passes=False)["ns_per_particle_step"]
     print(format_estimate(cfg, ns))

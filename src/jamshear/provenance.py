@@ -10,7 +10,7 @@ import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 
-from . import __version__
+from jamshear import __version__
 
 
 def git_commit() -> str:

@@ -1,6 +1,6 @@
 # Shared definitions: file patterns, run lists, input functions, job helpers.
 #
-# Everything about the sweep comes from jamshear.sweep (no physics here): the rules
+# Everything about the sweep comes from jamshear.pipeline.sweep (no physics here): the rules
 # only turn run keys into file names and call the jamshear CLI.
 
 import functools
@@ -9,7 +9,7 @@ from pathlib import Path
 
 import yaml
 
-from jamshear import sweep
+from jamshear.pipeline import sweep
 from jamshear.naming import CANON_FLOAT_RE, canon
 
 
@@ -145,8 +145,8 @@ def write_text(path, text, log):
 
 
 def aggregate_job(input, output, params, log):
-    """Run jamshear.dataset.aggregate for the aggregate / aggregate_scan rules."""
-    from jamshear.dataset import aggregate
+    """Run jamshear.pipeline.dataset.aggregate for the aggregate / aggregate_scan rules."""
+    from jamshear.pipeline.dataset import aggregate
 
     phi_c = input.get("phi_c") or None
     # the fixed runs and, after the phi_c checkpoint, the runs placed relative to phi_c

@@ -2,7 +2,7 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 title: jamshear pipeline configuration
 description: >
   Configuration of the Snakemake pipeline reproducing Otsuki & Hayakawa, PRE 95,
-  062902 (2017). Validated by jamshear.sweep.load_config (the Snakefile calls it
+  062902 (2017). Validated by jamshear.pipeline.sweep.load_config (the Snakefile calls it
   before any job runs), which also fills the defaults given here. Units: d0 = m0 =
   k_n = tau = 1. Every object rejects unknown keys. Floats are used in file names
   through jamshear.naming.canon (10 significant digits). Besides this schema,
@@ -390,7 +390,7 @@ properties:
 
   cost:
     description: >
-      cost model of jamshear.sweep.cost/estimate and of the jobs' runtime resources
+      cost model of jamshear.pipeline.sweep.cost/estimate and of the jobs' runtime resources
       (the lead tunes it from `jamshear bench`)
     type: object
     additionalProperties: false

@@ -25,16 +25,16 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from . import integrator as K
-from . import io
-from .errors import JamshearError, Preempted
-from .moduli import moduli_per_period, period_bounds, steps_for_periods
-from .naming import canon
-from .params import ContactParams, check_mu, check_n, check_phi, check_positive
-from .progress import Progress, log
-from .provenance import atomic_path, provenance
-from .simulation import Oscillation, Simulation, _chunk_steps
-from .state import State, bidisperse_diameters, box_length_for, disk_mass
+from jamshear.engine import integrator as K
+from jamshear.engine import io
+from jamshear.engine.moduli import moduli_per_period, period_bounds, steps_for_periods
+from jamshear.engine.params import ContactParams, check_mu, check_n, check_phi, check_positive
+from jamshear.engine.simulation import Oscillation, Simulation, _chunk_steps
+from jamshear.engine.state import State, bidisperse_diameters, box_length_for, disk_mass
+from jamshear.errors import JamshearError, Preempted
+from jamshear.naming import canon
+from jamshear.progress import Progress, log
+from jamshear.provenance import atomic_path, provenance
 
 DEFAULT_RELAX_MIN_STEPS = 100
 DEFAULT_RELAX_MAX_STEPS = 2_000_000

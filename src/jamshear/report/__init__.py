@@ -28,8 +28,8 @@ from typing import Any
 
 import numpy as np
 
-from . import __version__
-from .figures import (
+from jamshear import __version__
+from jamshear.figures import (
     CAPTIONS,
     NOISE_FACTOR,
     AnalysisData,
@@ -51,7 +51,7 @@ from .figures import (
     fmt,
     load_analysis,
 )
-from .provenance import atomic_path, provenance
+from jamshear.provenance import atomic_path, provenance
 
 HOLDS = "holds"
 FAILS = "does not hold"

@@ -33,8 +33,8 @@ import pandas as pd
 from scipy.optimize import least_squares
 from scipy.special import expit
 
-from .errors import JamshearError
-from .provenance import atomic_path, provenance
+from jamshear.errors import JamshearError
+from jamshear.provenance import atomic_path, provenance
 
 __all__ = [
     "ANALYSIS_DEFAULTS",

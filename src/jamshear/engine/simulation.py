@@ -1,11 +1,13 @@
 """A thin Python driver around the numba kernel: the notebook-level API.
 
->>> from jamshear import State, Simulation, Oscillation
+>>> from jamshear import State
+from jamshear import Simulation
+from jamshear import Oscillation
 >>> sim = Simulation(state)                 # builds the neighbour list
 >>> trace = sim.run(1000)                   # plain dynamics, per-step observables
 >>> trace = sim.run(5000, shear=Oscillation(gamma0=1e-4, omega=1e-2))
 >>> sim.observables()                       # sigma, pressure, T, Z ... at the current step
->>> state = sim.to_state()                  # a State (save it with jamshear.io.save_state)
+>>> state = sim.to_state()                  # a State (save it with jamshear.engine.io.save_state)
 
 Everything the kernel needs lives in flat arrays owned by the Simulation, so a run
 split into several :meth:`Simulation.run` calls is bit-identical to one call.
@@ -18,17 +20,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import integrator as K
-from .errors import BlowUpError, JamshearError
-from .neighbours import (
+from jamshear.engine import integrator as K
+from jamshear.engine.neighbours import (
     build_list,
     csr_from_pairs,
     pairs_from_csr,
     seed_history,
     wrap_positions,
 )
-from .params import ContactParams
-from .state import Neighbours, State
+from jamshear.engine.params import ContactParams
+from jamshear.engine.state import Neighbours, State
+from jamshear.errors import BlowUpError, JamshearError
 
 DEFAULT_SKIN = 0.25
 
@@ -157,7 +159,7 @@ class Simulation:
         wrap_positions(self.pos, box, shift)
         start, nbr, kx, ky = build_list(self.pos, self.diam, box, shift, self.sc[K.SC_SKIN])
         if contacts is None and hasattr(self, "start"):
-            from .neighbours import carry_history
+            from jamshear.engine.neighbours import carry_history
 
             delta, inc = carry_history(self.start, self.nbr_j, self.delta, self.inc, start, nbr)
         elif contacts is not None:

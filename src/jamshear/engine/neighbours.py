@@ -240,7 +240,7 @@ def pairs_from_csr(start: np.ndarray, nbr_j: np.ndarray) -> np.ndarray:
 def csr_from_pairs(pairs: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
     """(start, nbr_j) from an (M, 2) pair table, which must be sorted by (i, j) with
     0 <= i < j < N and no duplicates (the order :func:`build_list` produces)."""
-    from .errors import JamshearError
+    from jamshear.errors import JamshearError
 
     pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
     if pairs.shape[0]:

@@ -43,8 +43,8 @@ from typing import Any
 
 import numpy as np
 
-from .naming import canon
-from .provenance import atomic_path
+from jamshear.naming import canon
+from jamshear.provenance import atomic_path
 
 log = logging.getLogger("jamshear.figures")
 
@@ -180,7 +180,7 @@ class AnalysisData:
 def _analysis_module():
     """The analysis module if importable (it is written in parallel), else None."""
     try:
-        from . import analysis  # noqa: PLC0415
+        from jamshear import analysis  # noqa: PLC0415
     except Exception:  # pragma: no cover - depends on the other module's state
         return None
     return analysis
@@ -1804,7 +1804,7 @@ def build_figure(fig: int, dataset_path, loops_path, analysis_dir, config: dict 
     """Draw figure ``fig`` and return the matplotlib Figure (nothing written)."""
     fig = int(fig)
     if fig not in FIGURES:
-        from .errors import JamshearError
+        from jamshear.errors import JamshearError
 
         raise JamshearError(f"figure {fig!r} is not allowed: choose 1..17")
     ds = _open_xr(dataset_path, "dataset")
@@ -1821,7 +1821,7 @@ def make_figure(
     caption = getattr(f, "_jamshear_caption", CAPTIONS[int(fig)])
     out_png = Path(out_png)
     out_pdf = out_png.with_suffix(".pdf")
-    from .provenance import provenance
+    from jamshear.provenance import provenance
 
     prov = provenance()
     with atomic_path(out_png) as tmp:

@@ -13,7 +13,7 @@ in ``workflow/schemas/config.schema.yaml`` and ``docs/pipeline.md``.
   :func:`all_runs`, :func:`loop_runs`, :func:`compressions`, :func:`prepare_seeds`.
 * :func:`paths` / :func:`run_path` ... -- the file layout under ``results/``.
 * :func:`job_counts`, :func:`cost` (particle-steps per rule), :func:`estimate`
-  (core-hours per rule); ``python -m jamshear.sweep CONFIG`` prints them.
+  (core-hours per rule); ``python -m jamshear.pipeline.sweep CONFIG`` prints them.
 
 All floats of run keys are canonical (``float(canon(x))``) so that keys from
 different figures deduplicate exactly and map one-to-one onto file names.
@@ -31,8 +31,8 @@ from collections.abc import Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import Any, NamedTuple
 
-from .errors import JamshearError
-from .naming import canon
+from jamshear.errors import JamshearError
+from jamshear.naming import canon
 
 __all__ = [
     "FIGURES",
@@ -989,9 +989,10 @@ def format_estimate(cfg: Mapping[str, Any], ns: float | None = None, cores: int 
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m jamshear.sweep CONFIG [--ns-per-particle-step X] [--cores C] [--runs]``."""
+    """``python -m jamshear.pipeline.sweep CONFIG [--ns-per-particle-step X] [--cores C]
+    [--runs]``."""
     ap = argparse.ArgumentParser(
-        prog="python -m jamshear.sweep",
+        prog="python -m jamshear.pipeline.sweep",
         description="Validate a pipeline config; print its jobs and estimated cost.",
     )
     ap.add_argument("config", help="config YAML (e.g. config/paper.yaml)")

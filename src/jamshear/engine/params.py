@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
 
-from .errors import JamshearError
+from jamshear.errors import JamshearError
 
 #: history rules for the tangential spring (see PHYSICS.md)
 HISTORY_RULES = ("paper", "coulomb-truncate")

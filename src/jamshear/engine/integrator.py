@@ -30,7 +30,7 @@ then
 * :func:`gather_pairs` (scalar gathers of packed 64-byte particle rows) writes the
   separations and relative velocities of all pairs into contiguous arrays;
 * :func:`geometry_pass` (vectorised) turns them into unit normals and overlaps;
-* :func:`contact_pass` applies the contact law (:func:`jamshear.contact.pair_force`)
+* :func:`contact_pass` applies the contact law (:func:`jamshear.engine.contact.pair_force`)
   to all pairs with masks instead of branches, so that LLVM vectorises it -- a fused
   gather + law loop is latency-bound (the sqrt -> division -> Coulomb test chain
   does not overlap across pairs) and was 1.7x slower;
@@ -55,8 +55,8 @@ import math
 import numpy as np
 from numba import njit
 
-from .contact import pair_force
-from .neighbours import build_list, carry_history, wrap_positions
+from jamshear.engine.contact import pair_force
+from jamshear.engine.neighbours import build_list, carry_history, wrap_positions
 
 # indices into the scalar array ``sc``
 SC_BOX = 0

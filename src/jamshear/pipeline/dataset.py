@@ -24,8 +24,8 @@ from typing import Any
 
 import numpy as np
 
-from .errors import JamshearError
-from .provenance import atomic_path, provenance
+from jamshear.errors import JamshearError
+from jamshear.provenance import atomic_path, provenance
 
 __all__ = [
     "INDEX",
@@ -215,7 +215,7 @@ def aggregate(
 ) -> Path:
     """Build the section-5 dataset from run files and write it atomically to ``out``.
 
-    ``run_paths``: run files (``jamshear.io.read_run`` validates each); their order
+    ``run_paths``: run files (``jamshear.engine.io.read_run`` validates each); their order
     does not matter (runs are sorted by mu, phi, gamma0, omega, seed); two files with
     the same key are an error. ``loops_out``: also write the stress-strain loops of
     the measured period (``/timeseries/gamma``, ``/timeseries/sigma``) of the runs in
@@ -227,7 +227,7 @@ def aggregate(
     """
     import xarray as xr
 
-    from . import io
+    from jamshear.engine import io
 
     paths = [str(p) for p in run_paths]
     recs = []

@@ -14,8 +14,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import JamshearError
-from .params import DIAMETER_RATIO, DT, ContactParams
+from jamshear.engine.params import DIAMETER_RATIO, DT, ContactParams
+from jamshear.errors import JamshearError
 
 
 def disk_mass(diameter: np.ndarray) -> np.ndarray:

@@ -18,9 +18,9 @@ import time
 
 import numpy as np
 
-from .params import ContactParams
-from .simulation import Oscillation, Simulation
-from .state import State, bidisperse_diameters, box_length_for
+from jamshear.engine.params import ContactParams
+from jamshear.engine.simulation import Oscillation, Simulation
+from jamshear.engine.state import State, bidisperse_diameters, box_length_for
 
 
 def machine_description() -> str:
@@ -97,7 +97,7 @@ def pass_breakdown(sim: Simulation, repeats: int = 200) -> dict[str, float]:
     """ns per particle of each pass of one kernel step, timed separately on copies of
     the simulation's arrays (best of 3 x ``repeats`` calls from Python, so each figure
     includes ~1 us of call overhead; at N = 4000 that is < 0.3 ns per particle)."""
-    from . import integrator as K
+    from jamshear.engine import integrator as K
 
     n = sim.n
     box = float(sim.sc[K.SC_BOX])

@@ -30,11 +30,11 @@ from typing import Any
 import h5py
 import numpy as np
 
-from .errors import JamshearError, SchemaError
-from .naming import canon
-from .params import HISTORY_RULES, ContactParams
-from .provenance import VOLATILE_ATTRS, atomic_path, provenance
-from .state import Neighbours, State
+from jamshear.engine.params import HISTORY_RULES, ContactParams
+from jamshear.engine.state import Neighbours, State
+from jamshear.errors import JamshearError, SchemaError
+from jamshear.naming import canon
+from jamshear.provenance import VOLATILE_ATTRS, atomic_path, provenance
 
 __all__ = [
     "COMPRESSION_LOG_COLUMNS",
