@@ -108,6 +108,13 @@ def _existing(text: str) -> Path:
     return p
 
 
+def _existing_dir(text: str) -> Path:
+    p = Path(text)
+    if not p.is_dir():
+        raise argparse.ArgumentTypeError(f"{text}: no such folder")
+    return p
+
+
 def _contact_args(p: argparse.ArgumentParser, mu_required: bool = False) -> None:
     g = p.add_argument_group("contact law (paper defaults)")
     g.add_argument(
@@ -274,6 +281,15 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("estimate", help="job counts and core-hours of a config")
     p.add_argument("--config", type=_existing, required=True)
     p.add_argument("--ns", type=POS, default=None, help="ns per particle-step (default: bench)")
+
+    p = sub.add_parser(
+        "fingerprint",
+        help="sha256 of a results folder's dataset, phi_c table and exponents; "
+        "compare with a reference",
+    )
+    p.add_argument("results", type=_existing_dir, help="the results/ folder of a pipeline run")
+    p.add_argument("--against", type=_existing, default=None, help="reference fingerprint JSON")
+    p.add_argument("--out", default=None, help="write this folder's fingerprint here")
     return ap
 
 
@@ -598,6 +614,26 @@ def cmd_estimate(a: argparse.Namespace) -> None:
     print(format_estimate(cfg, ns))
 
 
+def cmd_fingerprint(a: argparse.Namespace) -> None:
+    from jamshear.pipeline import fingerprint as fp
+
+    mine = fp.fingerprint(a.results)
+    if a.out:
+        fp.write(mine, _check_out(a.out))
+    if a.against is None:
+        if not a.out:
+            print(json.dumps(mine, indent=1, sort_keys=True))
+        return
+    diffs = fp.compare(mine, fp.read(a.against))
+    if not diffs:
+        n = len(mine["dataset"]) + 1 + len(mine["exponents"])
+        print(f"match: {n} arrays, tables and numbers identical to {a.against}")
+        return
+    for line in diffs:
+        print(f"differs: {line}")
+    raise JamshearError(f"{len(diffs)} difference(s) from {a.against}")
+
+
 COMMANDS = {
     "prepare": cmd_prepare,
     "compress": cmd_compress,
@@ -611,6 +647,7 @@ COMMANDS = {
     "figures": cmd_figures,
     "report": cmd_report,
     "estimate": cmd_estimate,
+    "fingerprint": cmd_fingerprint,
 }
 
 
