@@ -1,8 +1,6 @@
 """A thin Python driver around the numba kernel: the notebook-level API.
 
->>> from jamshear import State
-from jamshear import Simulation
-from jamshear import Oscillation
+>>> from jamshear import State, Simulation, Oscillation
 >>> sim = Simulation(state)                 # builds the neighbour list
 >>> trace = sim.run(1000)                   # plain dynamics, per-step observables
 >>> trace = sim.run(5000, shear=Oscillation(gamma0=1e-4, omega=1e-2))
