@@ -290,6 +290,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("results", type=_existing_dir, help="the results/ folder of a pipeline run")
     p.add_argument("--against", type=_existing, default=None, help="reference fingerprint JSON")
     p.add_argument("--out", default=None, help="write this folder's fingerprint here")
+    p.add_argument(
+        "--rtol",
+        type=float,
+        default=None,
+        help="relative tolerance on the numbers of exponents.json (default 1e-6; 0: identical)",
+    )
     return ap
 
 
@@ -624,7 +630,10 @@ def cmd_fingerprint(a: argparse.Namespace) -> None:
         if not a.out:
             print(json.dumps(mine, indent=1, sort_keys=True))
         return
-    diffs = fp.compare(mine, fp.read(a.against))
+    rtol = fp.EXPONENTS_RTOL if a.rtol is None else a.rtol
+    if not (rtol >= 0.0 and math.isfinite(rtol)):
+        raise JamshearError(f"--rtol {a.rtol!r} is not allowed: must be >= 0")
+    diffs = fp.compare(mine, fp.read(a.against), rtol=rtol)
     if not diffs:
         n = len(mine["dataset"]) + 1 + len(mine["exponents"])
         print(f"match: {n} arrays, tables and numbers identical to {a.against}")

@@ -9,9 +9,14 @@ A fingerprint (JSON, ``schema = "jamshear.fingerprint"``) holds
   (provenance and time stamps left out), written with ``repr`` so that the JSON keeps
   every bit.
 
-Provenance attributes (package version, git commit, time stamps) are never part of it:
-two runs of the same config and seeds on any x86-64 CPU must give the same
-fingerprint. :func:`compare` lists what differs, one line each.
+Provenance attributes (package version, git commit, time stamps) are never part of it.
+:func:`compare` lists what differs, one line each. The simulation outputs (every array
+of dataset.nc, and phi_c.csv, which is read off them) must match bit for bit: the
+engine's arithmetic is target independent. The numbers of exponents.json are compared
+with a relative tolerance :data:`EXPONENTS_RTOL`: the fits run in numpy, SciPy and
+LAPACK, whose transcendental functions and BLAS kernels are chosen per CPU (AVX-512,
+AVX2, ...) and may differ in the last bits; a fit that moves by more than 1e-6 is a
+different result, not round-off.
 """
 
 from __future__ import annotations
@@ -31,6 +36,9 @@ from jamshear.provenance import atomic_path
 
 SCHEMA = "jamshear.fingerprint"
 SCHEMA_VERSION = 1
+
+#: relative tolerance on the numbers of exponents.json (see the module docstring)
+EXPONENTS_RTOL = 1e-6
 
 #: keys of exponents.json that are provenance, not results
 _VOLATILE = {"jamshear_version", "git_commit", "created_utc", "schema", "schema_version"}
@@ -98,8 +106,26 @@ def fingerprint(results: str | os.PathLike[str]) -> dict[str, Any]:
     return out
 
 
-def compare(mine: Mapping[str, Any], reference: Mapping[str, Any]) -> list[str]:
-    """Lines naming every difference between two fingerprints (empty: they match)."""
+def _numbers_match(a: Any, b: Any, rtol: float) -> bool:
+    if a == b:
+        return True
+    try:
+        fa, fb = float(a), float(b)
+    except (TypeError, ValueError):
+        return False
+    if math.isnan(fa) or math.isnan(fb):
+        return math.isnan(fa) and math.isnan(fb)
+    return abs(fa - fb) <= rtol * max(abs(fa), abs(fb))
+
+
+def compare(
+    mine: Mapping[str, Any], reference: Mapping[str, Any], rtol: float = EXPONENTS_RTOL
+) -> list[str]:
+    """Lines naming every difference between two fingerprints (empty: they match).
+
+    Arrays and the phi_c table must be identical; the numbers of exponents.json agree
+    within ``rtol`` (relative; 0 asks for identical numbers).
+    """
     diffs: list[str] = []
     a, b = mine.get("dataset", {}), reference.get("dataset", {})
     for name in sorted(set(a) | set(b)):
@@ -115,7 +141,7 @@ def compare(mine: Mapping[str, Any], reference: Mapping[str, Any]) -> list[str]:
     ea, eb = mine.get("exponents", {}), reference.get("exponents", {})
     for key in sorted(set(ea) | set(eb)):
         va, vb = ea.get(key), eb.get(key)
-        if va != vb:
+        if va is None or vb is None or not _numbers_match(va, vb, rtol):
             diffs.append(f"exponents.json{key}: {_show(va)} here, {_show(vb)} in the reference")
     return diffs
 
