@@ -296,7 +296,7 @@ class Simulation:
 
         Returns (steps taken, whether T < T_th was reached, final T).
         """
-        chunk = _chunk_steps(self.n)
+        chunk = chunk_steps(self.n)
         done = 0
         temp = float("nan")
         out = np.empty((chunk, K.OUT_SIZE))
@@ -367,6 +367,6 @@ class Simulation:
         )
 
 
-def _chunk_steps(n: int) -> int:
+def chunk_steps(n: int) -> int:
     """Steps per kernel call: about 1e8 / N (a second or two), for progress and signals."""
     return int(min(max(2e7 // max(n, 1), 200), 100_000))

@@ -1,0 +1,254 @@
+"""Oscillatory shear (Sec. II of the paper) and a plain run.
+
+* :func:`shear` applies gamma(t) = gamma0 (1 - cos wt) for a number of periods, records
+  sampled time series, G' and G'' per period, and writes restart files
+  (:mod:`.restart`) so a killed run resumes bit-identically.
+* :func:`run_steps` advances a state by a fixed number of steps.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+
+from jamshear.engine import integrator as K
+from jamshear.engine import io
+from jamshear.engine.moduli import moduli_per_period, period_bounds, steps_for_periods
+from jamshear.engine.params import check_positive
+from jamshear.engine.protocols.restart import (
+    STOP,
+    read_restart,
+    restart_paths,
+    run_fingerprint,
+    write_restart,
+)
+from jamshear.engine.simulation import Oscillation, Simulation, chunk_steps
+from jamshear.engine.state import State
+from jamshear.errors import JamshearError, Preempted
+from jamshear.naming import canon
+from jamshear.progress import Progress, log
+from jamshear.provenance import provenance
+
+
+def sample_steps(n_total: int, omega: float, dt: float, samples_per_period: int) -> np.ndarray:
+    """Shear steps at which the time series is sampled (k T / samples_per_period)."""
+    spp = 2.0 * math.pi / (omega * dt)
+    k_max = int(math.floor(n_total * samples_per_period / spp - 1e-9)) + 1
+    steps = np.unique(np.floor(np.arange(k_max) * spp / samples_per_period + 1e-9).astype(np.int64))
+    return steps[steps < n_total]
+
+
+SAMPLE_KEYS = ("step", "gamma", "sigma", "sigma_contact", "sigma_kinetic", "pressure", "Z", "T")
+
+
+def shear(
+    state: State,
+    out: str | os.PathLike[str],
+    gamma0: float,
+    omega: float,
+    periods: int = 2,
+    measure_period: int | None = None,
+    samples_per_period: int = 500,
+    T_start: float | None = None,
+    T_start_max_steps: int = 2_000_000,
+    restart_every: int | None = None,
+    attrs: dict | None = None,
+    quiet: bool = False,
+) -> dict[str, float]:
+    """Oscillatory shear gamma(t) = gamma0 (1 - cos wt) from ``state``; writes the run file.
+
+    ``T_start``: relax further (T < T_start) before shearing, for a quieter start.
+    ``restart_every``: write ``<out>.restart.h5`` every that many steps (and on SIGTERM);
+    a rerun with the same arguments resumes from it. Returns the measured moduli.
+    """
+    check_positive(gamma0, "gamma0")
+    check_positive(omega, "omega")
+    if not isinstance(periods, int) or periods < 1:
+        raise JamshearError(f"--periods {periods!r} is not allowed: must be an integer >= 1")
+    measure_period = periods if measure_period is None else measure_period
+    if not (1 <= measure_period <= periods):
+        raise JamshearError(
+            f"--measure-period {measure_period!r} is not allowed: must be in 1..{periods}"
+        )
+    if samples_per_period < 4:
+        raise JamshearError(f"--samples-per-period {samples_per_period!r} is not allowed: >= 4")
+    if T_start is not None:
+        check_positive(T_start, "T-start")
+    dt = state.dt
+    n_total = steps_for_periods(periods, omega, dt)
+    args = dict(
+        gamma0=gamma0,
+        omega=omega,
+        periods=periods,
+        samples_per_period=samples_per_period,
+        T_start=T_start,
+        T_start_max_steps=T_start_max_steps,
+        dt=dt,
+        params=state.params.as_dict(),
+        step=state.step,
+    )
+    fp = run_fingerprint(state, args)
+    rpath, rprev = restart_paths(out)
+    resumed, used = None, rpath
+    for used in (rpath, rprev):
+        resumed = read_restart(used, fp, quiet)
+        if resumed is not None:
+            break
+    if resumed is not None:
+        rstate, done, sig_done, samples = resumed
+        sim = Simulation(rstate)
+        sigma = np.empty(n_total)
+        sigma[:done] = sig_done
+        osc = Oscillation(
+            gamma0, omega, int(rstate.attrs["shear_step0"]), float(rstate.attrs["shear_gamma_base"])
+        )
+        relax_steps = int(rstate.attrs["relax_steps_before_shear"])
+        T_at_start = float(rstate.attrs["T_at_start"])
+        log(f"shear: resuming from {used.name} at step {done}/{n_total}", quiet)
+    else:
+        sim = Simulation(state)
+        relax_steps = 0
+        T_at_start = float("nan")
+        if T_start is not None:
+            relax_steps, ok, T_at_start = sim.relax(T_start, 1, T_start_max_steps)
+            if not ok:
+                log(
+                    f"warning: T = {T_at_start:.3g} still above --T-start {T_start:g} after "
+                    f"{relax_steps} steps; shearing anyway",
+                    quiet,
+                )
+        osc = Oscillation(gamma0, omega, sim.step, sim.strain)
+        sim.slide_gain = 0  # count the paper-rule trap during the shear only
+        sim.attrs.update(
+            shear_step0=osc.step0,
+            shear_gamma_base=osc.gamma_base,
+            relax_steps_before_shear=relax_steps,
+            T_at_start=T_at_start,
+        )
+        done = 0
+        sigma = np.empty(n_total)
+        samples = {k: [] for k in SAMPLE_KEYS}
+    samp = sample_steps(n_total, omega, dt, samples_per_period)
+    chunk_max = chunk_steps(sim.n)
+    prog = Progress(f"shear gamma0={canon(gamma0)} omega={canon(omega)}", n_total, quiet=quiet)
+    prog.start_at(done)
+    next_restart = ((done // restart_every) + 1) * restart_every if restart_every else None
+    out_buf = np.empty((chunk_max + 1, K.OUT_SIZE))
+    si = int(np.searchsorted(samp, done))
+    while done < n_total:
+        stop_at = min(n_total, done + chunk_max)
+        if si < samp.size:
+            stop_at = min(stop_at, int(samp[si]) + 1)
+        if next_restart is not None:
+            stop_at = min(stop_at, next_restart)
+        k, _, o = sim.advance(stop_at - done, shear=osc, out=out_buf)
+        sigma[done : done + k] = o[:k, K.OUT_SIGMA_C] + o[:k, K.OUT_SIGMA_K]
+        done += k
+        if si < samp.size and done == int(samp[si]) + 1:
+            last = o[k - 1]
+            z, _, _ = sim.coordination()
+            n_s = done - 1
+            samples["step"].append(float(n_s))
+            samples["gamma"].append(
+                float(K.strain_at(osc.step0 + n_s, 0.0, gamma0, omega, osc.step0, dt))
+            )
+            samples["sigma"].append(float(last[K.OUT_SIGMA_C] + last[K.OUT_SIGMA_K]))
+            samples["sigma_contact"].append(float(last[K.OUT_SIGMA_C]))
+            samples["sigma_kinetic"].append(float(last[K.OUT_SIGMA_K]))
+            samples["pressure"].append(float(last[K.OUT_PRESSURE]))
+            samples["Z"].append(z if z > 0 else float("nan"))
+            samples["T"].append(float(last[K.OUT_T]))
+            si += 1
+        if next_restart is not None and done >= next_restart and done < n_total:
+            write_restart(rpath, rprev, sim, done, fp, sigma, samples)
+            next_restart += restart_every
+        if STOP.requested:
+            write_restart(rpath, rprev, sim, done, fp, sigma, samples)
+            raise Preempted(
+                f"shear: SIGTERM received at step {done}/{n_total}; restart written to {rpath}"
+            )
+        prog.update(done)
+    prog.finish(done, f"{sim.rebuilds} list rebuilds")
+    mod = moduli_per_period(sigma, gamma0, omega, dt)
+    if mod["period"].size < periods:
+        raise JamshearError("internal error: fewer complete periods than requested")
+    p = measure_period - 1
+    bounds = period_bounds(n_total, omega, dt)[p]
+    sstep = np.asarray(samples["step"])
+    in_p = (sstep >= bounds[0]) & (sstep < bounds[1])
+    zs = np.asarray(samples["Z"])[in_p]
+    res = {
+        "G_storage": float(mod["G_storage"][p]),
+        "G_loss": float(mod["G_loss"][p]),
+        "G_storage_noise": float(mod["G_storage_noise"][p]),
+        "G_loss_noise": float(mod["G_loss_noise"][p]),
+        "pressure": float(np.mean(np.asarray(samples["pressure"])[in_p])),
+        "Z": float(np.nanmean(zs)) if np.any(np.isfinite(zs)) else float("nan"),
+    }
+    final = sim.to_state()
+    run_attrs = {
+        **(attrs or {}),
+        "phi": float(canon(state.phi)),
+        "gamma0": float(gamma0),
+        "omega": float(omega),
+        "seed": int(state.seed),
+        "n": int(state.n),
+        "periods": int(periods),
+        "measure_period": int(measure_period),
+        "samples_per_period": int(samples_per_period),
+        "dt": float(dt),
+        "T_start": float(T_start) if T_start is not None else float("nan"),
+        "T_at_start": T_at_start,
+        "T_start_max_steps": int(T_start_max_steps),
+        "relax_steps_before_shear": int(relax_steps),
+        "n_steps": int(n_total),
+        "steps_per_period": 2.0 * math.pi / (omega * dt),
+        **{k: v for k, v in state.params.as_dict().items()},
+        **res,
+        "n_slide_gain": int(sim.slide_gain),
+        "source": str((attrs or {}).get("source", "")),
+    }
+    ts = {
+        "time": np.asarray(samples["step"]) * dt,
+        "gamma": np.asarray(samples["gamma"]),
+        "sigma": np.asarray(samples["sigma"]),
+        "sigma_contact": np.asarray(samples["sigma_contact"]),
+        "sigma_kinetic": np.asarray(samples["sigma_kinetic"]),
+        "pressure": np.asarray(samples["pressure"]),
+        "Z": np.asarray(samples["Z"]),
+        "T": np.asarray(samples["T"]),
+    }
+    for k, v in provenance().items():
+        run_attrs.setdefault(k, v)
+    io.write_run(out, attrs=run_attrs, timeseries=ts, moduli=mod, final_state=final)
+    for pth in (rpath, rprev):
+        if pth.exists():
+            pth.unlink()
+    return res
+
+
+def run_steps(
+    state: State,
+    steps: int,
+    gamma0: float | None = None,
+    omega: float | None = None,
+    quiet: bool = False,
+) -> State:
+    """Advance ``state`` by ``steps`` steps, with an oscillatory strain if gamma0 and omega."""
+    if not isinstance(steps, int) or steps < 1:
+        raise JamshearError(f"--steps {steps!r} is not allowed: must be an integer >= 1")
+    if (gamma0 is None) != (omega is None):
+        raise JamshearError("--gamma0 and --omega go together: give both or neither")
+    sim = Simulation(state)
+    osc = Oscillation(gamma0, omega, sim.step, sim.strain) if gamma0 is not None else None
+    prog = Progress("run", steps, quiet=quiet)
+    chunk = chunk_steps(sim.n)
+    done = 0
+    while done < steps:
+        k, _, _ = sim.advance(min(chunk, steps - done), shear=osc)
+        done += k
+        prog.update(done)
+    prog.finish(done)
+    return sim.to_state()
