@@ -12,9 +12,11 @@ Heavy modules (numba kernels, xarray, matplotlib) are imported lazily per subcom
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 
 from jamshear import __version__
@@ -300,25 +302,56 @@ def _check_out(path: str) -> Path:
     return out
 
 
+@contextlib.contextmanager
+def _as_options(*names: str, **renamed: str) -> Iterator[None]:
+    """Reword the engine's parameter errors (``gamma0 = 0.0: must be > 0 and finite``) with
+    the option that set the parameter (``--gamma0 0.0 is not allowed: ...``).
+
+    ``names``: the parameters that are options of this command under their own name
+    (``T_th`` is ``--T-th``); ``renamed``: parameter -> option where the names differ
+    (``phi_init="--phi"``). Errors about other parameters keep the engine's words.
+    """
+    from jamshear.engine.params import ParameterError
+
+    try:
+        yield
+    except ParameterError as e:
+        opt = renamed.get(e.name) or ("--" + e.name.replace("_", "-") if e.name in names else None)
+        if opt is None:
+            raise
+        raise JamshearError(f"{opt} {e.value!r} is not allowed: {e.reason}") from None
+
+
+#: contact-law parameters and their options (prepare)
+_CONTACT_OPTIONS = ("k_n", "k_t", "eta_n", "eta_t", "mu", "history")
+
+
 # ----------------------------------------------------------------------------- commands
 def cmd_prepare(a: argparse.Namespace) -> None:
     from jamshear.engine import io
     from jamshear.engine.params import ContactParams
-    from jamshear.engine.protocols import prepare
+    from jamshear.engine.protocols import RelaxationError, prepare
 
-    params = ContactParams(a.k_n, a.k_t, a.eta_n, a.eta_t, a.mu, a.history)
     out = _check_out(a.out)
-    st, info = prepare(
-        a.n,
-        a.phi,
-        a.seed,
-        params,
-        dt=a.dt,
-        T_th=a.T_th,
-        relax_min_steps=a.relax_min_steps,
-        max_steps=a.max_steps,
-        quiet=a.quiet,
-    )
+    try:
+        with _as_options("n", "seed", "dt", "T_th", *_CONTACT_OPTIONS, phi_init="--phi"):
+            params = ContactParams(a.k_n, a.k_t, a.eta_n, a.eta_t, a.mu, a.history)
+            st, info = prepare(
+                a.n,
+                a.phi,
+                a.seed,
+                params,
+                dt=a.dt,
+                T_th=a.T_th,
+                relax_min_steps=a.relax_min_steps,
+                max_steps=a.max_steps,
+                quiet=a.quiet,
+            )
+    except RelaxationError as e:
+        raise JamshearError(
+            f"{e.label}: T = {e.T:.3g} still above --T-th {e.T_th:g} after {e.steps} steps; "
+            "raise --max-steps or --T-th"
+        ) from None
     io.save_state(
         out,
         st,
@@ -344,22 +377,23 @@ def cmd_compress(a: argparse.Namespace) -> None:
             raise JamshearError(
                 f"--save-phi {a.save_phi!r} is not allowed: expected comma-separated numbers"
             ) from None
-    if a.save_range:
-        save += parse_save_range(a.save_range)
-    st = io.load_state(a.inp)
-    compress(
-        st,
-        out,
-        a.mu,
-        a.phi_stop,
-        a.dphi,
-        a.T_th,
-        save,
-        a.relax_min_steps,
-        a.max_relax_steps,
-        attrs={"source": str(a.inp)},
-        quiet=a.quiet,
-    )
+    with _as_options("save_range", "mu", "phi_stop", "dphi", "T_th"):
+        if a.save_range:
+            save += parse_save_range(a.save_range)
+        st = io.load_state(a.inp)
+        compress(
+            st,
+            out,
+            a.mu,
+            a.phi_stop,
+            a.dphi,
+            a.T_th,
+            save,
+            a.relax_min_steps,
+            a.max_relax_steps,
+            attrs={"source": str(a.inp)},
+            quiet=a.quiet,
+        )
 
 
 def _load_for_run(a: argparse.Namespace):
@@ -400,20 +434,22 @@ def cmd_shear(a: argparse.Namespace) -> None:
     if a.no_restart:
         restart_every = None
     install_sigterm_handler()
-    res = shear(
-        st,
-        out,
-        a.gamma0,
-        a.omega,
-        a.periods,
-        a.measure_period,
-        a.samples_per_period,
-        a.T_start,
-        T_start_max_steps=a.T_start_max_steps,
-        restart_every=restart_every,
-        attrs={"source": str(a.inp)},
-        quiet=a.quiet,
-    )
+    shear_options = ("gamma0", "omega", "periods", "measure_period", "samples_per_period")
+    with _as_options(*shear_options, "T_start"):
+        res = shear(
+            st,
+            out,
+            a.gamma0,
+            a.omega,
+            a.periods,
+            a.measure_period,
+            a.samples_per_period,
+            a.T_start,
+            T_start_max_steps=a.T_start_max_steps,
+            restart_every=restart_every,
+            attrs={"source": str(a.inp)},
+            quiet=a.quiet,
+        )
     if not a.quiet:
         print(
             f"G_storage = {res['G_storage']:.6g} +- {res['G_storage_noise']:.2g}, "
@@ -426,9 +462,12 @@ def cmd_run(a: argparse.Namespace) -> None:
     from jamshear.engine import io
     from jamshear.engine.protocols import run_steps
 
+    if (a.gamma0 is None) != (a.omega is None):
+        raise JamshearError("--gamma0 and --omega go together: give both or neither")
     out = _check_out(a.out)
     st = _load_for_run(a)
-    new = run_steps(st, a.steps, a.gamma0, a.omega, quiet=a.quiet)
+    with _as_options("steps", "gamma0", "omega"):
+        new = run_steps(st, a.steps, a.gamma0, a.omega, quiet=a.quiet)
     io.save_state(out, new, attrs={"source": str(a.inp), "protocol": "run"})
 
 

@@ -20,6 +20,24 @@ DT = 0.05
 T_TH = 1.0e-8
 
 
+class ParameterError(JamshearError):
+    """A bad value of a named engine parameter: ``gamma0 = 0.0: must be > 0 and finite``.
+
+    The engine names its Python parameter (``name``), never a command-line option; a
+    front end that knows which option set the parameter rewords the error with
+    ``value`` and ``reason`` (the CLI says ``--gamma0 0.0 is not allowed: ...``).
+    """
+
+    def __init__(self, name: str, value: object, reason: str) -> None:
+        super().__init__(f"{name} = {value!r}: {reason}")
+        self.name = name
+        self.value = value
+        self.reason = reason
+
+    def __reduce__(self) -> tuple[type, tuple[str, object, str]]:
+        return (type(self), (self.name, self.value, self.reason))
+
+
 @dataclass(frozen=True)
 class ContactParams:
     """Cundall-Strack contact law parameters (Eqs. 1-8 of the paper).
@@ -41,12 +59,12 @@ class ContactParams:
         for name in ("k_n", "k_t", "eta_n", "eta_t", "mu"):
             v = getattr(self, name)
             if not isinstance(v, (int, float)) or v != v or v < 0 or v == float("inf"):
-                raise JamshearError(f"{name}={v!r} is not allowed: must be a finite number >= 0")
+                raise ParameterError(name, v, "must be a finite number >= 0")
         if self.k_n <= 0:
-            raise JamshearError(f"k_n={self.k_n!r} is not allowed: must be > 0")
+            raise ParameterError("k_n", self.k_n, "must be > 0")
         if self.history not in HISTORY_RULES:
-            raise JamshearError(
-                f"history={self.history!r} is not allowed: choose one of {', '.join(HISTORY_RULES)}"
+            raise ParameterError(
+                "history", self.history, f"choose one of {', '.join(HISTORY_RULES)}"
             )
 
     @property
@@ -74,31 +92,34 @@ class Numerics:
 
     def __post_init__(self) -> None:
         if not (self.dt > 0 and self.dt < 1.0):
-            raise JamshearError(f"dt={self.dt!r} is not allowed: must be in (0, 1) tau")
+            raise ParameterError("dt", self.dt, "must be in (0, 1) tau")
         if not (self.skin > 0 and self.skin <= 1.0):
-            raise JamshearError(f"skin={self.skin!r} is not allowed: must be in (0, 1] d0")
+            raise ParameterError("skin", self.skin, "must be in (0, 1] d0")
 
 
 def check_n(n: int) -> int:
     """Validate the particle number: even (50:50 bidisperse) and positive."""
     if not isinstance(n, int) or isinstance(n, bool) or n <= 0 or n % 2:
-        raise JamshearError(f"--n {n!r} is not allowed: N must be a positive even integer")
+        raise ParameterError("n", n, "N must be a positive even integer")
     return n
 
 
 def check_phi(phi: float, name: str = "phi") -> float:
+    """Validate a packing fraction named ``name``: in (0, 1)."""
     if not (0.0 < phi < 1.0):
-        raise JamshearError(f"--{name} {phi!r} is not allowed: must be in (0, 1)")
+        raise ParameterError(name, phi, "must be in (0, 1)")
     return float(phi)
 
 
 def check_positive(x: float, name: str) -> float:
+    """Validate the parameter ``name``: > 0 and finite."""
     if not (x > 0 and x < float("inf")):
-        raise JamshearError(f"--{name} {x!r} is not allowed: must be > 0")
+        raise ParameterError(name, x, "must be > 0 and finite")
     return float(x)
 
 
 def check_mu(mu: float) -> float:
+    """Validate the friction coefficient: >= 0 and finite."""
     if not (mu >= 0 and mu < float("inf")):
-        raise JamshearError(f"--mu {mu!r} is not allowed: must be >= 0")
+        raise ParameterError("mu", mu, "must be >= 0 and finite")
     return float(mu)

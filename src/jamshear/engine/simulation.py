@@ -1,11 +1,13 @@
 """A thin Python driver around the numba kernel: the notebook-level API.
 
->>> from jamshear import State, Simulation, Oscillation
+>>> from jamshear.engine import io
+>>> from jamshear.engine.simulation import Oscillation, Simulation
+>>> state = io.load_state("init.h5")        # a jamshear.engine.state.State
 >>> sim = Simulation(state)                 # builds the neighbour list
 >>> trace = sim.run(1000)                   # plain dynamics, per-step observables
 >>> trace = sim.run(5000, shear=Oscillation(gamma0=1e-4, omega=1e-2))
 >>> sim.observables()                       # sigma, pressure, T, Z ... at the current step
->>> state = sim.to_state()                  # a State (save it with jamshear.engine.io.save_state)
+>>> state = sim.to_state()                  # a State (save it with io.save_state)
 
 Everything the kernel needs lives in flat arrays owned by the Simulation, so a run
 split into several :meth:`Simulation.run` calls is bit-identical to one call.
@@ -26,7 +28,7 @@ from jamshear.engine.neighbours import (
     seed_history,
     wrap_positions,
 )
-from jamshear.engine.params import ContactParams
+from jamshear.engine.params import ContactParams, ParameterError
 from jamshear.engine.state import Neighbours, State
 from jamshear.errors import BlowUpError, JamshearError
 
@@ -47,9 +49,9 @@ class Oscillation:
 
     def __post_init__(self) -> None:
         if not (self.gamma0 > 0 and math.isfinite(self.gamma0)):
-            raise JamshearError(f"--gamma0 {self.gamma0!r} is not allowed: must be > 0")
+            raise ParameterError("gamma0", self.gamma0, "must be > 0 and finite")
         if not (self.omega > 0 and math.isfinite(self.omega)):
-            raise JamshearError(f"--omega {self.omega!r} is not allowed: must be > 0")
+            raise ParameterError("omega", self.omega, "must be > 0 and finite")
 
 
 OUT_COLUMNS = ("sigma_contact", "sigma_kinetic", "pressure", "T", "U", "KE", "KE_rot", "n_contact")

@@ -16,6 +16,7 @@ from jamshear.engine.protocols.compress import compress, compression_grid, parse
 from jamshear.engine.protocols.prepare import (
     DEFAULT_RELAX_MAX_STEPS,
     DEFAULT_RELAX_MIN_STEPS,
+    RelaxationError,
     prepare,
 )
 from jamshear.engine.protocols.restart import STOP, install_sigterm_handler, restart_paths
@@ -24,6 +25,7 @@ from jamshear.engine.protocols.shear import SAMPLE_KEYS, run_steps, sample_steps
 __all__ = [
     "DEFAULT_RELAX_MAX_STEPS",
     "DEFAULT_RELAX_MIN_STEPS",
+    "RelaxationError",
     "SAMPLE_KEYS",
     "STOP",
     "compress",

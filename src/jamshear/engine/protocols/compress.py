@@ -12,7 +12,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from jamshear.engine import io
-from jamshear.engine.params import check_mu, check_phi, check_positive
+from jamshear.engine.params import ParameterError, check_mu, check_phi, check_positive
 from jamshear.engine.protocols.prepare import DEFAULT_RELAX_MAX_STEPS, DEFAULT_RELAX_MIN_STEPS
 from jamshear.engine.simulation import Simulation
 from jamshear.engine.state import State
@@ -33,13 +33,11 @@ def parse_save_range(spec: str) -> list[float]:
     try:
         a, b, c = (float(x) for x in spec.split(":"))
     except ValueError:
-        raise JamshearError(
-            f"--save-range {spec!r} is not allowed: expected START:STOP:STEP, e.g. 0.83:0.88:0.001"
+        raise ParameterError(
+            "save_range", spec, "expected START:STOP:STEP, e.g. 0.83:0.88:0.001"
         ) from None
     if not (c > 0 and b >= a):
-        raise JamshearError(
-            f"--save-range {spec!r} is not allowed: need STEP > 0 and STOP >= START"
-        )
+        raise ParameterError("save_range", spec, "need STEP > 0 and STOP >= START")
     k = int(math.floor((b - a) / c + 1e-6))
     return [float(canon(a + i * c)) for i in range(k + 1)]
 
@@ -64,16 +62,14 @@ def compress(
     Writes the compression file ``out`` (states at ``save_phis``, and the log).
     """
     check_mu(mu)
-    check_phi(phi_stop, "phi-stop")
-    check_positive(T_th, "T-th")
+    check_phi(phi_stop, "phi_stop")
+    check_positive(T_th, "T_th")
     phi0 = float(canon(state.phi))
     if phi_stop <= phi0:
-        raise JamshearError(
-            f"--phi-stop {phi_stop!r} is not allowed: must exceed the input's phi = {phi0}"
-        )
+        raise ParameterError("phi_stop", phi_stop, f"must exceed the input's phi = {phi0}")
     grid = compression_grid(phi0, phi_stop, dphi)
     if not grid:
-        raise JamshearError(f"--dphi {dphi!r} is larger than phi-stop - phi = {phi_stop - phi0:g}")
+        raise ParameterError("dphi", dphi, f"must not exceed phi_stop - phi = {phi_stop - phi0:g}")
     grid_set = {canon(p): p for p in grid}
     wanted: dict[str, float] = {}
     for p in save_phis:

@@ -5,7 +5,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from jamshear.engine.params import ContactParams, check_n, check_phi, check_positive
+from jamshear.engine.params import (
+    ContactParams,
+    ParameterError,
+    check_n,
+    check_phi,
+    check_positive,
+)
 from jamshear.engine.simulation import Simulation, chunk_steps
 from jamshear.engine.state import State, bidisperse_diameters, box_length_for, disk_mass
 from jamshear.errors import JamshearError
@@ -13,6 +19,24 @@ from jamshear.progress import Progress
 
 DEFAULT_RELAX_MIN_STEPS = 100
 DEFAULT_RELAX_MAX_STEPS = 2_000_000
+
+
+class RelaxationError(JamshearError):
+    """The relaxation did not reach T < T_th within ``steps`` steps (final temperature
+    ``T``); a front end may reword it with its own option names."""
+
+    def __init__(self, label: str, T: float, T_th: float, steps: int) -> None:
+        super().__init__(
+            f"{label}: T = {T:.3g} still above T_th = {T_th:g} after {steps} steps; "
+            "raise max_steps or T_th"
+        )
+        self.label = label
+        self.T = T
+        self.T_th = T_th
+        self.steps = steps
+
+    def __reduce__(self) -> tuple[type, tuple[str, float, float, int]]:
+        return (type(self), (self.label, self.T, self.T_th, self.steps))
 
 
 def prepare(
@@ -30,13 +54,14 @@ def prepare(
     """Random initial packing at ``phi_init`` relaxed to T < T_th.
 
     Positions are uniform in the box (overlaps allowed) from ``numpy.random.default_rng(seed)``;
-    the first N/2 disks have diameter 1, the rest 1/1.4.
+    the first N/2 disks have diameter 1, the rest 1/1.4. Raises :class:`RelaxationError`
+    if T < T_th is not reached within ``max_steps`` steps.
     """
     check_n(n)
-    check_phi(phi_init, "phi")
-    check_positive(T_th, "T-th")
+    check_phi(phi_init, "phi_init")
+    check_positive(T_th, "T_th")
     if not isinstance(seed, int) or seed < 0:
-        raise JamshearError(f"--seed {seed!r} is not allowed: must be an integer >= 0")
+        raise ParameterError("seed", seed, "must be an integer >= 0")
     params = params or ContactParams()
     diam = bidisperse_diameters(n)
     box = box_length_for(diam, phi_init)
@@ -47,10 +72,7 @@ def prepare(
     sim = Simulation(state, skin=skin)
     steps, ok, temp = _relax_with_progress(sim, T_th, relax_min_steps, max_steps, "prepare", quiet)
     if not ok:
-        raise JamshearError(
-            f"prepare: T = {temp:.3g} still above --T-th {T_th:g} after {steps} steps; "
-            "raise the step limit or T_th"
-        )
+        raise RelaxationError("prepare", temp, T_th, steps)
     out = sim.to_state()
     info = {"relax_steps": float(steps), "T_final": temp}
     return out, info

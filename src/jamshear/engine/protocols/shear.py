@@ -16,7 +16,7 @@ import numpy as np
 from jamshear.engine import integrator as K
 from jamshear.engine import io
 from jamshear.engine.moduli import moduli_per_period, period_bounds, steps_for_periods
-from jamshear.engine.params import check_positive
+from jamshear.engine.params import ParameterError, check_positive
 from jamshear.engine.protocols.restart import (
     STOP,
     read_restart,
@@ -66,16 +66,14 @@ def shear(
     check_positive(gamma0, "gamma0")
     check_positive(omega, "omega")
     if not isinstance(periods, int) or periods < 1:
-        raise JamshearError(f"--periods {periods!r} is not allowed: must be an integer >= 1")
+        raise ParameterError("periods", periods, "must be an integer >= 1")
     measure_period = periods if measure_period is None else measure_period
     if not (1 <= measure_period <= periods):
-        raise JamshearError(
-            f"--measure-period {measure_period!r} is not allowed: must be in 1..{periods}"
-        )
+        raise ParameterError("measure_period", measure_period, f"must be in 1..periods={periods}")
     if samples_per_period < 4:
-        raise JamshearError(f"--samples-per-period {samples_per_period!r} is not allowed: >= 4")
+        raise ParameterError("samples_per_period", samples_per_period, "must be >= 4")
     if T_start is not None:
-        check_positive(T_start, "T-start")
+        check_positive(T_start, "T_start")
     dt = state.dt
     n_total = steps_for_periods(periods, omega, dt)
     args = dict(
@@ -115,7 +113,7 @@ def shear(
             relax_steps, ok, T_at_start = sim.relax(T_start, 1, T_start_max_steps)
             if not ok:
                 log(
-                    f"warning: T = {T_at_start:.3g} still above --T-start {T_start:g} after "
+                    f"warning: T = {T_at_start:.3g} still above T_start = {T_start:g} after "
                     f"{relax_steps} steps; shearing anyway",
                     quiet,
                 )
@@ -238,9 +236,11 @@ def run_steps(
 ) -> State:
     """Advance ``state`` by ``steps`` steps, with an oscillatory strain if gamma0 and omega."""
     if not isinstance(steps, int) or steps < 1:
-        raise JamshearError(f"--steps {steps!r} is not allowed: must be an integer >= 1")
+        raise ParameterError("steps", steps, "must be an integer >= 1")
     if (gamma0 is None) != (omega is None):
-        raise JamshearError("--gamma0 and --omega go together: give both or neither")
+        raise JamshearError(
+            f"gamma0 = {gamma0!r}, omega = {omega!r}: give both (oscillatory strain) or neither"
+        )
     sim = Simulation(state)
     osc = Oscillation(gamma0, omega, sim.step, sim.strain) if gamma0 is not None else None
     prog = Progress("run", steps, quiet=quiet)
