@@ -555,31 +555,24 @@ def _config(path: Path) -> dict:
 def cmd_phi_c(a: argparse.Namespace) -> None:
     import xarray as xr
 
-    from jamshear import analysis
+    from jamshear.analysis import analysis_settings, phi_c_table_from_settings, write_phi_c_csv
 
-    cfg = _config(a.config)
-    ana = cfg.get("analysis", {})
+    settings = analysis_settings(_config(a.config))
     with xr.open_dataset(a.dataset, engine="h5netcdf") as ds:
         ds.load()
-        df = analysis.phi_c_table(
-            ds,
-            gamma0=ana.get("gamma0_phi_c", 1e-7),
-            G_th=ana.get("G_th", 1e-3),
-            noise_factor=ana.get("noise_factor", 3.0),
-            persist=ana.get("persist", 1),
-        )
-    analysis.write_phi_c_csv(df, a.out)
+        df = phi_c_table_from_settings(ds, settings)
+    write_phi_c_csv(df, a.out)
 
 
 def cmd_analyze(a: argparse.Namespace) -> None:
     import xarray as xr
 
-    from jamshear import analysis
+    from jamshear.analysis import run_analysis
 
     cfg = _config(a.config)
     with xr.open_dataset(a.dataset, engine="h5netcdf") as ds:
         ds.load()
-        analysis.run_analysis(ds, cfg, a.out_dir, phi_c=a.phi_c)
+        run_analysis(ds, cfg, a.out_dir, phi_c=a.phi_c)
 
 
 def cmd_figures(a: argparse.Namespace) -> None:

@@ -291,7 +291,9 @@ properties:
         default: error
 
   analysis:
-    description: settings of jamshear.analysis.run_analysis (see its docstring)
+    description: >
+      settings of jamshear.analysis.run_analysis (see its docstring); the defaults are
+      jamshear.analysis.ANALYSIS_DEFAULTS (tests/analysis/test_settings.py checks that they agree)
     type: object
     additionalProperties: false
     default: {}
@@ -315,6 +317,10 @@ properties:
         $ref: "#/$defs/positive"
         default: 1.0e-6
       glin_rtol: {description: plateau tolerance of G_lin, $ref: "#/$defs/positive", default: 0.05}
+      glin_method:
+        description: G_lin estimator, mean over the plateau or its linear extrapolation to 0
+        enum: [mean, linear]
+        default: mean
       Q_phis:
         description: packing fractions of Q_peak (Fig. 14)
         $ref: "#/$defs/phi_list"

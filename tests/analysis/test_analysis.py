@@ -17,6 +17,7 @@ import xarray as xr
 
 from jamshear import analysis as an
 from jamshear.errors import JamshearError
+from jamshear.naming import select
 
 B1, B2, A0, A1 = 1.0, 0.9, -1.13, 1.13
 MUS = (1e-2, 1e-3, 1e-4)
@@ -222,14 +223,16 @@ def make_dataset(rng=None, multiindex=False, noise=0.01):
 
 
 @pytest.mark.parametrize("multiindex", [False, True])
-def test_sel_float_tolerance(multiindex):
+def test_select_on_analysis_dataset(multiindex):
+    # the analysis selects with jamshear.naming.select (one tolerance, 1e-9 relative):
+    # half a 1e-12 relative offset matches, a missing coordinate raises
     ds, _ = make_dataset(multiindex=multiindex)
-    sub = an._sel(ds, phi=0.84 + 1e-12 * 0.84 * 0.5, gamma0=1e-7, mu=0.01)
+    sub = select(ds, phi=0.84 + 1e-12 * 0.84 * 0.5, gamma0=1e-7, mu=0.01)
     assert sub.sizes["run"] == 3  # seed 0 at omega 1e-3 and 1e-2, seed 1 (0.84 in scan)
-    assert an._sel(ds, mu=[0.1, 0.01]).sizes["run"] == ds.sizes["run"]
-    assert an._sel(ds, mu=0.5).sizes["run"] == 0
+    assert select(ds, mu=[0.1, 0.01]).sizes["run"] == ds.sizes["run"]
+    assert select(ds, mu=0.5).sizes["run"] == 0
     with pytest.raises(JamshearError, match="no coordinate"):
-        an._sel(ds, temperature=1.0)
+        select(ds, temperature=1.0)
 
 
 @pytest.mark.parametrize("multiindex", [False, True])

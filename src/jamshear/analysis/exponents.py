@@ -1,0 +1,174 @@
+"""The whole analysis of a dataset: phi_c.csv and exponents.json (schema.md section 6).
+
+* :func:`run_analysis` -- every estimator of the package on one dataset, in order:
+  phi_c (:mod:`~jamshear.analysis.phi_c`), G_lin (:mod:`~jamshear.analysis.g_lin`),
+  the scaling fit (:mod:`~jamshear.analysis.scaling`), G0, Z0 and a
+  (:mod:`~jamshear.analysis.g0`), Q_peak and crossing_mu (:mod:`~jamshear.analysis.q`);
+* :func:`analysis_runs` -- the runs frame those estimators share (one row per point,
+  with dphi);
+* :func:`write_exponents_json` -- the one writer of ``exponents.json`` (strict JSON,
+  NaN as null, atomic).
+
+Each estimator module builds its own block of ``exponents.json``; this module only
+assembles them, so a new estimator adds a block here and nothing else changes.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from jamshear.analysis.common import jsonable
+from jamshear.analysis.frame import attach_dphi, reduce_runs, runs_frame
+from jamshear.analysis.g0 import g0_vs_z0_block, glin_law_blocks
+from jamshear.analysis.g_lin import g_lin_table_from_settings
+from jamshear.analysis.phi_c import phi_c_table_from_settings, read_phi_c_csv, write_phi_c_csv
+from jamshear.analysis.q import q_blocks
+from jamshear.analysis.scaling import scaling_block
+from jamshear.analysis.settings import analysis_settings
+from jamshear.naming import canon
+from jamshear.paper import RESULTS
+from jamshear.provenance import atomic_path, provenance
+
+__all__ = ["EXPONENTS_SCHEMA", "analysis_runs", "run_analysis", "write_exponents_json"]
+
+#: the ``schema`` and ``schema_version`` fields of exponents.json
+EXPONENTS_SCHEMA = ("jamshear.exponents", 1)
+
+
+def analysis_runs(ds: Any, phi_c: pd.DataFrame | None) -> pd.DataFrame:
+    """The runs of ``ds`` as the estimators use them: one row per (mu, phi, seed, gamma0).
+
+    Runs without a finite mu, phi or gamma0 are dropped, several omegas of one point
+    reduced to the smallest (:func:`~jamshear.analysis.frame.reduce_runs`), and
+    ``dphi`` attached from the run's phi_offset or the phi_c table.
+    """
+    runs = runs_frame(ds)
+    runs = runs[np.isfinite(runs["mu"]) & np.isfinite(runs["phi"]) & np.isfinite(runs["gamma0"])]
+    if len(runs):
+        runs = reduce_runs(runs, ["mu", "phi", "seed", "gamma0"])
+    return attach_dphi(runs, phi_c)
+
+
+def write_exponents_json(exponents: Mapping[str, Any], path: str | Path) -> Path:
+    """Write ``exponents`` to ``path`` atomically as strict JSON (NaN/inf -> null).
+
+    Returns the path; the file ends with a newline and is indented by 2.
+    """
+    path = Path(path)
+    text = json.dumps(jsonable(exponents), indent=2, allow_nan=False)
+    with atomic_path(path) as tmp:
+        tmp.write_text(text + "\n", encoding="utf-8")
+    return path
+
+
+def run_analysis(
+    ds: Any,
+    config: Mapping[str, Any] | None,
+    out_dir: str | Path,
+    phi_c: pd.DataFrame | str | Path | None = None,
+) -> dict[str, Any]:
+    """Run the whole analysis on a section-5 dataset; write phi_c.csv and exponents.json.
+
+    ``phi_c``: a phi_c table (DataFrame or path to a phi_c.csv) computed elsewhere,
+    e.g. from the phi scan that defined the phi_offset runs; when given it is used as
+    is and phi_c.csv is NOT written. Otherwise phi_c is computed from ``ds``
+    (:func:`phi_c_table`) and written to ``out_dir/phi_c.csv``.
+
+    Config keys read from ``config["analysis"]`` by :func:`analysis_settings` (defaults
+    of :data:`ANALYSIS_DEFAULTS` in brackets; other keys are ignored and listed in
+    ``settings.ignored_keys``):
+
+    * ``G_th`` [1e-3], ``noise_factor`` [3.0], ``persist`` [1], ``gamma0_phi_c``
+      [1e-7] -- phi_c criterion (:func:`find_phi_c`) and the amplitude of its scan;
+      ``noise_factor`` also marks reliable points everywhere (G > factor x noise);
+    * ``glin_max_gamma0`` [1e-6], ``glin_rtol`` [0.05], ``glin_method`` ["mean"] --
+      G_lin plateau and estimator (:func:`g_lin`; "linear" extrapolates to 0);
+    * ``Q_phis`` [[0.845, 0.87]], ``Q_gamma0_min`` [1e-4], ``Q_smooth`` [0] -- Q_peak
+      (Fig. 13: the peak lies above gamma0 = 1e-4) and crossing_mu per phi;
+    * ``scaling_mu`` [None = all mu > 0], ``scaling_dphi_max`` [None],
+      ``scaling_p0`` [[1.0, 0.9, -1.0, 1.1]] -- data and start of the Eq. 17 fit
+      (the law does not hold on a second plateau, so it may be restricted);
+    * ``glin_law_min_points`` [4] -- points above phi_c needed to fit Eq. 24 per mu.
+
+    exponents.json (section 6 layout plus documentation fields)::
+
+        {"schema": "jamshear.exponents", "schema_version": 1, <provenance>,
+         "settings": {...}, "phi_c_source": "computed" | "given",
+         "scaling": {b1, b2, c, A0, A1: {"value","stderr"} | null, "n_points",
+                     "chi2_red", "paper": {...}, "reason": null | str},
+         "a": {"per_mu": {mu: {"value","stderr",...} | {"value": null, "reason"}},
+               "overall": {"value","stderr","spread","n_mu"} | null, "paper", "reason"},
+         "G0": {mu: {"value","stderr","method","n_points","dphi_min"}},
+         "Z0": {mu: {"value","stderr","method","dphi"}},
+         "G0_vs_Z0": {"slope": {"value","stderr"} | null, "Z_iso": 3, "n_mu", "reason"},
+         "Q_peak": {phi: {mu: {"value","gamma0","n_points"}} | null},
+         "crossing_mu": {phi: {"value", "paper", "reason"}},
+         "paper": {...the paper's values...}, "reasons": {section: why empty}}
+
+    NaN is written as null; every value that could not be computed is null with a
+    ``reason``. Empty or partial datasets never raise. Returns ``{"phi_c_csv": path or
+    None, "exponents_json": path, "exponents": the dict}``.
+    """
+    st = analysis_settings(config)
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    result: dict[str, Any] = {"phi_c_csv": None}
+    if phi_c is None:
+        pc = phi_c_table_from_settings(ds, st)
+        result["phi_c_csv"] = write_phi_c_csv(pc, out_dir / "phi_c.csv")
+        source = "computed"
+    else:
+        pc = phi_c.copy() if isinstance(phi_c, pd.DataFrame) else read_phi_c_csv(phi_c)
+        source = "given"
+
+    runs = analysis_runs(ds, pc)
+    glin = g_lin_table_from_settings(runs, pc, st)
+    reasons: dict[str, str] = {}
+    if len(runs) == 0:
+        reasons["dataset"] = "the dataset has no runs"
+    if pc.empty or not np.isfinite(pc["phi_c"].to_numpy(dtype=float)).any():
+        reasons["phi_c"] = (
+            f"no (mu, seed) scan at gamma0={canon(st['gamma0_phi_c'])} crossed G_th={st['G_th']}"
+        )
+
+    scaling = scaling_block(glin, runs, st)
+    if scaling["reason"]:
+        reasons["scaling"] = scaling["reason"]
+    a_block, g0_block, z0_block = glin_law_blocks(glin, st)
+    if a_block["reason"]:
+        reasons["a"] = a_block["reason"]
+    if not g0_block:
+        reasons["G0"] = "no G_lin above phi_c for mu > 0"
+    if not z0_block:
+        reasons["Z0"] = "no G_lin above phi_c for mu > 0"
+    qp, cross, notes = q_blocks(runs, st)
+    if notes:
+        reasons["Q_peak"] = "; ".join(notes)
+    g0z0 = g0_vs_z0_block(g0_block, z0_block)
+
+    exps: dict[str, Any] = {
+        "schema": EXPONENTS_SCHEMA[0],
+        "schema_version": EXPONENTS_SCHEMA[1],
+        **provenance(),
+        "settings": st,
+        "phi_c_source": source,
+        "scaling": scaling,
+        "a": a_block,
+        "G0": g0_block or None,
+        "Z0": z0_block or None,
+        "G0_vs_Z0": g0z0,
+        "Q_peak": qp,
+        "crossing_mu": cross,
+        "paper": RESULTS,
+        "reasons": reasons,
+    }
+    exps = jsonable(exps)
+    path = write_exponents_json(exps, out_dir / "exponents.json")
+    result.update(exponents_json=path, exponents=exps)
+    return result
