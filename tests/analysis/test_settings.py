@@ -80,7 +80,7 @@ def test_analysis_settings_merge():
 
 
 def test_phi_c_table_from_settings_uses_the_criterion():
-    from test_analysis import make_dataset
+    from analysis_synthetic import make_dataset
 
     ds, _ = make_dataset()
     st = analysis_settings({"analysis": {"persist": 0, "noise_factor": 0.0}})

@@ -1,0 +1,78 @@
+"""Tests of Q (Eq. B1), Q_peak and crossing_mu (Fig. 14): jamshear.analysis.q.
+
+The synthetic sets (``analysis_synthetic``) come from the paper's own forms with a
+fixed random seed; tolerances are justified next to each assertion.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from jamshear import analysis as an
+
+# --------------------------------------------------------------------------- Q
+
+
+def test_Q_parabola_exact_on_nonuniform_grid():
+    rng = np.random.default_rng(3)
+    u = np.sort(rng.uniform(np.log(1e-8), np.log(1e-1), 40))
+    gam = np.exp(u)
+    G = np.exp(-0.5 * u**2 / 10)  # Q = -0.1 everywhere
+    x, q = an.Q_curve(gam, G)
+    assert x.size == 38 and np.allclose(x, gam[1:-1])
+    # the three-point formula is exact for a parabola; only round-off remains
+    # (y ~ 17, steps ~ 0.1: cancellation error ~ 1e-15 * 17 / 0.01 ~ 1e-12)
+    np.testing.assert_allclose(q, -0.1, rtol=1e-6)
+    # smoothing leaves a parabola's Q unchanged on a uniform grid
+    gu = np.logspace(-8, -1, 50)
+    xs, qs = an.Q_curve(gu, np.exp(-0.05 * np.log(gu) ** 2), smooth=2)
+    assert xs.size == 50 - 2 * 2 - 2  # only full windows, then the interior
+    np.testing.assert_allclose(qs, -0.1, rtol=1e-6)
+
+
+def test_Q_tanh_curve_on_fine_grid():
+    # ln G = -B tanh(s), s = (u - u0)/w: d2/du2 = 2 B tanh(s) sech^2(s) / w^2
+    B, u0, w = 1.5, np.log(1e-4), 1.2
+    rng = np.random.default_rng(4)
+    h = 0.01 * (1 + 0.3 * rng.uniform(-1, 1, 2000))  # 30 % jitter in the steps
+    u = np.log(1e-8) + np.cumsum(h)
+    gam = np.exp(u)
+    x, q = an.Q_curve(gam, np.exp(-B * np.tanh((u - u0) / w)))
+    s = (np.log(x) - u0) / w
+    exact = 2 * B * np.tanh(s) / np.cosh(s) ** 2 / w**2
+    # error (h2 - h1) y'''/3 ~ 0.006 * 2B/w^3 / 3 ~ 3e-3 of max|Q| ~ 0.8; 1 % of the
+    # peak is the brief's criterion (a relative error is meaningless at Q = 0)
+    assert np.max(np.abs(q - exact)) < 0.01 * np.max(np.abs(exact))
+    qp, gp = an.Q_peak(gam, np.exp(-B * np.tanh((u - u0) / w)))
+    # max of 2B t (1 - t^2)/w^2 is at t = 1/sqrt(3): 4 B / (3 sqrt(3) w^2)
+    assert qp == pytest.approx(4 * B / (3 * math.sqrt(3) * w**2), rel=0.01)
+    assert np.log(gp) == pytest.approx(u0 + w * np.arctanh(1 / math.sqrt(3)), abs=0.05)
+
+
+def test_Q_peak_range_and_degenerate_input():
+    gam = np.logspace(-8, -1, 29)
+    u = np.log(gam)
+    G = np.exp(0.01 * (u - np.log(1e-6)) ** 2 * np.where(u < np.log(1e-6), 3.0, 1.0))
+    q_all, g_all = an.Q_peak(gam, G)
+    assert q_all == pytest.approx(0.06, rel=1e-6) and g_all < 1e-6
+    q_hi, g_hi = an.Q_peak(gam, G, gamma0_min=1e-4)
+    assert q_hi == pytest.approx(0.02, rel=1e-6) and g_hi >= 1e-4
+    assert all(math.isnan(v) for v in an.Q_peak(gam, G, gamma0_min=1.0))
+    x, q = an.Q_curve([1e-6, 1e-5], [0.1, 0.1])
+    assert x.size == 0 and q.size == 0
+    # duplicates are merged, non-positive G dropped
+    x, q = an.Q_curve([1e-6, 1e-6, 1e-5, 1e-4, 1e-3], [0.1, 0.1, 0.1, -1.0, 0.1])
+    assert x.size == 1 and q[0] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_crossing_mu():
+    mu = np.array([1e-5, 1e-4, 1e-3, 2e-3, 7e-3, 1e-2, 1e-1])
+    q = -0.3 * (np.log(mu) - np.log(0.004))  # linear in ln mu, zero at 0.004
+    perm = [3, 0, 6, 2, 5, 1, 4]
+    assert an.crossing_mu(mu[perm], q[perm]) == pytest.approx(0.004, rel=1e-12)
+    assert an.crossing_mu([1e-3, 1e-2], [0.0, -1.0]) == 1e-3
+    assert math.isnan(an.crossing_mu(mu, -np.abs(q) - 1))
+    assert math.isnan(an.crossing_mu([0.0, 1e-3], [1.0, 0.5]))
