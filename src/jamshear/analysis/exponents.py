@@ -78,17 +78,19 @@ def run_analysis(
     ``phi_c``: a phi_c table (DataFrame or path to a phi_c.csv) computed elsewhere,
     e.g. from the phi scan that defined the phi_offset runs; when given it is used as
     is and phi_c.csv is NOT written. Otherwise phi_c is computed from ``ds``
-    (:func:`phi_c_table`) and written to ``out_dir/phi_c.csv``.
+    (:func:`~jamshear.analysis.phi_c.phi_c_table`) and written to ``out_dir/phi_c.csv``.
 
     Config keys read from ``config["analysis"]`` by :func:`analysis_settings` (defaults
     of :data:`ANALYSIS_DEFAULTS` in brackets; other keys are ignored and listed in
     ``settings.ignored_keys``):
 
     * ``G_th`` [1e-3], ``noise_factor`` [3.0], ``persist`` [1], ``gamma0_phi_c``
-      [1e-7] -- phi_c criterion (:func:`find_phi_c`) and the amplitude of its scan;
+      [1e-7] -- phi_c criterion (:func:`~jamshear.analysis.phi_c.find_phi_c`) and the
+      amplitude of its scan;
       ``noise_factor`` also marks reliable points everywhere (G > factor x noise);
     * ``glin_max_gamma0`` [1e-6], ``glin_rtol`` [0.05], ``glin_method`` ["mean"] --
-      G_lin plateau and estimator (:func:`g_lin`; "linear" extrapolates to 0);
+      G_lin plateau and estimator (:func:`~jamshear.analysis.g_lin.g_lin`; "linear"
+      extrapolates to 0);
     * ``Q_phis`` [[0.845, 0.87]], ``Q_gamma0_min`` [1e-4], ``Q_smooth`` [0] -- Q_peak
       (Fig. 13: the peak lies above gamma0 = 1e-4) and crossing_mu per phi;
     * ``scaling_mu`` [None = all mu > 0], ``scaling_dphi_max`` [None],
