@@ -1,0 +1,271 @@
+"""The Markdown report: set-up, claims table, figures with captions, provenance."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from jamshear import __version__
+from jamshear.figures.captions import CAPTIONS
+from jamshear.figures.select import fmt, n_rows, values
+from jamshear.naming import close
+from jamshear.paper import SETUP
+from jamshear.provenance import provenance
+
+from .verdict import (
+    FAILS,
+    HOLDS,
+    Claim,
+)
+
+
+def _find_keys(obj: Any, names: set[str], path: str = "") -> dict[str, list[tuple[str, Any]]]:
+    """Scalar config values whose key is in ``names``, with their dotted path."""
+    found: dict[str, list[tuple[str, Any]]] = {}
+    if isinstance(obj, dict):
+        for k, v in obj.items():
+            p = f"{path}.{k}" if path else str(k)
+            if str(k) in names and not isinstance(v, (dict, list)):
+                found.setdefault(str(k), []).append((p, v))
+            elif isinstance(v, dict) and str(k) != "figures":
+                for kk, vv in _find_keys(v, names, p).items():
+                    found.setdefault(kk, []).extend(vv)
+    return found
+
+
+def _setup_differences(ds, config: dict) -> list[str]:
+    lines = []
+    got: dict[str, list[str]] = {}
+    if ds is not None and n_rows(ds):
+        for key, name in (("N", "N"), ("n", "N"), ("omega", "omega")):
+            if key in ds.variables:
+                got.setdefault(name, []).extend(
+                    str(int(v)) if name == "N" else fmt(v) for v in values(ds, key)
+                )
+        if "G_storage_period" in ds.variables:
+            arr = np.asarray(ds["G_storage_period"].values, dtype=float)
+            if arr.ndim == 2:
+                got["periods"] = [str(int(k)) for k in np.unique(np.isfinite(arr).sum(axis=1))]
+    cfgvals = _find_keys(
+        config, {"N", "n", "T_th", "dphi", "dt", "periods", "omega", "phi_init", "history"}
+    )
+    for key in ("N", "T_th", "dphi", "dt", "phi_init"):
+        if key in cfgvals and key not in got:
+            got[key] = sorted(
+                {
+                    (str(int(v)) if key == "N" else fmt(float(v)))
+                    for _p, v in cfgvals[key]
+                    if isinstance(v, (int, float))
+                }
+            )
+    for key, paper in SETUP.items():
+        vals = got.get(key)
+        if not vals:
+            pv = str(int(paper)) if key == "N" else fmt(paper)
+            lines.append(f"- {key}: paper {pv}; ours not recorded in dataset/config")
+            continue
+        uniq = sorted(set(vals), key=float)
+        same = all(close(float(v), paper) for v in uniq)
+        pv = str(int(paper)) if key == "N" else fmt(paper)
+        if not same:
+            lines.append(f"- {key}: paper {pv}, ours {', '.join(uniq)}")
+    if "periods" in got:
+        lines.append(
+            f"- periods per run: {', '.join(got['periods'])} (paper: not stated; "
+            "G from the measured period)"
+        )
+    if "history" in cfgvals:
+        vals = sorted({str(v) for _p, v in cfgvals["history"]})
+        if any(v != "paper" for v in vals):
+            lines.append(
+                f"- tangential history rule: {', '.join(vals)} (paper: freeze while sliding, Eq. 7)"
+            )
+    return lines
+
+
+def _md_escape(s: str) -> str:
+    return s.replace("|", "\\|").replace("\n", " ")
+
+
+def _figure_caption(num: int, figures_dir: Path | None) -> tuple[str, Path | None]:
+    if figures_dir is None:
+        return CAPTIONS[num], None
+    png = figures_dir / f"fig{num:02d}.png"
+    if not png.exists():
+        return CAPTIONS[num], None
+    try:
+        from PIL import Image
+
+        with Image.open(png) as im:
+            desc = (getattr(im, "text", {}) or {}).get("Description")
+        if desc:
+            return re.sub(r"^Fig\. \d+\. ", "", desc), png
+    except Exception:
+        pass
+    return CAPTIONS[num], png
+
+
+def _wall_time(ds, extra: dict | None) -> tuple[float | None, str]:
+    total, src = 0.0, []
+    extra = extra or {}
+    if isinstance(extra.get("wall_time_s"), (int, float)):
+        total += float(extra["wall_time_s"])
+        src.append("extra.wall_time_s")
+    bench = extra.get("benchmarks") or []
+    if isinstance(bench, (str, Path)):
+        bench = [bench]
+    nb = 0
+    for b in bench:
+        try:
+            rows = Path(b).read_text().strip().splitlines()
+            head = rows[0].split("\t")
+            i = head.index("s")
+            for r in rows[1:]:
+                total += float(r.split("\t")[i])
+            nb += 1
+        except (OSError, ValueError, IndexError):
+            continue
+    if nb:
+        src.append(f"{nb} benchmark files")
+    if ds is not None and "wall_time_s" in ds.variables:
+        w = np.asarray(ds["wall_time_s"].values, dtype=float)
+        if np.isfinite(w).any():
+            total += float(np.nansum(w))
+            src.append("dataset wall_time_s")
+    return (total, ", ".join(src)) if src else (None, "")
+
+
+def render(
+    claim_list: list[Claim],
+    ds,
+    config: dict,
+    analysis_dir,
+    figures_dir=None,
+    extra: dict | None = None,
+    out_dir: Path | None = None,
+) -> str:
+    """The report text."""
+    import yaml
+
+    prov = provenance()
+    L: list[str] = []
+    L.append("# Reproduction report: Otsuki & Hayakawa, PRE 95, 062902 (2017)")
+    L.append("")
+    L.append(
+        "*Discontinuous change of shear modulus for frictional jammed granular materials.* "
+        "Generated by jamshear from the dataset and the analysis outputs; units "
+        "d0 = m0 = k_n = tau = 1 (moduli in k_n)."
+    )
+    L.append("")
+    counts = {
+        v: sum(1 for c in claim_list if c.verdict.startswith(v))
+        for v in (HOLDS, FAILS, "not tested")
+    }
+    L.append(
+        f"Claims: {len(claim_list)}; holds: {counts[HOLDS]}, does not hold: "
+        f"{counts[FAILS]}, not tested: {counts['not tested']}."
+    )
+    L.append("")
+    L.append("## Summary")
+    L.append("")
+    L.append("| claim | where | paper | ours | verdict |")
+    L.append("|---|---|---|---|---|")
+    for c in claim_list:
+        L.append(
+            f"| `{c.key}` | {_md_escape(c.where)} | {_md_escape(c.paper)} | "
+            f"{_md_escape(c.ours)} | **{_md_escape(c.verdict)}** |"
+        )
+    L.append("")
+    L.append("## Claims")
+    for c in claim_list:
+        L.append("")
+        L.append(f"### `{c.key}` ({c.where})")
+        L.append("")
+        L.append(f"- Claim: {c.statement}")
+        L.append(f"- Paper: {c.paper}")
+        L.append(f"- Ours: {c.ours}")
+        L.append(f"- Criterion: {c.criterion}")
+        L.append(f"- Verdict: **{c.verdict}**")
+        for d in c.details:
+            L.append(f"  - {d}")
+    L.append("")
+    L.append("## Differences from the paper")
+    L.append("")
+    diffs = [c for c in claim_list if not c.verdict.startswith(HOLDS)]
+    if diffs:
+        for c in diffs:
+            L.append(f"- `{c.key}` ({c.where}): {c.verdict}. Paper: {c.paper}; ours: {c.ours}.")
+    else:
+        L.append("- Every claim tested holds by its criterion.")
+    setup = _setup_differences(ds, config)
+    if setup:
+        L.append("")
+        L.append("Set-up (paper Sec. II vs this run):")
+        L.append("")
+        L.extend(setup)
+    L.append("")
+    L.append("## Runs")
+    L.append("")
+    nrun = n_rows(ds) if ds is not None else 0
+    L.append(f"- runs in the dataset: {nrun}")
+    if ds is not None and nrun:
+        for key in ("mu", "phi", "gamma0", "omega", "seed"):
+            vals = values(ds, key)
+            if vals:
+                L.append(f"- {key}: {len(vals)} values ({fmt(vals[0])} .. {fmt(vals[-1])})")
+        po = values(ds, "phi_offset")
+        if po:
+            L.append(f"- phi_offset: {len(po)} values ({fmt(po[0])} .. {fmt(po[-1])})")
+    wt, src = _wall_time(ds, extra)
+    L.append(
+        f"- total wall time: {wt:.1f} s = {wt / 3600:.2f} h (from {src})"
+        if wt is not None
+        else "- total wall time: not recorded"
+    )
+    L.append("")
+    L.append("## Provenance")
+    L.append("")
+    attrs = dict(ds.attrs) if ds is not None else {}
+    L.append(
+        f"- dataset: jamshear {attrs.get('jamshear_version', '?')}, git commit "
+        f"{attrs.get('git_commit', '?')}, created {attrs.get('created_utc', '?')}"
+    )
+    L.append(f"- analysis: {analysis_dir}")
+    L.append(
+        f"- report: jamshear {__version__}, git commit {prov['git_commit']}, created "
+        f"{prov['created_utc']}"
+    )
+    L.append("")
+    L.append("## Figures")
+    L.append("")
+    fdir = Path(figures_dir) if figures_dir else None
+    for n in range(1, 18):
+        cap, png = _figure_caption(n, fdir)
+        if png is not None:
+            rel = png
+            if out_dir is not None:
+                try:
+                    rel = Path(png).resolve().relative_to(out_dir.resolve())
+                except ValueError:
+                    import os
+
+                    rel = Path(os.path.relpath(Path(png).resolve(), out_dir.resolve()))
+            L.append(f"- [Fig. {n}]({rel.as_posix()}): {cap}")
+        else:
+            L.append(f"- Fig. {n}: {cap}" + (" (not drawn)" if fdir is not None else ""))
+    L.append("")
+    L.append("## Configuration")
+    L.append("")
+    cfg_text = (
+        yaml.safe_dump(config, sort_keys=False)
+        if config
+        else (attrs.get("config") or "(none given)")
+    )
+    L.append("```yaml")
+    L.append(str(cfg_text).rstrip())
+    L.append("```")
+    L.append("")
+    return "\n".join(L)
