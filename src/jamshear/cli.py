@@ -270,6 +270,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--out", required=True, help="PNG path (a PDF is written beside it)")
 
+    p = sub.add_parser(
+        "captions", help="write the figure captions of `snakemake --report` (figNN.rst)"
+    )
+    p.add_argument("--out", required=True, help="directory, e.g. workflow/report")
+
     p = sub.add_parser("report", help="the reproduction report (Markdown)")
     p.add_argument("--dataset", type=_existing, required=True)
     p.add_argument("--analysis-dir", required=True)
@@ -592,6 +597,13 @@ def cmd_figures(a: argparse.Namespace) -> None:
     make_figure(a.fig, a.dataset, a.loops, a.analysis_dir, cfg, a.out)
 
 
+def cmd_captions(a: argparse.Namespace) -> None:
+    from jamshear.figures import write_rst
+
+    for path in write_rst(a.out):
+        print(path)
+
+
 def cmd_report(a: argparse.Namespace) -> None:
     from jamshear.report import write_report
 
@@ -645,6 +657,7 @@ COMMANDS = {
     "phi-c": cmd_phi_c,
     "analyze": cmd_analyze,
     "figures": cmd_figures,
+    "captions": cmd_captions,
     "report": cmd_report,
     "estimate": cmd_estimate,
     "fingerprint": cmd_fingerprint,

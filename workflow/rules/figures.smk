@@ -1,5 +1,7 @@
 # Step 9: one rule per figure (fig01 ... fig17; `jamshear figures` writes the PNG and
-# the PDF beside it) and the reproduction report.
+# the PDF beside it) and the reproduction report. `snakemake --report report.html` shows
+# every figure with its caption workflow/report/figNN.rst (generated from the figure
+# registry by `jamshear captions --out workflow/report`; a test checks they are current).
 
 
 for _fig in sweep.FIGURES:
@@ -12,6 +14,7 @@ for _fig in sweep.FIGURES:
         output:
             png=report(
                 P["figure_png"].format(fig=_fig),
+                caption=f"../report/{_fig}.rst",
                 category="Figures",
                 labels={"figure": _fig},
             ),

@@ -1,25 +1,17 @@
-"""Figures and report on a small SYNTHETIC dataset.
+"""A small SYNTHETIC dataset, loops file and analysis outputs for the figure and report tests.
 
-The numbers below are made up (a smooth caricature of the paper's scaling law) only
-to exercise the drawing and report code; they are not simulation results.
+The numbers are made up (a smooth caricature of the paper's scaling law) only to exercise
+the drawing and report code; they are not simulation results.
 """
 
 from __future__ import annotations
 
-import copy
 import json
 import math
+from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-
-import matplotlib.image as mpimg  # noqa: E402
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-import xarray as xr  # noqa: E402
-
-from jamshear import figures, report  # noqa: E402
+import numpy as np
+import xarray as xr
 
 GAMMAS = [1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2, 1e-1]
 NOISE = 1e-5
@@ -314,244 +306,11 @@ def make_analysis(d, exps):
     return d
 
 
-@pytest.fixture(scope="module")
-def data(tmp_path_factory):
-    root = tmp_path_factory.mktemp("synthetic")
+def make_all(root: Path) -> dict:
+    """dataset.nc, loops.nc and analysis/ (paper-like exponents) under ``root``."""
     ds_path = root / "dataset.nc"
     loops_path = root / "loops.nc"
     make_dataset(ds_path)
     make_loops(loops_path)
     an = make_analysis(root / "analysis", paper_like_exponents())
     return {"root": root, "ds": ds_path, "loops": loops_path, "analysis": an}
-
-
-def _texts(fig):
-    out = [t.get_text() for t in fig.texts]
-    for ax in fig.axes:
-        out += [t.get_text() for t in ax.texts]
-        for child in ax.child_axes:
-            out += [t.get_text() for t in child.texts]
-    return out
-
-
-def _assert_image(png):
-    img = mpimg.imread(png)
-    assert img.ndim == 3 and img.shape[0] > 200 and img.shape[1] > 200
-    flat = img.reshape(-1, img.shape[2])
-    assert np.ptp(flat, axis=0).max() > 0.1  # not a single colour
-
-
-def test_all_figures_written(data, tmp_path):
-    for n in range(1, 18):
-        out = tmp_path / f"fig{n:02d}.png"
-        figures.make_figure(n, data["ds"], data["loops"], data["analysis"], CONFIG, out)
-        assert out.exists() and out.with_suffix(".pdf").exists()
-        assert out.with_suffix(".pdf").read_bytes()[:4] == b"%PDF"
-        _assert_image(out)
-        assert not list(tmp_path.glob(".*tmp"))  # atomic writes leave nothing behind
-
-
-@pytest.mark.parametrize("n", [1, 3, 4, 5, 9, 10, 11, 12, 13, 16])
-def test_figures_have_data_and_labels(data, n):
-    fig = figures.build_figure(n, data["ds"], data["loops"], data["analysis"], CONFIG)
-    texts = " ".join(_texts(fig))
-    assert "no data" not in texts, texts
-    ax = fig.axes[0]
-    assert ax.get_xlabel() and ax.get_ylabel()
-    assert ax.get_legend() is not None
-    assert f"Fig. {n}" in fig._suptitle.get_text()
-    assert "N = 256" in texts and "periods = 2" in texts
-
-
-def test_weak_point_drawn_open(data):
-    fig = figures.build_figure(12, data["ds"], data["loops"], data["analysis"], CONFIG)
-    ax = fig.axes[0]
-    opened = [ln for ln in ax.lines if ln.get_gid() == "open"]
-    assert opened
-    assert all(ln.get_markerfacecolor() == "none" for ln in opened)
-    xs = np.concatenate([np.asarray(ln.get_xdata(), float) for ln in opened])
-    assert np.any(np.isclose(xs, 1e-7))
-    filled = [ln for ln in ax.lines if ln.get_gid() == "filled"]
-    assert filled and all(ln.get_markerfacecolor() != "none" for ln in filled)
-    assert "Open symbols" in fig._jamshear_caption
-    # the same point would be filled if its noise were ignored: it is the noise rule
-    assert not any(
-        "Open symbols" in t
-        for t in _texts(figures.build_figure(7, data["ds"], None, data["analysis"], CONFIG))
-    )
-
-
-def test_mu_zero_shown_on_log_axis(data):
-    fig = figures.build_figure(6, data["ds"], None, data["analysis"], CONFIG)
-    ax = fig.axes[0]
-    assert any(ln.get_gid() == "mu0" for ln in ax.lines)
-    labels = [t.get_text() for t in ax.get_xticklabels()]
-    assert "0" in labels
-    fig17 = figures.build_figure(17, data["ds"], None, data["analysis"], CONFIG)
-    assert "0" in [t.get_text() for t in fig17.axes[0].get_xticklabels()]
-
-
-def test_missing_data_note(data, tmp_path, caplog):
-    out = tmp_path / "fig02.png"
-    with caplog.at_level("WARNING", logger="jamshear.figures"):
-        figures.make_figure(2, data["ds"], tmp_path / "absent.nc", data["analysis"], CONFIG, out)
-    assert out.exists() and out.with_suffix(".pdf").exists()
-    _assert_image(out)
-    fig = figures.build_figure(2, data["ds"], tmp_path / "absent.nc", data["analysis"], CONFIG)
-    assert any("no data" in t for t in _texts(fig))
-    assert any("no data" in r.getMessage() for r in caplog.records)
-    # a requested mu the dataset lacks: the figure still draws the rest, and says so
-    cfg = copy.deepcopy(CONFIG)
-    cfg["figures"]["fig01"]["mu"] = [1e-2, 0.5]  # a flat key overrides the run blocks
-    fig = figures.build_figure(1, data["ds"], None, data["analysis"], cfg)
-    assert any("no data for mu = 0.5" in t for t in _texts(fig))
-    # nothing at all: no dataset, no analysis dir
-    for n in (1, 5, 9, 14, 16, 17):
-        out = tmp_path / f"empty{n:02d}.png"
-        figures.make_figure(n, None, None, None, {}, out)
-        assert out.exists() and out.with_suffix(".pdf").exists()
-
-
-def test_config_silent_falls_back(data):
-    """Without a figures: section the paper's values present in the data are used."""
-    fig = figures.build_figure(1, data["ds"], None, data["analysis"], {})
-    texts = " ".join(_texts(fig))
-    assert "phi = 0.87" in texts
-    labels = [h.get_label() for h in fig.axes[0].get_legend().legend_handles]
-    assert len([lb for lb in labels if "mu" in lb]) == 5
-
-
-def _claim(cl, key):
-    return next(c for c in cl if c.key == key)
-
-
-def test_report_holds_and_fails(data, tmp_path):
-    out = tmp_path / "report.md"
-    figdir = tmp_path / "figs"
-    figures.make_figure(1, data["ds"], None, data["analysis"], CONFIG, figdir / "fig01.png")
-    report.write_report(
-        data["ds"], data["analysis"], CONFIG, out, figures_dir=figdir, extra={"wall_time_s": 7200.0}
-    )
-    text = out.read_text()
-    for key in (
-        "abstract_discontinuous",
-        "abstract_continuous",
-        "eq16",
-        "abstract_nonlinear",
-        "scaling_b1",
-        "scaling_b2",
-        "scaling_c",
-        "scaling_A0",
-        "scaling_A1",
-        "eq23_a",
-        "fig14_crossing_0.845",
-        "fig14_crossing_0.87",
-        "appA_G_omega",
-        "appA_loss_slope",
-        "eq22",
-        "appD_phi_c",
-    ):
-        assert f"### `{key}`" in text, key
-    for section in (
-        "## Summary",
-        "## Differences from the paper",
-        "## Configuration",
-        "## Provenance",
-        "## Figures",
-        "## Runs",
-    ):
-        assert section in text
-    assert "synthetic0000" in text and "runs in the dataset" in text
-    assert "2.00 h" in text and "(figs/fig01.png)" in text
-    cl = report.claims(data["ds"], data["analysis"], CONFIG)
-    for key in (
-        "scaling_b1",
-        "scaling_b2",
-        "eq23_a",
-        "fig14_crossing_0.845",
-        "abstract_discontinuous",
-        "eq16",
-        "appA_G_omega",
-        "appA_loss_slope",
-        "abstract_continuous",
-        "appD_phi_c",
-        "eq22",
-    ):
-        assert _claim(cl, key).verdict == "holds", (key, _claim(cl, key))
-
-    # a case built to fail: b1 far off, a far off, no sign change of Q_peak at 0.845
-    bad = paper_like_exponents(
-        scaling={
-            "b1": {"value": 2.0, "stderr": 0.01},
-            "b2": {"value": 0.9, "stderr": 0.01},
-            "paper": {"b1": {"value": 1.0, "stderr": 0.02}},
-        },
-        a={"overall": {"value": 1.5, "stderr": 0.05}, "per_mu": {}},
-        Q_peak={"0.845": {"0.001": {"value": 0.3}, "0.01": {"value": 0.2}}},
-        crossing_mu={"0.845": {"value": None}},
-        G0={"0.01": {"value": 0.001, "stderr": 0.01}},
-    )
-    an_bad = make_analysis(tmp_path / "bad", bad)
-    cl = report.claims(data["ds"], an_bad, CONFIG)
-    assert _claim(cl, "scaling_b1").verdict == "does not hold"
-    assert _claim(cl, "scaling_b2").verdict == "holds"
-    assert _claim(cl, "scaling_c").verdict.startswith("not tested")
-    assert _claim(cl, "eq23_a").verdict == "does not hold"
-    assert _claim(cl, "fig14_crossing_0.845").verdict == "does not hold"
-    assert _claim(cl, "fig14_crossing_0.87").verdict.startswith("not tested")
-    assert _claim(cl, "abstract_discontinuous").verdict == "does not hold"
-    out2 = tmp_path / "report_bad.md"
-    report.write_report(data["ds"], an_bad, CONFIG, out2)
-    diff = out2.read_text().split("## Differences from the paper")[1].split("## Runs")[0]
-    assert "scaling_b1" in diff and "eq23_a" in diff
-
-
-def test_compare_value():
-    assert report.compare_value(1.03, 0.02, 1.0, 0.02)[0] == "holds"
-    assert report.compare_value(1.2, 0.02, 1.0, 0.02)[0] == "does not hold"
-    assert report.compare_value(float("nan"), 0.1, 1.0, 0.02)[0].startswith("not tested")
-
-
-def test_report_without_data(tmp_path):
-    out = tmp_path / "r.md"
-    report.write_report(None, None, {}, out)
-    text = out.read_text()
-    assert text.count("not tested") >= 10
-
-
-def test_figure_config_layouts():
-    fc = figures.figure_config(CONFIG, 15)
-    assert fc["mu"] == [1e-6, 0.0] and fc["gamma0"] == [3e-6, 1e-6, 1e-7]
-    assert fc["phi"] == [0.87] and fc["_omega_default"] == 1e-3 and fc["_seeds_default"] == [1]
-    assert figures.figure_config(CONFIG, 17)["mu"] == PC_MU
-    assert figures.figure_config(CONFIG, 16)["_phi_c_gamma0"] == 1e-7
-    flat = figures.figure_config({"figures": {"fig01": {"phi": 0.87, "mu": [0.0]}}}, 1)
-    assert flat["phi"] == 0.87 and flat["mu"] == [0.0]
-    assert figures.figure_config({}, 3)["_omega_default"] is None
-
-
-def test_project_config_parses():
-    """The project's config/config.yaml (if present) normalises for every figure."""
-    import pathlib
-
-    import yaml
-
-    path = pathlib.Path(__file__).resolve().parents[1] / "config" / "config.yaml"
-    if not path.exists():
-        pytest.skip("config/config.yaml not present")
-    cfg = yaml.safe_load(path.read_text())
-    for n in range(1, 18):
-        fc = figures.figure_config(cfg, n)
-        for key in ("mu", "phi", "gamma0", "phi_offset", "omega"):
-            if fc.get(key) is not None:
-                assert all(isinstance(float(v), float) for v in fc[key]), (n, key)
-
-
-def test_unconstrained_fit_is_not_a_match():
-    """A fitted value with an error larger than itself agrees with anything: not tested."""
-    from jamshear.report import compare_value
-
-    verdict, _ = compare_value(7.68, 3.6e5, 1.0, 0.02)
-    assert verdict.startswith("not tested")
-    assert compare_value(1.01, 0.01, 1.0, 0.02)[0] == "holds"
-    assert compare_value(1.5, 0.01, 1.0, 0.02)[0] == "does not hold"

@@ -1,0 +1,210 @@
+"""Figures on a small SYNTHETIC dataset (tests/synthetic_moduli.py), the FigureSpec registry,
+the generated report captions (workflow/report/*.rst) and the project's figure blocks."""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.image as mpimg  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+from jamshear import figures  # noqa: E402
+from jamshear.figures.captions import rst_caption  # noqa: E402
+from jamshear.figures.select import sel  # noqa: E402
+from synthetic_moduli import CONFIG, PC_MU, make_all  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="module")
+def data(tmp_path_factory):
+    return make_all(tmp_path_factory.mktemp("synthetic"))
+
+
+def _texts(fig):
+    out = [t.get_text() for t in fig.texts]
+    for ax in fig.axes:
+        out += [t.get_text() for t in ax.texts]
+        for child in ax.child_axes:
+            out += [t.get_text() for t in child.texts]
+    return out
+
+
+def _assert_image(png):
+    img = mpimg.imread(png)
+    assert img.ndim == 3 and img.shape[0] > 200 and img.shape[1] > 200
+    flat = img.reshape(-1, img.shape[2])
+    assert np.ptp(flat, axis=0).max() > 0.1  # not a single colour
+
+
+def test_all_figures_written(data, tmp_path):
+    for n in range(1, 18):
+        out = tmp_path / f"fig{n:02d}.png"
+        figures.make_figure(n, data["ds"], data["loops"], data["analysis"], CONFIG, out)
+        assert out.exists() and out.with_suffix(".pdf").exists()
+        assert out.with_suffix(".pdf").read_bytes()[:4] == b"%PDF"
+        _assert_image(out)
+        assert not list(tmp_path.glob(".*tmp"))  # atomic writes leave nothing behind
+
+
+@pytest.mark.parametrize("n", [1, 3, 4, 5, 9, 10, 11, 12, 13, 16])
+def test_figures_have_data_and_labels(data, n):
+    fig = figures.build_figure(n, data["ds"], data["loops"], data["analysis"], CONFIG)
+    texts = " ".join(_texts(fig))
+    assert "no data" not in texts, texts
+    ax = fig.axes[0]
+    assert ax.get_xlabel() and ax.get_ylabel()
+    assert ax.get_legend() is not None
+    assert f"Fig. {n}" in fig._suptitle.get_text()
+    assert "N = 256" in texts and "periods = 2" in texts
+
+
+def test_weak_point_drawn_open(data):
+    fig = figures.build_figure(12, data["ds"], data["loops"], data["analysis"], CONFIG)
+    ax = fig.axes[0]
+    opened = [ln for ln in ax.lines if ln.get_gid() == "open"]
+    assert opened
+    assert all(ln.get_markerfacecolor() == "none" for ln in opened)
+    xs = np.concatenate([np.asarray(ln.get_xdata(), float) for ln in opened])
+    assert np.any(np.isclose(xs, 1e-7))
+    filled = [ln for ln in ax.lines if ln.get_gid() == "filled"]
+    assert filled and all(ln.get_markerfacecolor() != "none" for ln in filled)
+    assert "Open symbols" in fig._jamshear_caption
+    # the same point would be filled if its noise were ignored: it is the noise rule
+    assert not any(
+        "Open symbols" in t
+        for t in _texts(figures.build_figure(7, data["ds"], None, data["analysis"], CONFIG))
+    )
+
+
+def test_mu_zero_shown_on_log_axis(data):
+    fig = figures.build_figure(6, data["ds"], None, data["analysis"], CONFIG)
+    ax = fig.axes[0]
+    assert any(ln.get_gid() == "mu0" for ln in ax.lines)
+    labels = [t.get_text() for t in ax.get_xticklabels()]
+    assert "0" in labels
+    fig17 = figures.build_figure(17, data["ds"], None, data["analysis"], CONFIG)
+    assert "0" in [t.get_text() for t in fig17.axes[0].get_xticklabels()]
+
+
+def test_missing_data_note(data, tmp_path, caplog):
+    out = tmp_path / "fig02.png"
+    with caplog.at_level("WARNING", logger="jamshear.figures"):
+        figures.make_figure(2, data["ds"], tmp_path / "absent.nc", data["analysis"], CONFIG, out)
+    assert out.exists() and out.with_suffix(".pdf").exists()
+    _assert_image(out)
+    fig = figures.build_figure(2, data["ds"], tmp_path / "absent.nc", data["analysis"], CONFIG)
+    assert any("no data" in t for t in _texts(fig))
+    assert any("no data" in r.getMessage() for r in caplog.records)
+    # a requested mu the dataset lacks: the figure still draws the rest, and says so
+    cfg = copy.deepcopy(CONFIG)
+    cfg["figures"]["fig01"]["mu"] = [1e-2, 0.5]  # a flat key overrides the run blocks
+    fig = figures.build_figure(1, data["ds"], None, data["analysis"], cfg)
+    assert any("no data for mu = 0.5" in t for t in _texts(fig))
+    # nothing at all: no dataset, no analysis dir
+    for n in (1, 5, 9, 14, 16, 17):
+        out = tmp_path / f"empty{n:02d}.png"
+        figures.make_figure(n, None, None, None, {}, out)
+        assert out.exists() and out.with_suffix(".pdf").exists()
+
+
+def test_config_silent_falls_back(data):
+    """Without a figures: section the paper's values present in the data are used."""
+    fig = figures.build_figure(1, data["ds"], None, data["analysis"], {})
+    texts = " ".join(_texts(fig))
+    assert "phi = 0.87" in texts
+    labels = [h.get_label() for h in fig.axes[0].get_legend().legend_handles]
+    assert len([lb for lb in labels if "mu" in lb]) == 5
+
+
+def test_figure_config_layouts():
+    fc = figures.figure_config(CONFIG, 15)
+    assert fc["mu"] == [1e-6, 0.0] and fc["gamma0"] == [3e-6, 1e-6, 1e-7]
+    assert fc["phi"] == [0.87] and fc["_omega_default"] == 1e-3 and fc["_seeds_default"] == [1]
+    assert figures.figure_config(CONFIG, 17)["mu"] == PC_MU
+    assert figures.figure_config(CONFIG, 16)["_phi_c_gamma0"] == 1e-7
+    flat = figures.figure_config({"figures": {"fig01": {"phi": 0.87, "mu": [0.0]}}}, 1)
+    assert flat["phi"] == 0.87 and flat["mu"] == [0.0]
+    assert figures.figure_config({}, 3)["_omega_default"] is None
+
+
+def test_registry_covers_every_figure():
+    """Every figure 1..17 has one drawer: a FigureSpec or a special function, not both."""
+    assert sorted(figures.FIGURES) == list(range(1, 18))
+    assert not set(figures.SPECS) & set(figures.SPECIAL)
+    assert set(figures.SPECS) | set(figures.SPECIAL) == set(range(1, 18))
+    for n, spec in figures.SPECS.items():
+        assert spec.num == n and spec.caption == figures.CAPTIONS[n]
+        assert spec.fixed and spec.x not in spec.fixed and spec.group not in spec.fixed
+
+
+def test_sel_missing_coordinate_matches_nothing(data):
+    """The figures' selection: a constrained coordinate the data lack gives no rows."""
+    import xarray as xr
+
+    ds = xr.open_dataset(data["ds"], engine="h5netcdf").load()
+    n = ds.sizes["run"]
+    assert sel(ds, mu=None).sizes["run"] == n
+    assert sel(ds, no_such_coordinate=1.0).sizes["run"] == 0
+    assert sel(ds, no_such_coordinate=None).sizes["run"] == n
+    assert sel(None, mu=0.1) is None
+    # 0.01 written as 0.1 * 0.1 (round-off 1.7e-18) selects the same runs as 0.01
+    assert sel(ds, mu=0.1 * 0.1).sizes["run"] == sel(ds, mu=0.01).sizes["run"] > 0
+
+
+def test_report_captions_up_to_date():
+    """workflow/report/figNN.rst are generated from CAPTIONS (`jamshear captions`)."""
+    for n in range(1, 18):
+        path = ROOT / "workflow" / "report" / f"fig{n:02d}.rst"
+        assert path.exists(), f"{path} missing: run `jamshear captions --out workflow/report`"
+        assert path.read_text() == rst_caption(n), (
+            f"{path} is stale: run `jamshear captions --out workflow/report`"
+        )
+
+
+#: the keys a figure block may hold (workflow/schemas/config.schema.yaml, $defs/figure),
+#: and the physical range of every parameter value a figure selects by
+FIGURE_KEYS = {"description", "runs", "phi_c_mu", "seeds", "loops"}
+RANGES = {
+    "mu": (0.0, 1.0),  # friction coefficient; the paper's largest is 1
+    "phi": (0.75, 0.95),  # above phi_init, below the crystal
+    "phi_offset": (1e-6, 0.1),  # phi - phi_c > 0: the jammed side
+    "gamma0": (1e-9, 1.0),  # strain amplitude
+    "omega": (1e-6, 0.1),  # omega tau <= 0.1 (App. A's largest)
+}
+
+
+@pytest.mark.parametrize("name", ["config.yaml", "smoke.yaml", "paper.yaml"])
+def test_project_config_figure_blocks(name):
+    """Each project config validates, names only known figure keys, and every value a
+    figure selects by is in its physical range (seeds: among the config's samples)."""
+    import yaml
+
+    from jamshear.pipeline.sweep import load_config
+
+    path = ROOT / "config" / name
+    cfg = load_config(
+        yaml.safe_load(path.read_text()),
+        schema=str(ROOT / "workflow" / "schemas" / "config.schema.yaml"),
+    )
+    blocks = cfg["figures"]
+    assert set(blocks) <= {f"fig{n:02d}" for n in range(1, 18)}, sorted(blocks)
+    for n in range(1, 18):
+        raw = blocks.get(f"fig{n:02d}") or {}
+        assert set(raw) <= FIGURE_KEYS, (name, n, sorted(set(raw) - FIGURE_KEYS))
+        fc = figures.figure_config(cfg, n)
+        for key, (lo, hi) in RANGES.items():
+            for v in fc.get(key) or []:
+                assert lo <= float(v) <= hi, (name, n, key, v)
+        for s in fc.get("seeds") or []:
+            assert s in cfg["seeds"], (name, n, "seeds", s)
+        if raw.get("runs"):
+            # a figure with runs of its own selects a non-empty set of each of them
+            assert fc.get("gamma0"), (name, n)
+            assert fc.get("phi") or fc.get("phi_offset"), (name, n)
