@@ -16,6 +16,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+# analysis_settings(config): config['analysis'] over ANALYSIS_DEFAULTS, the public name the
+# analysis split (issue 8) provides
 from jamshear.analysis import analysis_settings, read_phi_c_csv
 from jamshear.naming import close
 from jamshear.paper import G_TH

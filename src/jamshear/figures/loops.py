@@ -33,7 +33,8 @@ def _loops_plot(num: int, loops: Any, cfg: dict, frictionless_dotted: bool, ds: 
     g0s = pick_list(base, "gamma0", cfg.get("gamma0"), paper.get("gamma0"), notes)
     if not g0s:
         g0s = list(paper.get("gamma0", []))
-    curves: list[tuple[str, Any, str, str]] = []  # (label, selection, linestyle, color)
+    # (legend label, plain text for notes, selection, linestyle, color)
+    curves: list[tuple[str, str, Any, str, str]] = []
     ci = 0
     if frictionless_dotted:
         g_ref = float(cfg.get("gamma0_mu0", max(g0s))) if g0s else None
@@ -42,6 +43,7 @@ def _loops_plot(num: int, loops: Any, cfg: dict, frictionless_dotted: bool, ds: 
                 curves.append(
                     (
                         rf"$\mu$ = {fmt(mu, True)}, $\gamma_0$ = {fmt(g, True)}",
+                        f"mu = {fmt(mu)}, gamma0 = {fmt(g)}",
                         sel(base, mu=mu, gamma0=g),
                         "-",
                         f"C{ci}",
@@ -52,6 +54,7 @@ def _loops_plot(num: int, loops: Any, cfg: dict, frictionless_dotted: bool, ds: 
             curves.append(
                 (
                     rf"$\mu$ = 0, $\gamma_0$ = {fmt(g_ref, True)} (dotted)",
+                    f"mu = 0, gamma0 = {fmt(g_ref)} (dotted)",
                     sel(base, mu=0.0, gamma0=g_ref),
                     ":",
                     "k",
@@ -64,6 +67,7 @@ def _loops_plot(num: int, loops: Any, cfg: dict, frictionless_dotted: bool, ds: 
                 curves.append(
                     (
                         rf"$\mu$ = {fmt(mu, True)}, $\gamma_0$ = {fmt(g, True)}",
+                        f"mu = {fmt(mu)}, gamma0 = {fmt(g)}",
                         sel(base, mu=mu, gamma0=g),
                         ls,
                         c,
@@ -73,16 +77,9 @@ def _loops_plot(num: int, loops: Any, cfg: dict, frictionless_dotted: bool, ds: 
     from matplotlib.lines import Line2D
 
     used = []
-    for label, sub, ls, c in curves:
+    for label, text, sub, ls, c in curves:
         if n_rows(sub) == 0:
-            p.missing_note(
-                label.replace("$", "")
-                .replace("\\", "")
-                .replace("{", "")
-                .replace("}", "")
-                .replace("times10^", "e")
-                .replace("10^", "1e")
-            )
+            p.missing_note(text)
             continue
         seeds = values(sub, "seed")
         one = sel(sub, seed=int(seeds[0])) if seeds else sub
@@ -91,7 +88,7 @@ def _loops_plot(num: int, loops: Any, cfg: dict, frictionless_dotted: bool, ds: 
         ok = np.isfinite(g) & np.isfinite(s)
         g, s = g[ok], s[ok]
         if g.size == 0:
-            p.missing_note(f"{label} (empty loop)")
+            p.missing_note(f"{text} (empty loop)")
             continue
         s0 = s[int(np.argmin(g))]
         ax.plot(g, s - s0, ls, color=c, lw=1.2 if ls != ":" else 1.8)
