@@ -168,6 +168,18 @@ def test_report_captions_up_to_date():
         )
 
 
+def test_captions_cli_writes_every_figure(tmp_path):
+    """`jamshear captions --out DIR` writes the 17 captions the workflow's report uses."""
+    from jamshear.cli import main
+
+    assert main(["captions", "--out", str(tmp_path)]) == 0
+    written = sorted(p.name for p in tmp_path.glob("fig*.rst"))
+    assert written == [f"fig{n:02d}.rst" for n in range(1, 18)]
+    assert (tmp_path / "fig13.rst").read_text() == (
+        ROOT / "workflow" / "report" / "fig13.rst"
+    ).read_text()
+
+
 #: the keys a figure block may hold (workflow/schemas/config.schema.yaml, $defs/figure),
 #: and the physical range of every parameter value a figure selects by
 FIGURE_KEYS = {"description", "runs", "phi_c_mu", "seeds", "loops"}

@@ -164,6 +164,7 @@ class Plot:
         self.notes.append(f"No data for {what}.")
 
     def missing_note(self, what: str) -> None:
+        """One requested curve without data: named in the corner note and the caption."""
         self.missing.append(what)
         log.warning("Fig. %d: no data for %s", self.num, what)
 
@@ -193,6 +194,7 @@ class Plot:
 
     # -- finishing -----------------------------------------------------------
     def caption(self) -> str:
+        """The full caption: base caption, open-symbol note, missing data, figure notes."""
         text = f"Fig. {self.num}. " + CAPTIONS[self.num]
         if self.open_used:
             text += " " + OPEN_NOTE
@@ -202,7 +204,8 @@ class Plot:
             text += " " + n
         return text
 
-    def finish(self, ax=None, legend: bool = True, legend_kw: dict | None = None):
+    def finish(self, ax: Any = None, legend: bool = True, legend_kw: dict | None = None):
+        """Legend, title, parameter line and caption; returns the finished Figure."""
         from matplotlib.lines import Line2D
 
         ax = ax or self.ax
