@@ -243,10 +243,16 @@ def build_parser() -> argparse.ArgumentParser:
     g = p.add_mutually_exclusive_group(required=True)
     g.add_argument("--runs", nargs="+", type=_existing)
     g.add_argument("--runs-list", type=_existing, help="file with one run path per line")
+    g.add_argument(
+        "--runs-of-config",
+        action="store_true",
+        help="the run files of --config's sweep (with --phi-c also the runs placed relative "
+        "to phi_c) and, for --loops-out, the loops its figures draw",
+    )
     p.add_argument("--out", required=True)
     p.add_argument("--loops-out", default=None)
     p.add_argument("--loop-keys", default=None, help="file listing the runs whose loops to keep")
-    p.add_argument("--config", type=_existing, default=None)
+    p.add_argument("--config", type=_existing, default=None, help="pipeline config (stored)")
     p.add_argument("--phi-c", type=_existing, default=None)
 
     p = sub.add_parser("phi-c", help="jamming points phi_c(mu, seed) from a scan dataset")
@@ -536,18 +542,29 @@ def cmd_bench(a: argparse.Namespace) -> None:
 
 
 def cmd_aggregate(a: argparse.Namespace) -> None:
+    from jamshear.pipeline import sweep
     from jamshear.pipeline.dataset import aggregate
 
-    if a.runs_list is not None:
+    loop_keys = a.loop_keys
+    if a.runs_of_config:
+        if a.config is None:
+            raise JamshearError("--runs-of-config needs --config (the pipeline config)")
+        if a.loop_keys is not None:
+            raise JamshearError("--loop-keys is not allowed with --runs-of-config")
+        cfg = _config(a.config)
+        runs = [sweep.run_path(cfg, k) for k in sweep.all_runs(cfg, a.phi_c)]
+        loop_keys = [k._asdict() for k in sweep.loop_runs(cfg)]
+    elif a.runs_list is not None:
         runs = [ln.strip() for ln in Path(a.runs_list).read_text().splitlines() if ln.strip()]
     else:
         runs = [str(p) for p in a.runs]
     config_text = Path(a.config).read_text() if a.config else None
-    aggregate(runs, a.out, a.loops_out, a.loop_keys, config_text, a.phi_c)
+    aggregate(runs, a.out, a.loops_out, loop_keys, config_text, a.phi_c)
+    print(f"aggregated {len(runs)} runs into {a.out}")
 
 
 def _config(path: Path) -> dict:
-    from jamshear.pipeline.sweep import load_config
+    from jamshear.pipeline.config import load_config
 
     return load_config(path)
 
@@ -603,7 +620,7 @@ def cmd_report(a: argparse.Namespace) -> None:
 
 
 def cmd_estimate(a: argparse.Namespace) -> None:
-    from jamshear.pipeline.sweep import format_estimate
+    from jamshear.pipeline.cost import format_estimate
 
     cfg = _config(a.config)
     ns = a.ns

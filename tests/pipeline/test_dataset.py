@@ -11,6 +11,7 @@ import xarray as xr
 
 from jamshear.engine import io
 from jamshear.errors import JamshearError
+from jamshear.naming import select
 from jamshear.pipeline import dataset
 from jamshear.provenance import VOLATILE_ATTRS
 
@@ -146,16 +147,16 @@ def test_values_periods_and_phi_offset(tmp_path, runs, phi_c_csv):
     assert float(r.G_storage.squeeze()) == pytest.approx(0.1)
     assert float(r.phi_offset.squeeze()) == pytest.approx(0.003, abs=1e-12)
     # per-period moduli, NaN past a run's periods
-    e = dataset.select(ds, seed=2)
+    e = select(ds, seed=2)
     assert e.G_storage_period.values.tolist() == [[0.26, 0.27, 0.28]]
-    a = dataset.select(ds, mu=0.01, phi=0.87, gamma0=1e-6, omega=1e-3, seed=1)
+    a = select(ds, mu=0.01, phi=0.87, gamma0=1e-6, omega=1e-3, seed=1)
     per = a.G_storage_period.values[0]
     assert per[:2].tolist() == [0.26, 0.27] and math.isnan(per[2])
     # phi_offset: seed 2 has an empty phi_c -> NaN; mu = 0 seed 1 -> 0.87 - 0.843
     assert math.isnan(float(e.phi_offset.squeeze()))
-    b = dataset.select(ds, mu=0.0)
+    b = select(ds, mu=0.0)
     assert float(b.phi_offset.squeeze()) == pytest.approx(0.027, abs=1e-12)
-    assert math.isnan(float(dataset.select(ds, omega=1e-2).Z.squeeze()))
+    assert math.isnan(float(select(ds, omega=1e-2).Z.squeeze()))
 
 
 def test_without_phi_c_every_offset_is_nan(tmp_path, runs):
@@ -167,16 +168,16 @@ def test_without_phi_c_every_offset_is_nan(tmp_path, runs):
 def test_select_has_float_tolerance(tmp_path, runs):
     dataset.aggregate(runs, tmp_path / "d.nc")
     ds = dataset.open_dataset(tmp_path / "d.nc")
-    assert dataset.select(ds, phi=0.87 * (1 + 1e-12)).sizes["run"] == 5
-    assert dataset.select(ds, phi=0.1 + 0.745).sizes["run"] == 1  # 0.8450000000000001
-    assert dataset.select(ds, gamma0=[1e-6, 1e-4]).sizes["run"] == 6
-    assert dataset.select(ds, mu=0).sizes["run"] == 1
-    assert dataset.select(ds, mu=0.02).sizes["run"] == 0
+    assert select(ds, phi=0.87 * (1 + 1e-12)).sizes["run"] == 5
+    assert select(ds, phi=0.1 + 0.745).sizes["run"] == 1  # 0.8450000000000001
+    assert select(ds, gamma0=[1e-6, 1e-4]).sizes["run"] == 6
+    assert select(ds, mu=0).sizes["run"] == 1
+    assert select(ds, mu=0.02).sizes["run"] == 0
     with pytest.raises(JamshearError, match="no coordinate"):
-        dataset.select(ds, temperature=1.0)
+        select(ds, temperature=1.0)
     # works on the plain file too (no MultiIndex)
     with xr.open_dataset(tmp_path / "d.nc", engine="h5netcdf") as raw:
-        assert dataset.select(raw, seed=2).sizes["run"] == 1
+        assert select(raw, seed=2).sizes["run"] == 1
 
 
 def test_loops_of_the_measured_period(tmp_path, runs):
@@ -233,4 +234,4 @@ def test_empty_dataset(tmp_path):
     ds = dataset.open_dataset(tmp_path / "e.nc")
     assert ds.sizes["run"] == 0
     assert DOCUMENTED_VARS <= set(ds.data_vars)
-    assert dataset.select(ds, mu=0.1).sizes["run"] == 0
+    assert select(ds, mu=0.1).sizes["run"] == 0

@@ -21,9 +21,10 @@ import xarray as xr
 import yaml
 
 from jamshear.pipeline import dataset, sweep
+from jamshear.pipeline.config import load_config
 
-REPO = Path(__file__).resolve().parents[1]
-SNAKEFILE = REPO / "Snakefile"
+REPO = Path(__file__).resolve().parents[2]
+SNAKEFILE = REPO / "workflow" / "Snakefile"
 SMOKE = REPO / "config" / "smoke.yaml"
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
@@ -112,7 +113,7 @@ def test_every_output_exists(smoke_run):
         *(f"figures/{f}.tsv" for f in sweep.FIGURES),
     ):
         assert (b / rel).is_file(), rel
-    cfg = sweep.load_config(SMOKE)
+    cfg = load_config(SMOKE)
     for key in sweep.fixed_runs(cfg):
         run = Path(sweep.run_path(cfg, key)).relative_to("results")
         assert (b / run.with_suffix(".tsv")).is_file(), run
@@ -122,7 +123,7 @@ def test_every_output_exists(smoke_run):
 @pytest.mark.slow
 def test_dataset_and_loops(smoke_run):
     r = smoke_run / "results"
-    cfg = sweep.load_config(SMOKE)
+    cfg = load_config(SMOKE)
     with xr.open_dataset(r / "dataset.nc", engine="h5netcdf") as raw:
         assert VARS <= set(raw.data_vars)
         assert COORDS <= set(raw.coords)

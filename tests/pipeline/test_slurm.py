@@ -6,6 +6,8 @@
 * A plain local `pytest` skips these tests when SLURM cannot be started here (not
   root, no apt, ...). With CI=true they FAIL instead: CI must exercise them.
 * Set JAMSHEAR_SLURM_TESTS=0 to skip them on purpose (ignored when CI=true).
+* A missing piece of the pipeline (workflow/Snakefile, config/smoke.yaml, the CLI) is a
+  failure, never a skip.
 * Every Snakemake run is wrapped in `timeout -k` (Snakemake keeps waiting for running
   jobs after SIGTERM) and its leftover SLURM jobs are cancelled afterwards.
 * On failure the Snakemake log, the SLURM job logs, `sacct` and the daemon logs are
@@ -23,7 +25,7 @@ from pathlib import Path
 
 import pytest
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 SLURM_DIR = REPO / "tests" / "slurm"
 PROFILE = REPO / "profiles" / "slurm"
 RUN_DIR = Path(os.environ.get("JAMSHEAR_SLURM_DIR", "/tmp/jamshear-slurm"))
@@ -221,7 +223,6 @@ LOCAL_RULE_PATTERNS = (
     "report",
     "resolved_config",
     "reproduce-paper",
-    "reproduce_paper",
     "fig",
 )
 
@@ -343,7 +344,7 @@ def test_profile_runs_trivial_workflow(local_slurm, tmp_path):
 
 # --------------------------------------------------------------------------- pipeline
 
-PIPELINE_PARTS = ("workflow", "config", "profiles", "Snakefile")
+PIPELINE_PARTS = ("workflow", "config", "profiles")
 IGNORE = shutil.ignore_patterns(".snakemake", "results", "__pycache__", "*.pyc")
 
 
@@ -405,13 +406,11 @@ def assert_datasets_identical(path_a: Path, path_b: Path) -> None:
 @pytest.mark.slow
 def test_smoke_pipeline_through_slurm_matches_local_run(local_slurm, tmp_path):
     """config/smoke.yaml through `--profile profiles/slurm` gives the local run's dataset."""
-    missing = [p for p in ("config/smoke.yaml",) if not (REPO / p).exists()]
-    if not (REPO / "workflow" / "Snakefile").exists() and not (REPO / "Snakefile").exists():
-        missing.append("workflow/Snakefile")
+    # the pipeline is part of this repository: a missing piece is a failure, never a skip
+    missing = [p for p in ("config/smoke.yaml", "workflow/Snakefile") if not (REPO / p).exists()]
     if shutil.which("jamshear") is None:
-        missing.append("the jamshear CLI")
-    if missing:
-        pytest.skip(f"pipeline not present yet: {', '.join(missing)}")
+        missing.append("the jamshear CLI on PATH")
+    assert not missing, f"the pipeline is incomplete: {', '.join(missing)} missing"
 
     target = ["reproduce-paper", "--configfile", "config/smoke.yaml"]
     slurm_dir = _copy_pipeline(tmp_path / "slurm")

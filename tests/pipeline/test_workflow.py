@@ -1,8 +1,8 @@
-"""The Snakemake workflow and its configuration (jamshear.pipeline.sweep).
+"""The Snakemake workflow, its configuration and cost (jamshear.pipeline.config, sweep, cost).
 
-Config validation goes through jamshear.pipeline.sweep.load_config, the function the Snakefile
-calls; dry runs use the snakemake CLI with --directory in a temporary folder and
-compare the job table with jamshear.pipeline.sweep.job_counts.
+Config validation goes through jamshear.pipeline.config.load_config, the function the
+Snakefile calls; dry runs use the snakemake CLI with --directory in a temporary folder
+and compare the job table with jamshear.pipeline.cost.job_counts.
 """
 
 from __future__ import annotations
@@ -20,10 +20,11 @@ import yaml
 
 from jamshear.errors import JamshearError
 from jamshear.naming import CANON_FLOAT_RE, canon, is_canon
-from jamshear.pipeline import sweep
+from jamshear.pipeline import cost, schema_doc, sweep
+from jamshear.pipeline.config import load_config, scan_config
 
-REPO = Path(__file__).resolve().parents[1]
-SNAKEFILE = REPO / "Snakefile"
+REPO = Path(__file__).resolve().parents[2]
+SNAKEFILE = REPO / "workflow" / "Snakefile"
 CONFIGS = {name: REPO / "config" / f"{name}.yaml" for name in ("smoke", "config", "paper")}
 
 
@@ -37,7 +38,7 @@ def raw(name: str = "smoke") -> dict:
 
 @pytest.mark.parametrize("name", sorted(CONFIGS))
 def test_shipped_configs_are_valid(name):
-    cfg = sweep.load_config(CONFIGS[name])
+    cfg = load_config(CONFIGS[name])
     assert cfg["system"]["N"] % 2 == 0
     assert set(cfg["figures"]) == set(sweep.FIGURES)
     # defaults are filled
@@ -45,12 +46,12 @@ def test_shipped_configs_are_valid(name):
     assert cfg["analysis"]["gamma0_phi_c"] == cfg["phi_c"]["gamma0"]
     assert "ns_per_particle_step" in cfg["cost"]
     # the resolved config (results/config.yaml) validates again to the same thing
-    again = sweep.load_config(yaml.safe_load(yaml.safe_dump(cfg)))
+    again = load_config(yaml.safe_load(yaml.safe_dump(cfg)))
     assert again == cfg
 
 
 def test_paper_config_has_the_papers_parameters():
-    cfg = sweep.load_config(CONFIGS["paper"])
+    cfg = load_config(CONFIGS["paper"])
     assert cfg["system"]["N"] == 4000
     assert cfg["shear"]["omega"] == 1e-4
     assert cfg["compression"]["dphi"] == 1e-4
@@ -73,7 +74,7 @@ def test_paper_config_has_the_papers_parameters():
 
 
 def test_default_config_sizes_and_budget():
-    cfg = sweep.load_config(CONFIGS["config"])
+    cfg = load_config(CONFIGS["config"])
     assert cfg["system"]["N"] == 1000
     assert cfg["shear"]["omega"] == 2e-3  # App. A allows it; 1e-3 does not fit 60 min
     assert cfg["shear"]["periods"] == 2
@@ -82,7 +83,7 @@ def test_default_config_sizes_and_budget():
     # the whole run (relative runs counted unresolved: an upper bound) within 60 min on
     # 2 cores at the engine speed measured on this machine (cost.ns_per_particle_step:
     # jamshear bench gives 55-58; the measured default run took 36 min)
-    est = sweep.estimate(cfg, cfg["cost"]["ns_per_particle_step"])
+    est = cost.estimate(cfg, cfg["cost"]["ns_per_particle_step"])
     assert cfg["cost"]["ns_per_particle_step"] >= 55
     assert est["shear"] / 2 <= 42 / 60
     assert est["total"] / 2 <= 60 / 60
@@ -145,7 +146,7 @@ def test_bad_config_is_rejected_with_one_clear_line(path, value, key, words):
     cfg = raw("smoke")
     _mutate(cfg, path, value)
     with pytest.raises(JamshearError) as exc:
-        sweep.load_config(cfg)
+        load_config(cfg)
     msg = str(exc.value)
     assert "\n" not in msg
     assert msg.startswith(f"config error: {key}:"), msg
@@ -157,7 +158,7 @@ def test_string_numbers_are_numbers():
     cfg = raw("smoke")
     cfg["shear"]["omega"] = "1e-1"
     cfg["select"] = {"mu": ["0.01"]}
-    out = sweep.load_config(cfg)
+    out = load_config(cfg)
     assert out["shear"]["omega"] == 0.1
     assert out["select"]["mu"] == [0.01]
 
@@ -166,16 +167,16 @@ def test_unreadable_config(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text("system: [unclosed\n")
     with pytest.raises(JamshearError, match="not valid YAML"):
-        sweep.load_config(bad)
+        load_config(bad)
     with pytest.raises(JamshearError, match="cannot read"):
-        sweep.load_config(tmp_path / "missing.yaml")
+        load_config(tmp_path / "missing.yaml")
 
 
 # ----------------------------------------------------------------------------- sweep
 
 
 def test_runs_are_canonical_deduplicated_and_sorted():
-    cfg = sweep.load_config(CONFIGS["config"])
+    cfg = load_config(CONFIGS["config"])
     runs = sweep.fixed_runs(cfg)
     assert len(runs) == len(set(runs))
     assert runs == sorted(runs, key=sweep.RunKey.sort_key)
@@ -194,7 +195,7 @@ def test_runs_are_canonical_deduplicated_and_sorted():
 
 
 def test_paths_encode_every_parameter_canonically():
-    cfg = sweep.load_config(CONFIGS["config"])
+    cfg = load_config(CONFIGS["config"])
     k = sweep.RunKey(1, 1e-5, 0.87, 3e-6, 1e-3)
     p = sweep.run_path(cfg, k)
     assert p.startswith("results/sim/N1000_Tth1e-08_paper/dphi0.001/runs/")
@@ -212,13 +213,13 @@ def test_paths_encode_every_parameter_canonically():
 
 def test_compressions_depend_only_on_the_saved_set():
     cfg = raw("config")
-    base = sweep.load_config(cfg)
+    base = load_config(cfg)
     cfg2 = copy.deepcopy(cfg)
     f1 = cfg2["figures"]["fig01"]["runs"][0]
     f1["gamma0"] = [*f1["gamma0"], 5.0e-4]  # new lists: the YAML anchors stay untouched
     f3 = cfg2["figures"]["fig03"]["runs"][0]
     f3["phi"] = [*f3["phi"], 0.855]
-    changed = sweep.load_config(cfg2)
+    changed = load_config(cfg2)
     assert len(sweep.fixed_runs(changed)) == len(sweep.fixed_runs(base)) + 5 + 4
     assert sweep.compressions(changed) == sweep.compressions(base)
     for mu in (0.0, 0.01, 1.0):
@@ -230,7 +231,7 @@ def test_compressions_depend_only_on_the_saved_set():
 
 
 def test_compression_overrides_per_mu():
-    cfg = sweep.load_config(CONFIGS["paper"])
+    cfg = load_config(CONFIGS["paper"])
     spec = sweep.compression_spec(cfg, 1.0)
     assert spec["save_range"] == (0.81, 0.855, 0.0001)
     assert spec["phi_stop"] == 0.855
@@ -240,7 +241,7 @@ def test_compression_overrides_per_mu():
 
 
 def test_snap_and_resolve_relative_runs():
-    cfg = sweep.load_config(CONFIGS["config"])  # saved grid 0.78 ... 0.9 step 0.001
+    cfg = load_config(CONFIGS["config"])  # saved grid 0.78 ... 0.9 step 0.001
     assert sweep.snap_phi(cfg, 0.01, 0.842, 0.01) == 0.852
     assert sweep.snap_phi(cfg, 0.01, 0.842, 0.0004) == 0.843  # never at or below phi_c
     assert sweep.snap_phi(cfg, 0.01, 0.842, 0.0016) == 0.844
@@ -258,12 +259,12 @@ def test_snap_and_resolve_relative_runs():
     assert {0.803, 0.83} <= sweep_w
     n_all = len(sweep.all_runs(cfg, table))
     assert n_all <= len(sweep.fixed_runs(cfg)) + len(sweep.relative_runs(cfg))
-    counts = sweep.job_counts(cfg, table)
+    counts = cost.job_counts(cfg, table)
     assert counts["shear"] == counts["moduli"] == n_all
 
 
 def test_missing_phi_c_error_or_skip():
-    cfg = sweep.load_config(CONFIGS["config"])
+    cfg = load_config(CONFIGS["config"])
     table = {(mu, s): 0.842 for mu in sweep.phi_c_mus(cfg) for s in cfg["seeds"]}
     table[(0.1, 1)] = math.nan
     with pytest.raises(JamshearError, match=r"phi_c\(mu=0.1, seed=1\) is missing"):
@@ -276,7 +277,7 @@ def test_missing_phi_c_error_or_skip():
 def test_read_phi_c_csv(tmp_path):
     p = tmp_path / "phi_c.csv"
     p.write_text("mu,seed,phi_c,phi_c_err\n0.01,1,0.842,\n0.01,2,,\n0.01,mean,0.842,0.001\n")
-    t = sweep.read_phi_c(p)
+    t = sweep.phi_c_table(p)
     assert t[(0.01, 1)] == 0.842
     assert math.isnan(t[(0.01, 2)])
     assert len(t) == 2
@@ -285,36 +286,36 @@ def test_read_phi_c_csv(tmp_path):
 def test_select_restricts_the_sweep():
     cfg = raw("config")
     cfg["select"] = {"figures": ["fig03"]}
-    c = sweep.load_config(cfg)
+    c = load_config(cfg)
     assert sweep.selected_figures(c) == ["fig03"]
     assert sweep.scan_runs(c) == []
     assert sweep.fixed_runs(c) == sweep.absolute_runs(c, "fig03")
     cfg["select"] = {"mu": [0.01]}
-    c = sweep.load_config(cfg)
+    c = load_config(cfg)
     assert {k.mu for k in sweep.fixed_runs(c)} == {0.01}
 
 
 def test_estimate_and_cost():
-    cfg = sweep.load_config(CONFIGS["paper"])
-    cost = sweep.cost(cfg)
-    n_shear = cost["shear"]["jobs"]
-    assert n_shear == sweep.job_counts(cfg)["shear"]
+    cfg = load_config(CONFIGS["paper"])
+    per_rule = cost.cost(cfg)
+    n_shear = per_rule["shear"]["jobs"]
+    assert n_shear == cost.job_counts(cfg)["shear"]
     # every paper run is N = 4000 x 2 periods x 2 pi / (omega dt) steps
-    assert cost["shear"]["particle_steps"] >= n_shear * 4000 * 2 * 2 * math.pi / (0.1 * 0.05)
-    est = sweep.estimate(CONFIGS["paper"], 40.0)
+    assert per_rule["shear"]["particle_steps"] >= n_shear * 4000 * 2 * 2 * math.pi / (0.1 * 0.05)
+    est = cost.estimate(CONFIGS["paper"], 40.0)
     assert est["total"] == pytest.approx(sum(v for k, v in est.items() if k != "total"))
     assert est["shear"] > 100  # paper scale: hundreds of core-hours
-    assert sweep.estimate(cfg, 80.0)["shear"] > 1.9 * est["shear"] * 0.99
-    one = sweep.shear_steps(sweep.load_config(CONFIGS["config"]), 1e-3)
+    assert cost.estimate(cfg, 80.0)["shear"] > 1.9 * est["shear"] * 0.99
+    one = cost.shear_steps(load_config(CONFIGS["config"]), 1e-3)
     assert one == math.ceil(2 * 2 * math.pi / (1e-3 * 0.05))
-    assert "core-h" in sweep.format_estimate(cfg, 40.0)
+    assert "core-h" in cost.format_estimate(cfg, 40.0)
 
 
-def test_sweep_main_prints_estimate(capsys):
-    assert sweep.main([str(CONFIGS["smoke"]), "--cores", "2"]) == 0
+def test_cost_main_prints_estimate(capsys):
+    assert cost.main([str(CONFIGS["smoke"]), "--cores", "2"]) == 0
     out = capsys.readouterr().out
     assert "shear" in out and "core-h" in out
-    assert sweep.main([str(CONFIGS["smoke"]), "--runs"]) == 0
+    assert cost.main([str(CONFIGS["smoke"]), "--runs"]) == 0
     assert "phi_c+" in capsys.readouterr().out
 
 
@@ -351,7 +352,7 @@ def job_table(text: str) -> dict[str, int]:
 def dry_run(config_path, tmp_path, target="reproduce-paper", extra=()):
     proc = snakemake(
         [
-            target,
+            *([target] if target else []),
             "-n",
             "--cores",
             "2",
@@ -369,26 +370,29 @@ def dry_run(config_path, tmp_path, target="reproduce-paper", extra=()):
 
 @pytest.mark.parametrize("name", ["smoke", "config"])
 def test_dry_run_counts_match_sweep(name, tmp_path):
-    cfg = sweep.load_config(CONFIGS[name])
-    assert dry_run(CONFIGS[name], tmp_path) == sweep.job_counts(cfg, pre_checkpoint=True)
+    cfg = load_config(CONFIGS[name])
+    assert dry_run(CONFIGS[name], tmp_path) == cost.job_counts(cfg, pre_checkpoint=True)
 
 
 @pytest.mark.slow
 def test_dry_run_paper_lists_every_pre_checkpoint_job(tmp_path):
     # ~35 s: Snakemake needs ~4 ms per job for the ~8500 jobs of the paper config
-    cfg = sweep.load_config(CONFIGS["paper"])
+    cfg = load_config(CONFIGS["paper"])
     counts = dry_run(CONFIGS["paper"], tmp_path)
-    expected = sweep.job_counts(cfg, pre_checkpoint=True)
+    expected = cost.job_counts(cfg, pre_checkpoint=True)
     assert counts == expected
     assert counts["shear"] == len(sweep.fixed_runs(cfg)) > 4000
     assert counts["compress"] == len(sweep.compressions(cfg))
 
 
-def test_underscore_target_and_one_figure(tmp_path):
-    cfg = sweep.load_config(CONFIGS["smoke"])
-    counts = dry_run(CONFIGS["smoke"], tmp_path, target="reproduce_paper")
-    expected = sweep.job_counts(cfg, pre_checkpoint=True, target="reproduce_paper")
-    assert counts == expected
+def test_default_target_is_reproduce_paper_and_one_figure(tmp_path):
+    cfg = load_config(CONFIGS["smoke"])
+    counts = dry_run(CONFIGS["smoke"], tmp_path, target=None)
+    expected = cost.job_counts(cfg, pre_checkpoint=True)
+    assert counts == expected and counts["reproduce-paper"] == 1
+    # one rule for the target: the former alias reproduce_paper is gone
+    proc = snakemake(["reproduce_paper", "-n", "--configfile", str(CONFIGS["smoke"])], tmp_path)
+    assert proc.returncode != 0
     # one figure: only that figure's rule (on the full dataset)
     fig = dry_run(CONFIGS["smoke"], tmp_path, target="fig03")
     assert "fig03" in fig and "fig04" not in fig and "report" not in fig
@@ -415,7 +419,7 @@ def test_select_one_figure_from_the_command_line(tmp_path):
     counts = job_table(proc.stdout + proc.stderr)
     cfg = raw("config")
     cfg["select"] = {"figures": ["fig03"]}
-    c = sweep.load_config(cfg)
+    c = load_config(cfg)
     assert counts["shear"] == len(sweep.absolute_runs(c, "fig03")) == 24  # 6 phi x 4 gamma0
     assert "phi_c" not in counts and "aggregate_scan" not in counts
 
@@ -455,13 +459,47 @@ def test_snakefmt_is_clean():
 
 
 def test_scan_config_is_valid_and_ignores_figure_edits():
-    cfg = sweep.load_config(CONFIGS["config"])
-    sc = sweep.load_config(sweep.scan_config(cfg))
+    cfg = load_config(CONFIGS["config"])
+    sc = load_config(scan_config(cfg))
     assert sweep.scan_runs(sc) == sweep.scan_runs(cfg)
     assert sweep.phi_c_mus(sc) == sweep.phi_c_mus(cfg)
     assert sc["analysis"] == cfg["analysis"]
     edited = raw("config")
     edited["figures"]["fig01"]["runs"][0]["gamma0"] = [1.0e-7, 1.0e-3]
     edited["figures"]["fig12"]["runs"][0]["mu"] = [0.0]
-    e = sweep.load_config(edited)
-    assert yaml.safe_dump(sweep.scan_config(e)) == yaml.safe_dump(sweep.scan_config(cfg))
+    e = load_config(edited)
+    assert yaml.safe_dump(scan_config(e)) == yaml.safe_dump(scan_config(cfg))
+
+
+# ----------------------------------------------------------------------------- config/README.md
+
+
+def _schema() -> dict:
+    with open(REPO / "workflow" / "schemas" / "config.schema.yaml") as fh:
+        return yaml.safe_load(fh)
+
+
+def test_config_readme_describes_every_schema_key():
+    text = (REPO / "config" / "README.md").read_text()
+    keys = schema_doc.schema_keys(_schema())
+    assert {"N", "dphi", "phi_offset", "runtime_factor", "fig17"} <= keys  # the walk is deep
+    # each key is the last part of a key path in the table, a section or a figure name
+    missing = [
+        k
+        for k in sorted(keys)
+        if not re.search(rf"[`.]{re.escape(k)}` \|", text)
+        and f"## `{k}`" not in text
+        and f"`{k}`:" not in text
+    ]
+    assert not missing, f"config/README.md lacks {missing}"
+
+
+def test_config_readme_is_generated_from_the_schema():
+    text = (REPO / "config" / "README.md").read_text()
+    assert text == schema_doc.markdown(_schema()), (
+        "config/README.md is stale: python3 -m jamshear.pipeline.schema_doc > config/README.md"
+    )
+    rows = {r[0]: r for r in schema_doc.rows(_schema())}
+    assert rows["system.dt"][2:4] == ("tau", "0.05")
+    assert rows["shear.omega"][2] == "1/tau" and "**required**" in rows["shear.omega"][4]
+    assert "> 0, < 1" in rows["system.phi_init"][4]

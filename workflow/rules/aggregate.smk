@@ -1,4 +1,9 @@
 # Step 5: the resolved configs, the scan dataset (for phi_c) and the full dataset.
+#
+# `jamshear aggregate --runs-of-config` lists the run files of the given (resolved)
+# config itself, with phi_c.csv for the runs placed relative to phi_c: the same files as
+# these rules' inputs (both from jamshear.pipeline.sweep), without a command line of
+# thousands of paths.
 
 
 rule resolved_config:
@@ -32,10 +37,11 @@ rule aggregate_scan:
     resources:
         runtime=30,
         mem_mb=4000,
-    params:
-        loop_keys=[],
-    run:
-        aggregate_job(input, output, params, log)
+    conda:
+        "../envs/jamshear.yaml"
+    shell:
+        "jamshear aggregate --runs-of-config --config {input.config}"
+        " --out {output.dataset} > {log} 2>&1"
 
 
 rule aggregate:
@@ -57,7 +63,10 @@ rule aggregate:
     resources:
         runtime=60,
         mem_mb=8000,
+    conda:
+        "../envs/jamshear.yaml"
     params:
-        loop_keys=[k._asdict() for k in LOOPS],
-    run:
-        aggregate_job(input, output, params, log)
+        phi_c=lambda wildcards, input: (f"--phi-c {input.phi_c}" if input.phi_c else ""),
+    shell:
+        "jamshear aggregate --runs-of-config --config {input.config} {params.phi_c}"
+        " --out {output.dataset} --loops-out {output.loops} > {log} 2>&1"

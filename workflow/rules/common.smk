@@ -1,7 +1,8 @@
 # Shared definitions: file patterns, run lists, input functions, job helpers.
 #
-# Everything about the sweep comes from jamshear.pipeline.sweep (no physics here): the rules
-# only turn run keys into file names and call the jamshear CLI.
+# Everything about the sweep comes from jamshear.pipeline (no physics here): sweep gives
+# the run keys and file names, cost the runtime and memory of each job; the rules only
+# call the jamshear CLI.
 
 import functools
 import os
@@ -9,8 +10,9 @@ from pathlib import Path
 
 import yaml
 
-from jamshear.pipeline import sweep
 from jamshear.naming import CANON_FLOAT_RE, canon
+from jamshear.pipeline import cost, sweep
+from jamshear.pipeline.config import scan_config
 
 
 wildcard_constraints:
@@ -27,7 +29,6 @@ FIGS = sweep.selected_figures(config)
 SCAN = sweep.scan_runs(config)
 FIXED = sweep.fixed_runs(config)
 FIXED_SET = set(FIXED)
-LOOPS = sweep.loop_runs(config)
 HAS_SCAN = bool(SCAN)
 HAS_RELATIVE = bool(sweep.relative_runs(config))
 #: the validated config with its defaults (results/config.yaml) and the part of it the
@@ -36,7 +37,7 @@ HAS_RELATIVE = bool(sweep.relative_runs(config))
 CONFIG_TEXT = {
     "config": yaml.safe_dump(dict(config), sort_keys=True, default_flow_style=None),
     "config_scan": yaml.safe_dump(
-        sweep.scan_config(config), sort_keys=True, default_flow_style=None
+        scan_config(config), sort_keys=True, default_flow_style=None
     ),
 }
 #: environment of every engine call: one thread per job (Snakemake schedules cores)
@@ -80,35 +81,39 @@ def phi_c_csv():
     return [P["phi_c"]] if HAS_SCAN else []
 
 
-def minutes(rule, steps=0):
-    """runtime resource (minutes) of one job: the cost model x cost.runtime_factor."""
-    s = sweep.job_seconds(config, rule, steps)
-    return max(5, int(s * config["cost"]["runtime_factor"] / 60.0) + 1)
+def engine_runtime(rule, steps):
+    """runtime resource (minutes) of an engine job of ``steps`` integration steps; a
+    retry (attempt 2, 3, after a walltime kill) asks for proportionally more."""
+    return lambda wildcards, attempt: cost.runtime_minutes(config, rule, steps, attempt)
 
 
 def shear_runtime(wildcards, attempt):
-    """runtime (minutes) of one shear job from its own size (N x steps); a retry
-    (attempt 2, 3, after a walltime kill) asks for proportionally more."""
-    return minutes("shear", sweep.shear_steps(config, float(wildcards.omega))) * attempt
+    """runtime (minutes) of one shear job from its own size (N x steps)."""
+    steps = cost.shear_steps(config, float(wildcards.omega))
+    return cost.runtime_minutes(config, "shear", steps, attempt)
 
 
 def shear_mem_mb(wildcards, attempt):
-    """memory (MB) of one shear job: interpreter + numba (~500 MB), the per-step stress
-    series (8 bytes a step, twice while the run file is written), ~1 kB a particle."""
-    steps = sweep.shear_steps(config, float(wildcards.omega))
-    return int((500 + 16 * steps / 2**20 + config["system"]["N"] / 1000) * attempt)
+    return cost.shear_mem_mb(config, float(wildcards.omega), attempt)
 
 
 def compress_runtime(wildcards, attempt):
     """runtime (minutes) of one compression, from N x its relaxation steps."""
-    return (
-        minutes("compress", sweep.compress_steps(config, float(wildcards.mu))) * attempt
-    )
+    steps = cost.compress_steps(config, float(wildcards.mu))
+    return cost.runtime_minutes(config, "compress", steps, attempt)
 
 
 def compress_mem_mb(wildcards, attempt):
-    """memory (MB) of one compression: states are streamed to the file one by one."""
-    return int((600 + 2 * config["system"]["N"] / 1000) * attempt)
+    return cost.compress_mem_mb(config, attempt)
+
+
+def small_mem_mb(wildcards, attempt):
+    """memory (MB) of a prepare or moduli job."""
+    return cost.SMALL_JOB_MEM_MB * attempt
+
+
+def moduli_runtime(wildcards, attempt):
+    return cost.MODULI_RUNTIME_MIN * attempt
 
 
 def compress_args(wildcards):
@@ -142,26 +147,6 @@ def write_text(path, text, log):
     with atomic_path(path) as tmp:
         Path(tmp).write_text(text, encoding="utf-8")
     Path(log).write_text(f"wrote {path}\n", encoding="utf-8")
-
-
-def aggregate_job(input, output, params, log):
-    """Run jamshear.pipeline.dataset.aggregate for the aggregate / aggregate_scan rules."""
-    from jamshear.pipeline.dataset import aggregate
-
-    phi_c = input.get("phi_c") or None
-    # the fixed runs and, after the phi_c checkpoint, the runs placed relative to phi_c
-    runs = list(input.runs) + list(input.get("relative", []))
-    aggregate(
-        runs,
-        output.dataset,
-        loops_out=output.get("loops"),
-        loop_keys=params.loop_keys,
-        config_text=Path(input.config).read_text(encoding="utf-8"),
-        phi_c_csv=phi_c[0] if isinstance(phi_c, list) else phi_c,
-    )
-    Path(log[0]).write_text(
-        f"aggregated {len(runs)} runs into {output.dataset}\n", encoding="utf-8"
-    )
 
 
 def figure_inputs():

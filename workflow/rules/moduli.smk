@@ -14,7 +14,7 @@ rule moduli:
         "../envs/jamshear.yaml"
     threads: 1
     resources:
-        runtime=lambda wc, attempt: 5 * attempt,
-        mem_mb=lambda wc, attempt: 1000 * attempt,
+        runtime=moduli_runtime,
+        mem_mb=small_mem_mb,
     shell:
         ENV1 + " jamshear moduli --in {input} --out {output} > {log} 2>&1"

@@ -12,9 +12,8 @@ rule prepare:
         "../envs/jamshear.yaml"
     threads: 1
     resources:
-        runtime=lambda wc, attempt: minutes("prepare", config["cost"]["prepare_steps"])
-        * attempt,
-        mem_mb=lambda wc, attempt: 1000 * attempt,
+        runtime=engine_runtime("prepare", config["cost"]["prepare_steps"]),
+        mem_mb=small_mem_mb,
     params:
         n=config["system"]["N"],
         phi_init=canon(config["system"]["phi_init"]),

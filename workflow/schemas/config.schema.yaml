@@ -2,8 +2,11 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 title: jamshear pipeline configuration
 description: >
   Configuration of the Snakemake pipeline reproducing Otsuki & Hayakawa, PRE 95,
-  062902 (2017). Validated by jamshear.pipeline.sweep.load_config (the Snakefile calls it
-  before any job runs), which also fills the defaults given here. Units: d0 = m0 =
+  062902 (2017). Validated by jamshear.pipeline.config.load_config (the Snakefile calls
+  it before any job runs), which also fills the defaults given here. Every key is
+  described in config/README.md (generated from this file by
+  `python3 -m jamshear.pipeline.schema_doc > config/README.md`); `unit` is an annotation
+  for that table. Units: d0 = m0 =
   k_n = tau = 1. Every object rejects unknown keys. Floats are used in file names
   through jamshear.naming.canon (10 significant digits). Besides this schema,
   load_config checks: every absolute phi of a run and every phi of the phi_c scan is
@@ -32,6 +35,7 @@ $defs:
     type: integer
     minimum: 0
   mu_list:
+    description: friction coefficients mu
     type: array
     minItems: 1
     items: {$ref: "#/$defs/mu"}
@@ -65,6 +69,7 @@ $defs:
       start: {$ref: "#/$defs/phi"}
       stop: {$ref: "#/$defs/phi"}
       step:
+        description: grid step of phi
         type: number
         exclusiveMinimum: 0
         exclusiveMaximum: 1
@@ -80,13 +85,14 @@ $defs:
     required: [mu, gamma0]
     properties:
       mu: {$ref: "#/$defs/mu_list"}
-      phi: {$ref: "#/$defs/phi_list"}
+      phi: {description: absolute packing fractions, $ref: "#/$defs/phi_list"}
       phi_offset: {$ref: "#/$defs/offset_list"}
       gamma0:
         description: strain amplitudes gamma0 (> 0)
         $ref: "#/$defs/positive_list"
       omega:
-        description: angular frequencies omega in 1/tau (> 0); default [shear.omega]
+        description: angular frequencies omega (> 0); default [shear.omega]
+        unit: 1/tau
         $ref: "#/$defs/positive_list"
       seeds:
         description: samples to run; default `figure_seeds`
@@ -101,14 +107,15 @@ $defs:
     type: object
     additionalProperties: false
     properties:
-      description: {type: string}
+      description: {description: free text, type: string}
       runs:
+        description: the run blocks of the figure
         type: array
         items: {$ref: "#/$defs/run_block"}
         default: []
-      phi_c_mu: {$ref: "#/$defs/mu_list"}
-      seeds: {$ref: "#/$defs/seed_list"}
-      loops: {type: boolean, default: false}
+      phi_c_mu: {description: mu whose phi_c scan the figure uses, $ref: "#/$defs/mu_list"}
+      seeds: {description: the samples the figure shows, $ref: "#/$defs/seed_list"}
+      loops: {description: keep the loops of its runs, type: boolean, default: false}
     default: {}
 
 properties:
@@ -134,20 +141,40 @@ properties:
         default: 0.75
       T_th:
         description: kinetic-temperature threshold of mechanical equilibrium; paper 1e-8
+        unit: m0 d0^2 / tau^2
         $ref: "#/$defs/positive"
         default: 1.0e-8
       dt:
-        description: leapfrog time step in tau; paper 0.05
+        description: leapfrog time step; paper 0.05
+        unit: tau
         $ref: "#/$defs/positive"
         default: 0.05
       history:
         description: tangential-spring rule while sliding (PHYSICS.md)
         enum: [paper, coulomb-truncate]
         default: paper
-      k_n: {description: normal spring constant, $ref: "#/$defs/positive", default: 1.0}
-      k_t: {description: tangential spring constant, $ref: "#/$defs/positive", default: 1.0}
-      eta_n: {description: normal dashpot, type: number, minimum: 0, default: 1.0}
-      eta_t: {description: tangential dashpot, type: number, minimum: 0, default: 1.0}
+      k_n:
+        description: normal spring constant (the unit of stiffness)
+        unit: k_n
+        $ref: "#/$defs/positive"
+        default: 1.0
+      k_t:
+        description: tangential spring constant
+        unit: k_n
+        $ref: "#/$defs/positive"
+        default: 1.0
+      eta_n:
+        description: normal dashpot coefficient
+        unit: m0 / tau
+        type: number
+        minimum: 0
+        default: 1.0
+      eta_t:
+        description: tangential dashpot coefficient
+        unit: m0 / tau
+        type: number
+        minimum: 0
+        default: 1.0
 
   seeds:
     description: >
@@ -196,6 +223,7 @@ properties:
             mu: {$ref: "#/$defs/mu_list"}
             save_range: {$ref: "#/$defs/phi_range"}
             save_phi:
+              description: further states saved for these mu
               type: array
               items: {$ref: "#/$defs/phi"}
               default: []
@@ -208,8 +236,9 @@ properties:
     properties:
       omega:
         description: >
-          default angular frequency in 1/tau (paper 1e-4; App. A: G does not depend
+          default angular frequency (paper 1e-4; App. A: G does not depend
           on omega for omega tau < 1e-2, so reduced configurations may use 1e-3)
+        unit: 1/tau
         $ref: "#/$defs/positive"
       periods:
         description: number of periods per run
@@ -250,6 +279,7 @@ properties:
         default: 1.0e-7
       omega:
         description: angular frequency of the scan; null = shear.omega
+        unit: 1/tau
         type: ["number", "null"]
         exclusiveMinimum: 0
         default: null
@@ -280,6 +310,7 @@ properties:
             start: {$ref: "#/$defs/phi"}
             stop: {$ref: "#/$defs/phi"}
             step:
+              description: grid step of phi
               type: number
               exclusiveMinimum: 0
               exclusiveMaximum: 1
@@ -296,7 +327,11 @@ properties:
     additionalProperties: false
     default: {}
     properties:
-      G_th: {description: "App. D threshold, k_n", $ref: "#/$defs/positive", default: 1.0e-3}
+      G_th:
+        description: App. D threshold of G at the jamming point
+        unit: k_n
+        $ref: "#/$defs/positive"
+        default: 1.0e-3
       noise_factor:
         description: a point counts only if G > noise_factor x its noise estimate
         type: number
@@ -379,34 +414,38 @@ properties:
     default: {}
     properties:
       figures:
+        description: build only these figures
         type: array
         minItems: 1
         uniqueItems: true
         items:
           enum: [fig01, fig02, fig03, fig04, fig05, fig06, fig07, fig08, fig09,
                  fig10, fig11, fig12, fig13, fig14, fig15, fig16, fig17]
-      mu: {$ref: "#/$defs/mu_list"}
-      seeds: {$ref: "#/$defs/seed_list"}
+      mu: {description: run only these friction coefficients, $ref: "#/$defs/mu_list"}
+      seeds: {description: run only these seeds, $ref: "#/$defs/seed_list"}
 
   cost:
     description: >
-      cost model of jamshear.pipeline.sweep.cost/estimate and of the jobs' runtime resources
-      (the lead tunes it from `jamshear bench`)
+      runtime model of jamshear.pipeline.cost (estimate, and the jobs' runtime
+      resources); tune ns_per_particle_step from `jamshear bench`
     type: object
     additionalProperties: false
     default: {}
     properties:
       ns_per_particle_step:
-        description: engine time per particle and step, ns (one core)
+        description: engine time per particle and step (one core)
+        unit: ns
         $ref: "#/$defs/positive"
         default: 40.0
       engine_start_s:
-        description: fixed start cost of an engine job (prepare, compress, shear), s
+        description: fixed start cost of an engine job (prepare, compress, shear)
+        unit: s
         type: number
         minimum: 0
         default: 3.0
       job_s:
-        description: cost of a non-engine job (moduli, aggregate, analysis, figures), s
+        description: cost of a non-engine job (moduli, aggregate, analysis, figures)
+        unit: s
         type: number
         minimum: 0
         default: 1.5

@@ -6,7 +6,8 @@
 * :func:`open_dataset` / :func:`open_loops` -- open them with a ``pandas.MultiIndex``
   on ``run`` (``loop``) over (mu, phi, gamma0, omega, seed), so that
   ``ds.sel(mu=0.01, phi=0.87)`` works.
-* :func:`select` -- selection by coordinate values with float tolerance (rel. 1e-9).
+
+Select runs by coordinate values with float tolerance with :func:`jamshear.naming.select`.
 
 Runs are ordered by (mu, phi, gamma0, omega, seed), so the same set of run files
 always gives the same dataset whatever order they are passed in. Every variable and
@@ -25,6 +26,8 @@ from typing import Any
 import numpy as np
 
 from jamshear.errors import JamshearError
+from jamshear.naming import canon_float
+from jamshear.pipeline.sweep import phi_c_table
 from jamshear.provenance import atomic_path, provenance
 
 __all__ = [
@@ -35,7 +38,6 @@ __all__ = [
     "open_dataset",
     "open_loops",
     "read_loop_keys",
-    "select",
 ]
 
 #: the MultiIndex levels of ``run`` (and of ``loop`` in loops.nc)
@@ -77,15 +79,7 @@ LOOP_VARIABLES: dict[str, tuple[str, str]] = {
     "n_samples": ("1", "number of valid samples of the loop"),
 }
 
-_REL_TOL = 1e-9
-
-
 # ----------------------------------------------------------------------------- helpers
-
-
-def _canon(x: float) -> float:
-    """10 significant digits, as jamshear.naming.canon (keys compare exactly)."""
-    return float(f"{float(x):.10g}")
 
 
 def _fnan(v: Any) -> float:
@@ -94,31 +88,6 @@ def _fnan(v: Any) -> float:
     except (TypeError, ValueError):
         return math.nan
     return f
-
-
-def _read_phi_c(path: str | os.PathLike[str]) -> dict[tuple[float, int], float]:
-    """phi_c per (mu, seed) from a phi_c.csv (columns mu, seed, phi_c; 'mean' rows skipped)."""
-    import pandas as pd
-
-    p = Path(path)
-    if not p.is_file():
-        raise JamshearError(f"{p}: phi_c table not found")
-    try:
-        df = pd.read_csv(p, dtype={"seed": str})
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
-        raise JamshearError(f"{p}: not a readable phi_c CSV ({exc})") from exc
-    for col in ("mu", "seed", "phi_c"):
-        if col not in df.columns:
-            raise JamshearError(f"{p}: phi_c table lacks column {col!r} (has {list(df.columns)})")
-    out: dict[tuple[float, int], float] = {}
-    for mu, seed, pc in zip(df["mu"], df["seed"], df["phi_c"], strict=True):
-        s = str(seed).strip()
-        try:
-            si = int(s)
-        except ValueError:
-            continue  # the per-mu "mean" rows
-        out[(_canon(mu), si)] = _fnan(pc)
-    return out
 
 
 def read_loop_keys(source: Any) -> list[dict[str, float]]:
@@ -137,7 +106,7 @@ def read_loop_keys(source: Any) -> list[dict[str, float]]:
         if missing:
             raise JamshearError(f"{p}: loop-keys file lacks columns {missing}")
         return [
-            {c: (int(r[c]) if c == "seed" else _canon(r[c])) for c in INDEX}
+            {c: (int(r[c]) if c == "seed" else canon_float(r[c])) for c in INDEX}
             for _, r in df.iterrows()
         ]
     out = []
@@ -150,7 +119,7 @@ def read_loop_keys(source: Any) -> list[dict[str, float]]:
             seed, mu, phi, gamma0, omega = item
             d = {"seed": seed, "mu": mu, "phi": phi, "gamma0": gamma0, "omega": omega}
         try:
-            out.append({c: (int(d[c]) if c == "seed" else _canon(d[c])) for c in INDEX})
+            out.append({c: (int(d[c]) if c == "seed" else canon_float(d[c])) for c in INDEX})
         except KeyError as exc:
             raise JamshearError(f"loop key {item!r} lacks {exc.args[0]!r}") from exc
     return out
@@ -158,10 +127,10 @@ def read_loop_keys(source: Any) -> list[dict[str, float]]:
 
 def _key_of(a: Mapping[str, Any]) -> tuple[float, float, float, float, int]:
     return (
-        _canon(a["mu"]),
-        _canon(a["phi"]),
-        _canon(a["gamma0"]),
-        _canon(a["omega"]),
+        canon_float(a["mu"]),
+        canon_float(a["phi"]),
+        canon_float(a["gamma0"]),
+        canon_float(a["omega"]),
         int(a["seed"]),
     )
 
@@ -238,7 +207,7 @@ def aggregate(
     for (k1, p1, _), (k2, p2, _) in zip(recs, recs[1:], strict=False):
         if k1 == k2:
             raise JamshearError(f"two run files for the same run ({_key_str(k1)}): {p1} and {p2}")
-    phi_c = _read_phi_c(phi_c_csv) if phi_c_csv is not None else {}
+    phi_c = phi_c_table(phi_c_csv) if phi_c_csv is not None else {}
 
     n = len(recs)
     n_period = max([int(r[2]["attrs"]["periods"]) for r in recs], default=0)
@@ -426,34 +395,3 @@ def open_dataset(path: str | os.PathLike[str]) -> Any:
 def open_loops(path: str | os.PathLike[str]) -> Any:
     """Open results/loops.nc with a MultiIndex on ``loop`` over (mu, phi, gamma0, omega, seed)."""
     return _open(path, "loop")
-
-
-def select(ds: Any, **coords: Any) -> Any:
-    """Runs whose coordinates match, with float tolerance (relative 1e-9; 0 exactly).
-
-    Each value is a number or a list of numbers (any of which matches); works on a
-    dataset with or without the MultiIndex, on ``run`` or on ``loop``. Example:
-    ``select(ds, mu=0.01, gamma0=[1e-7, 1e-6])``.
-    """
-    dim = "run" if "run" in ds.dims else "loop" if "loop" in ds.dims else None
-    if dim is None:
-        raise JamshearError("select: the dataset has neither a 'run' nor a 'loop' dimension")
-    n = int(ds.sizes[dim])
-    mask = np.ones(n, dtype=bool)
-    for name, value in coords.items():
-        if name not in ds.coords and name not in ds.data_vars:
-            raise JamshearError(
-                f"select: no coordinate {name!r}; available: "
-                f"{sorted(str(c) for c in ds.coords if ds[c].dims == (dim,))}"
-            )
-        arr = np.asarray(ds[name].values)
-        values = value if isinstance(value, (list, tuple, np.ndarray)) else [value]
-        m = np.zeros(n, dtype=bool)
-        for v in values:
-            if np.issubdtype(arr.dtype, np.number):
-                fv = float(v)
-                m |= np.abs(arr.astype(float) - fv) <= _REL_TOL * abs(fv)
-            else:
-                m |= arr == v
-        mask &= m
-    return ds.isel({dim: np.flatnonzero(mask)})

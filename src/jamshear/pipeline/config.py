@@ -1,0 +1,375 @@
+"""Read and check a pipeline configuration: schema, defaults, cross checks, errors.
+
+* :func:`load_config` -- read (a YAML path) or copy (a mapping) a config, validate it
+  against ``workflow/schemas/config.schema.yaml`` (JSON Schema draft 2020-12, filling
+  its ``default`` values), fill the derived defaults and run the cross checks the
+  schema cannot express (a phi that is not a saved compression state, a block with
+  both phi and phi_offset, ...). Every problem is one line
+  ``config error: <key path>: <problem>``; the Snakefile calls this before any job is
+  scheduled. ``config/README.md`` describes every key.
+* :func:`scan_config` -- the part of a config that the phi_c scan depends on.
+"""
+
+from __future__ import annotations
+
+import copy
+import os
+import re
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+from typing import Any
+
+from jamshear.errors import JamshearError
+from jamshear.naming import REL_TOL, canon, close
+from jamshear.naming import canon_float as cf
+from jamshear.pipeline.sweep import (
+    FIGURES,
+    bad_config,
+    grid,
+    is_saved,
+    phi_c_mus,
+    phi_c_seeds,
+    saved_desc,
+    saved_phis,
+    scan_phis,
+    window_where,
+)
+
+__all__ = ["load_config", "scan_config", "schema_path"]
+
+_SCHEMA_REL = Path("workflow") / "schemas" / "config.schema.yaml"
+
+
+def schema_path() -> Path:
+    """Where the config schema lives: $JAMSHEAR_SCHEMA, else the source tree."""
+    env = os.environ.get("JAMSHEAR_SCHEMA")
+    if env:
+        return Path(env)
+    here = Path(__file__).resolve()
+    for parent in here.parents:
+        cand = parent / _SCHEMA_REL
+        if cand.is_file():
+            return cand
+    raise JamshearError(
+        f"config schema {_SCHEMA_REL} not found above {here.parent}; set JAMSHEAR_SCHEMA"
+    )
+
+
+_NUM_RE = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
+_INT_RE = re.compile(r"[-+]?\d+")
+
+
+def _coerce_numbers(obj: Any) -> Any:
+    """Numbers given as strings become numbers.
+
+    PyYAML reads ``1e-3`` (no dot) as a string and ``snakemake --config`` passes nested
+    values as strings (``select={mu: [0.01]}`` gives ``'0.01'``); both mean numbers.
+    """
+    if isinstance(obj, Mapping):
+        return {k: _coerce_numbers(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_coerce_numbers(v) for v in obj]
+    if isinstance(obj, str):
+        s = obj.strip()
+        if _INT_RE.fullmatch(s):
+            return int(s)
+        if _NUM_RE.fullmatch(s):
+            return float(s)
+        if s in ("null", "~"):
+            return None
+        if s in ("true", "True"):
+            return True
+        if s in ("false", "False"):
+            return False
+    return obj
+
+
+def _path_str(parts: Iterable[Any]) -> str:
+    out = ""
+    for p in parts:
+        if isinstance(p, int):
+            out += f"[{p}]"
+        else:
+            out += f".{p}" if out else str(p)
+    return out or "(top level)"
+
+
+def _short(v: Any, n: int = 60) -> str:
+    s = repr(v)
+    return s if len(s) <= n else s[: n - 3] + "..."
+
+
+def _format_error(err: Any) -> str:
+    """One line ``config error: <key path>: <problem> (schema rule: <keyword>)``."""
+    path = list(err.absolute_path)
+    kw = err.validator
+    inst = err.instance
+    rule = f"{kw} {err.validator_value!r}" if kw not in ("$ref", "properties") else kw
+    if kw == "additionalProperties":
+        allowed = sorted(err.schema.get("properties", {}))
+        extra = sorted(set(inst) - set(allowed)) if isinstance(inst, Mapping) else []
+        key = extra[0] if extra else "?"
+        return (
+            f"config error: {_path_str(path + [key])}: unknown key "
+            f"(allowed here: {', '.join(allowed)}) (schema rule: additionalProperties false)"
+        )
+    if kw == "required":
+        missing = [k for k in err.validator_value if k not in inst]
+        key = missing[0] if missing else "?"
+        where = _path_str(path + [key])
+        return f"config error: {where}: required key is missing (schema rule: required)"
+    if kw == "minItems" and isinstance(inst, list) and not inst:
+        problem = "empty list: give at least one value"
+    elif kw in ("minimum", "exclusiveMinimum", "maximum", "exclusiveMaximum"):
+        op = {"minimum": ">=", "exclusiveMinimum": ">", "maximum": "<=", "exclusiveMaximum": "<"}
+        problem = f"{_short(inst)} is not allowed: must be {op[kw]} {err.validator_value}"
+    elif kw == "multipleOf":
+        problem = f"{_short(inst)} is not allowed: must be a multiple of {err.validator_value}"
+    elif kw == "type":
+        problem = f"{_short(inst)} is not of type {err.validator_value}"
+    elif kw == "enum":
+        problem = f"{_short(inst)} is not one of {', '.join(map(str, err.validator_value))}"
+    elif kw == "oneOf":
+        problem = f"{_short(inst)} matches none of the allowed forms"
+        rule = "oneOf"
+    else:
+        problem = err.message.splitlines()[0]
+        if len(problem) > 160:
+            problem = problem[:157] + "..."
+    if kw == "oneOf" and err.context:
+        best = min(err.context, key=lambda e: len(list(e.absolute_path)))
+        if best.validator != "type":
+            return _format_error(best)
+    return f"config error: {_path_str(path)}: {problem} (schema rule: {rule})"
+
+
+def _validator(schema: Mapping[str, Any]) -> Any:
+    """A Draft 2020-12 validator that fills ``default`` values (as snakemake.utils.validate)."""
+    import jsonschema
+
+    base = jsonschema.Draft202012Validator
+    validate_properties = base.VALIDATORS["properties"]
+
+    def set_defaults(validator: Any, properties: Any, instance: Any, schema: Any) -> Any:
+        if isinstance(instance, dict):
+            for prop, sub in properties.items():
+                if isinstance(sub, Mapping) and "default" in sub and prop not in instance:
+                    instance[prop] = copy.deepcopy(sub["default"])
+        yield from validate_properties(validator, properties, instance, schema)
+
+    cls = jsonschema.validators.extend(base, {"properties": set_defaults})
+    return cls(schema)
+
+
+def _read_yaml(path: Path) -> Any:
+    import yaml
+
+    try:
+        with open(path, encoding="utf-8") as fh:
+            return yaml.safe_load(fh)
+    except OSError as exc:
+        raise JamshearError(f"config error: {path}: cannot read ({exc.strerror})") from exc
+    except yaml.YAMLError as exc:
+        first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise JamshearError(f"config error: {path}: not valid YAML ({first})") from exc
+
+
+def load_config(
+    source: str | os.PathLike[str] | Mapping[str, Any],
+    schema: str | os.PathLike[str] | None = None,
+) -> dict[str, Any]:
+    """Read (a path) or copy (a mapping) a config; validate it; return it with defaults.
+
+    Raises :class:`JamshearError` with one line ``config error: <key path>:
+    <problem>`` for the first problem: a schema violation (unknown key, negative mu,
+    odd N, empty list, phi outside (0, 1), gamma0 <= 0, ...) or a cross check (a phi
+    that is not a saved compression state, a block with both phi and phi_offset, ...).
+    The Snakefile calls this before any job is scheduled.
+    """
+    if isinstance(source, Mapping):
+        raw = copy.deepcopy(dict(source))
+    else:
+        raw = _read_yaml(Path(source))
+        if raw is None:
+            raw = {}
+        if not isinstance(raw, Mapping):
+            raise JamshearError(f"config error: {source}: top level must be a mapping")
+    cfg = _coerce_numbers(raw)
+    sch = _read_yaml(Path(schema) if schema is not None else schema_path())
+    errors = list(_validator(sch).iter_errors(cfg))
+    if errors:
+        import jsonschema
+
+        # the shallowest error (as best_match), ties broken in key-path order; a oneOf
+        # error is then replaced by its most relevant sub-error
+        first = min(
+            errors,
+            key=lambda e: (
+                e.validator in ("anyOf", "oneOf"),
+                len(e.absolute_path),
+                [str(x) for x in e.absolute_path],
+            ),
+        )
+        err = jsonschema.exceptions.best_match([first])
+        raise JamshearError(_format_error(err))
+    _fill_derived(cfg)
+    _check_semantics(cfg)
+    return cfg
+
+
+def _fill_derived(cfg: dict[str, Any]) -> None:
+    cfg.setdefault("figure_seeds", [cfg["seeds"][0]])
+    figs = cfg.setdefault("figures", {})
+    for f in FIGURES:
+        fig = figs.setdefault(f, {})
+        fig.setdefault("runs", [])
+        fig.setdefault("loops", False)
+    ana = cfg.setdefault("analysis", {})
+    if "gamma0_phi_c" not in ana:
+        ana["gamma0_phi_c"] = cfg["phi_c"]["gamma0"]
+
+
+def _on_compressiongrid(cfg: Mapping[str, Any], phi: float) -> bool:
+    p0 = cfg["system"]["phi_init"]
+    d = cfg["compression"]["dphi"]
+    n = (phi - p0) / d
+    return abs(n - round(n)) <= 1e-6 * max(1.0, abs(n)) and n > 0.5
+
+
+def _check_semantics(cfg: dict[str, Any]) -> None:
+    sysc = cfg["system"]
+    comp = cfg["compression"]
+    p0 = sysc["phi_init"]
+    seeds = cfg["seeds"]
+    sh = cfg["shear"]
+    if sh["measure_period"] is not None and sh["measure_period"] > sh["periods"]:
+        bad_config(
+            "shear.measure_period",
+            f"{sh['measure_period']} is not allowed: must be <= shear.periods = {sh['periods']}",
+        )
+    for i, s in enumerate(cfg["figure_seeds"]):
+        if s not in seeds:
+            bad_config(f"figure_seeds[{i}]", f"seed {s} is not listed in seeds {seeds}")
+    # saved sets on the compression grid
+    entries = [("compression", comp)] + [
+        (f"compression.overrides[{i}]", o) for i, o in enumerate(comp["overrides"])
+    ]
+    if "save_range" not in comp and not comp["save_phi"]:
+        bad_config("compression", "give save_range or save_phi (the states the runs start from)")
+    for where, ent in entries:
+        if "save_range" in ent:
+            r = ent["save_range"]
+            grid(r["start"], r["stop"], r["step"], f"{where}.save_range")
+            if not _on_compressiongrid(cfg, r["start"]):
+                bad_config(
+                    f"{where}.save_range.start",
+                    f"{r['start']} is not on the compression grid phi_init + k dphi "
+                    f"({p0} + k {comp['dphi']}, k >= 1)",
+                )
+            k = r["step"] / comp["dphi"]
+            if abs(k - round(k)) > 1e-6 or round(k) < 1:
+                bad_config(
+                    f"{where}.save_range.step",
+                    f"{r['step']} is not a multiple of compression.dphi = {comp['dphi']}",
+                )
+        for j, p in enumerate(ent.get("save_phi", [])):
+            if not _on_compressiongrid(cfg, p):
+                bad_config(
+                    f"{where}.save_phi[{j}]",
+                    f"{p} is not on the compression grid phi_init + k dphi "
+                    f"({p0} + k {comp['dphi']}, k >= 1)",
+                )
+    # phi_c block
+    pc = cfg["phi_c"]
+    if pc["seeds"] is not None:
+        for i, s in enumerate(pc["seeds"]):
+            if s not in seeds:
+                bad_config(f"phi_c.seeds[{i}]", f"seed {s} is not listed in seeds {seeds}")
+    windows = [("phi_c.scan", pc["scan"])] + [
+        (f"phi_c.windows[{i}]", w) for i, w in enumerate(pc["windows"])
+    ]
+    for where, w in windows:
+        grid(w["start"], w["stop"], w["step"], where)
+    for mu in phi_c_mus(cfg):
+        saved = saved_phis(cfg, mu)
+        for phi in scan_phis(cfg, mu):
+            if not is_saved(saved, phi):
+                bad_config(
+                    window_where(cfg, mu),
+                    f"phi {canon(phi)} (mu={canon(mu)}) is not a saved compression state "
+                    f"({saved_desc(cfg, mu)})",
+                )
+    # figures
+    sel = cfg["select"]
+    for f in FIGURES:
+        fig = cfg["figures"][f]
+        pcs = cfg["phi_c"]["seeds"] or seeds
+        for i, s in enumerate(fig.get("seeds", [])):
+            if s not in pcs:
+                bad_config(f"figures.{f}.seeds[{i}]", f"seed {s} is not a phi_c scan seed {pcs}")
+        for b, block in enumerate(fig["runs"]):
+            where = f"figures.{f}.runs[{b}]"
+            has_phi, has_off = "phi" in block, "phi_offset" in block
+            if has_phi == has_off:
+                bad_config(where, "give exactly one of phi, phi_offset")
+            bseeds = block.get("seeds", cfg["figure_seeds"])
+            for i, s in enumerate(bseeds):
+                if s not in seeds:
+                    bad_config(f"{where}.seeds[{i}]", f"seed {s} is not listed in seeds {seeds}")
+                if has_off and s not in pcs:
+                    bad_config(
+                        f"{where}.seeds[{i}]",
+                        f"seed {s} has no phi_c scan (phi_c seeds {pcs}); phi_offset needs one",
+                    )
+            if has_phi:
+                for mu in block["mu"]:
+                    saved = saved_phis(cfg, mu)
+                    for j, phi in enumerate(block["phi"]):
+                        if not is_saved(saved, phi):
+                            bad_config(
+                                f"{where}.phi[{j}]",
+                                f"{phi} (mu={canon(mu)}) is not a saved compression state "
+                                f"({saved_desc(cfg, mu)})",
+                            )
+            else:
+                for mu in block["mu"]:
+                    saved = saved_phis(cfg, mu)
+                    top = max(scan_phis(cfg, mu))
+                    for j, off in enumerate(block["phi_offset"]):
+                        if top + off > max(saved) * (1 + REL_TOL):
+                            bad_config(
+                                f"{where}.phi_offset[{j}]",
+                                f"phi_c + {off} can reach {canon(top + off)} (scan up to "
+                                f"{canon(top)}) beyond the last saved state {canon(max(saved))} "
+                                f"for mu={canon(mu)}",
+                            )
+    for i, v in enumerate(sel.get("mu", [])):
+        if not any(close(v, m) for m in _all_config_mus(cfg)):
+            bad_config(f"select.mu[{i}]", f"{v} is not a mu of any figure or of phi_c")
+
+
+def _all_config_mus(cfg: Mapping[str, Any]) -> list[float]:
+    out = set(cf(m) for m in cfg["phi_c"]["mu"])
+    for f in FIGURES:
+        fig = cfg["figures"][f]
+        out.update(cf(m) for m in fig.get("phi_c_mu", []))
+        for block in fig["runs"]:
+            out.update(cf(m) for m in block["mu"])
+    return sorted(out)
+
+
+def scan_config(cfg: Mapping[str, Any]) -> dict[str, Any]:
+    """The part of the config the phi_c scan and its analysis depend on.
+
+    The same config with no figures, ``phi_c.mu`` / ``phi_c.seeds`` set to the scanned
+    mu and seeds, and no ``select`` / ``cost``: results/config_scan.yaml, the config
+    of aggregate_scan and of the phi_c checkpoint, so that editing a figure does not
+    rerun the checkpoint. Valid input for :func:`load_config`.
+    """
+    out = copy.deepcopy(dict(cfg))
+    out["phi_c"]["mu"] = phi_c_mus(cfg)
+    out["phi_c"]["seeds"] = phi_c_seeds(cfg) or None
+    out["figures"] = {}
+    for key in ("select", "cost"):
+        out.pop(key, None)
+    return out

@@ -1,0 +1,295 @@
+"""The cost model of a pipeline config: job counts, runtime and memory, in one place.
+
+* Runtime: an engine job (prepare, compress, shear) costs ``cost.engine_start_s`` plus
+  N x steps x ``cost.ns_per_particle_step``; any other job ``cost.job_s`` (the config's
+  ``cost`` block, tuned from ``jamshear bench``). :func:`job_seconds` is one job,
+  :func:`runtime_minutes` the Snakemake ``runtime`` resource (x ``cost.runtime_factor``),
+  :func:`cost` / :func:`estimate` / :func:`format_estimate` the totals per rule.
+* Memory: :func:`shear_mem_mb`, :func:`compress_mem_mb`, :data:`SMALL_JOB_MEM_MB` --
+  the ``mem_mb`` resources of the engine jobs (the constants below say where each
+  term comes from).
+* :func:`job_counts` -- jobs per rule, exactly what ``snakemake -n`` lists.
+
+``python3 -m jamshear.pipeline.cost CONFIG [--ns-per-particle-step X] [--cores C]
+[--runs]`` (and ``jamshear estimate --config CONFIG``) print the table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from collections.abc import Mapping
+from typing import Any
+
+from jamshear.errors import JamshearError
+from jamshear.naming import canon
+from jamshear.pipeline.sweep import (
+    FIGURES,
+    all_runs,
+    compression_spec,
+    compressions,
+    fixed_runs,
+    prepare_seeds,
+    relative_runs,
+    scan_runs,
+    selected_figures,
+)
+
+__all__ = [
+    "BASE_MEM_MB",
+    "COMPRESS_BASE_MEM_MB",
+    "COMPRESS_MB_PER_PARTICLE",
+    "MIN_RUNTIME_MIN",
+    "MODULI_RUNTIME_MIN",
+    "SERIES_BYTES_PER_STEP",
+    "SHEAR_MB_PER_PARTICLE",
+    "SMALL_JOB_MEM_MB",
+    "compress_mem_mb",
+    "compress_steps",
+    "cost",
+    "estimate",
+    "format_estimate",
+    "job_counts",
+    "job_seconds",
+    "runtime_minutes",
+    "shear_mem_mb",
+    "shear_steps",
+]
+
+#: shortest runtime resource (minutes) asked for: schedulers round small requests up
+MIN_RUNTIME_MIN = 5
+#: runtime (minutes) of one moduli job (reads one run file; seconds in practice)
+MODULI_RUNTIME_MIN = 5
+#: memory (MB) of a Python interpreter with numpy, h5py and the numba-compiled engine
+BASE_MEM_MB = 500
+#: bytes a step of a shear run holds: the per-step stress series (8-byte floats), twice
+#: while the run file is written
+SERIES_BYTES_PER_STEP = 16
+#: MB a particle of a shear run holds (state, neighbour list, contact springs): ~1 kB
+SHEAR_MB_PER_PARTICLE = 1e-3
+#: memory (MB) of a compression job before its states: interpreter + engine + HDF5 buffers
+COMPRESS_BASE_MEM_MB = 600
+#: MB a particle of a compression holds (states are streamed to the file one by one)
+COMPRESS_MB_PER_PARTICLE = 2e-3
+#: memory (MB) of a prepare or moduli job (one small state or one run file)
+SMALL_JOB_MEM_MB = 1000
+
+#: the rules that run the engine (cost N x steps); the others cost cost.job_s a job
+ENGINE_RULES = ("prepare", "compress", "shear")
+#: the rules that only collect inputs or write the config: no cost
+FREE_RULES = ("reproduce-paper", "resolved_config")
+
+
+def shear_steps(cfg: Mapping[str, Any], omega: float) -> int:
+    """Integration steps of one shear run: periods x 2 pi / (omega dt)."""
+    per = 2.0 * math.pi / (float(omega) * cfg["system"]["dt"])
+    return int(math.ceil(cfg["shear"]["periods"] * per))
+
+
+def compress_steps(cfg: Mapping[str, Any], mu: float) -> int:
+    """Assumed integration steps of one compression (cost.relax_steps per dphi step)."""
+    spec = compression_spec(cfg, mu)
+    n = round((spec["phi_stop"] - cfg["system"]["phi_init"]) / cfg["compression"]["dphi"])
+    return int(n * cfg["cost"]["relax_steps"])
+
+
+def _target_rules(cfg: Mapping[str, Any], target: str) -> dict[str, int]:
+    figs = selected_figures(cfg)
+    out = {"resolved_config": 2, "aggregate": 1, "analyze": 1}
+    out.update({f: 1 for f in figs})
+    out["report"] = 1
+    out[target] = 1
+    return out
+
+
+def job_counts(
+    cfg: Mapping[str, Any],
+    phi_c: Any = None,
+    *,
+    pre_checkpoint: bool = False,
+    target: str = "reproduce-paper",
+) -> dict[str, int]:
+    """Jobs per rule of a fresh run of ``target`` (rule names as in the Snakefile).
+
+    ``pre_checkpoint=True``: exactly what ``snakemake -n`` lists before the phi_c
+    checkpoint has run (the relative runs are not known yet). Otherwise the relative
+    runs are resolved with ``phi_c`` if given, else counted as their distinct
+    unresolved keys (an upper bound: resolved keys may coincide with others).
+    """
+    n_runs = len(fixed_runs(cfg))
+    if not pre_checkpoint:
+        if phi_c is not None:
+            n_runs = len(all_runs(cfg, phi_c))
+        else:
+            n_runs += len(relative_runs(cfg))
+    counts = {
+        "prepare": len(prepare_seeds(cfg)),
+        "compress": len(compressions(cfg)),
+        "shear": n_runs,
+        "moduli": n_runs,
+    }
+    if scan_runs(cfg):
+        counts["aggregate_scan"] = 1
+        counts["phi_c"] = 1
+    counts.update(_target_rules(cfg, target))
+    return {k: v for k, v in counts.items() if v}
+
+
+def cost(cfg: Mapping[str, Any], phi_c: Any = None) -> dict[str, dict[str, float]]:
+    """Per rule: ``{"jobs", "particle_steps", "fixed_s"}`` of a fresh full run.
+
+    particle_steps = N x integration steps (shear: periods x 2 pi/(omega dt); compress:
+    (phi_stop - phi_init)/dphi x cost.relax_steps; prepare: cost.prepare_steps);
+    fixed_s is the per-job start cost (cost.engine_start_s or cost.job_s) summed.
+    Relative runs are counted unresolved when no phi_c table is given.
+    """
+    n = cfg["system"]["N"]
+    c = cfg["cost"]
+    runs = fixed_runs(cfg)
+    rel = [] if phi_c is not None else relative_runs(cfg)
+    if phi_c is not None:
+        runs = all_runs(cfg, phi_c)
+    counts = job_counts(cfg, phi_c)
+    out: dict[str, dict[str, float]] = {}
+    steps_shear = sum(shear_steps(cfg, k.omega) for k in runs) + sum(
+        shear_steps(cfg, k.omega) for k in rel
+    )
+    engine = {
+        "prepare": len(prepare_seeds(cfg)) * c["prepare_steps"],
+        "compress": sum(compress_steps(cfg, mu) for _, mu in compressions(cfg)),
+        "shear": steps_shear,
+    }
+    for rule, jobs in counts.items():
+        if rule in engine:
+            out[rule] = {
+                "jobs": jobs,
+                "particle_steps": float(n) * engine[rule],
+                "fixed_s": jobs * c["engine_start_s"],
+            }
+        elif rule in FREE_RULES:
+            out[rule] = {"jobs": jobs, "particle_steps": 0.0, "fixed_s": 0.0}
+        else:
+            out[rule] = {"jobs": jobs, "particle_steps": 0.0, "fixed_s": jobs * c["job_s"]}
+    return out
+
+
+def job_seconds(cfg: Mapping[str, Any], rule: str, steps: int = 0) -> float:
+    """Estimated seconds of one job of ``rule`` with ``steps`` integration steps."""
+    c = cfg["cost"]
+    if rule in ENGINE_RULES:
+        return c["engine_start_s"] + cfg["system"]["N"] * steps * c["ns_per_particle_step"] * 1e-9
+    return c["job_s"]
+
+
+def estimate(
+    config: Any,
+    ns_per_particle_step: float | None = None,
+    phi_c: Any = None,
+) -> dict[str, float]:
+    """Core-hours per rule of a fresh run (plus ``"total"``), at the given engine speed.
+
+    ``config``: a path or mapping (validated with
+    :func:`jamshear.pipeline.config.load_config`) or an already loaded config;
+    ``ns_per_particle_step`` defaults to the config's cost block.
+    """
+    cfg = config if _is_loaded(config) else _load(config)
+    ns = (
+        cfg["cost"]["ns_per_particle_step"]
+        if ns_per_particle_step is None
+        else ns_per_particle_step
+    )
+    out = {}
+    for rule, c in cost(cfg, phi_c).items():
+        out[rule] = (c["particle_steps"] * ns * 1e-9 + c["fixed_s"]) / 3600.0
+    out["total"] = sum(out.values())
+    return out
+
+
+def _is_loaded(config: Any) -> bool:
+    return (
+        isinstance(config, Mapping)
+        and "cost" in config
+        and "figures" in config
+        and all(f in config["figures"] for f in FIGURES)
+    )
+
+
+def format_estimate(cfg: Mapping[str, Any], ns: float | None = None, cores: int = 1) -> str:
+    """A table of jobs, particle-steps and core-hours per rule (and wall hours on ``cores``)."""
+    est = estimate(cfg, ns)
+    cst = cost(cfg)
+    lines = [f"{'rule':<16}{'jobs':>8}{'particle-steps':>16}{'core-h':>11}"]
+    for rule, c in cst.items():
+        lines.append(f"{rule:<16}{int(c['jobs']):>8}{c['particle_steps']:>16.3g}{est[rule]:>11.3f}")
+    lines.append(f"{'total':<16}{'':>8}{'':>16}{est['total']:>11.3f}")
+    lines.append(
+        f"wall time on {cores} core(s), perfect packing: {est['total'] / cores:.3f} h "
+        f"(shear alone {est.get('shear', 0.0) / cores:.3f} h); relative runs unresolved "
+        "(upper bound)"
+    )
+    return "\n".join(lines)
+
+
+def _load(config: Any) -> dict[str, Any]:
+    from jamshear.pipeline.config import load_config
+
+    return load_config(config)
+
+
+def runtime_minutes(cfg: Mapping[str, Any], rule: str, steps: int = 0, attempt: int = 1) -> int:
+    """The ``runtime`` resource (minutes) of one job: :func:`job_seconds` x
+    ``cost.runtime_factor``, at least :data:`MIN_RUNTIME_MIN`; a retry (``attempt`` 2, 3
+    after a walltime kill) asks for proportionally more."""
+    s = job_seconds(cfg, rule, steps)
+    return max(MIN_RUNTIME_MIN, int(s * cfg["cost"]["runtime_factor"] / 60.0) + 1) * attempt
+
+
+def shear_mem_mb(cfg: Mapping[str, Any], omega: float, attempt: int = 1) -> int:
+    """The ``mem_mb`` resource of one shear run at ``omega``: interpreter + engine, the
+    per-step stress series of :func:`shear_steps` steps and the particles' state."""
+    steps = shear_steps(cfg, omega)
+    mb = (
+        BASE_MEM_MB
+        + SERIES_BYTES_PER_STEP * steps / 2**20
+        + SHEAR_MB_PER_PARTICLE * cfg["system"]["N"]
+    )
+    return int(mb * attempt)
+
+
+def compress_mem_mb(cfg: Mapping[str, Any], attempt: int = 1) -> int:
+    """The ``mem_mb`` resource of one compression (independent of its saved set)."""
+    return int((COMPRESS_BASE_MEM_MB + COMPRESS_MB_PER_PARTICLE * cfg["system"]["N"]) * attempt)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python3 -m jamshear.pipeline.cost CONFIG [--ns-per-particle-step X] [--cores C]
+    [--runs]``: validate a config, print its jobs and cost (or its run keys)."""
+    ap = argparse.ArgumentParser(
+        prog="python3 -m jamshear.pipeline.cost",
+        description="Validate a pipeline config; print its jobs and estimated cost.",
+    )
+    ap.add_argument("config", help="config YAML (e.g. config/paper.yaml)")
+    ap.add_argument("--ns-per-particle-step", type=float, default=None)
+    ap.add_argument("--cores", type=int, default=1)
+    ap.add_argument("--runs", action="store_true", help="list the run keys known pre-checkpoint")
+    args = ap.parse_args(argv)
+    try:
+        cfg = _load(args.config)
+    except JamshearError as exc:
+        print(f"jamshear: error: {exc}", file=sys.stderr)
+        return 2
+    if args.runs:
+        for k in fixed_runs(cfg):
+            print(k.seed, canon(k.mu), canon(k.phi), canon(k.gamma0), canon(k.omega))
+        for r in relative_runs(cfg):
+            print(
+                r.seed, canon(r.mu), f"phi_c+{canon(r.phi_offset)}", canon(r.gamma0), canon(r.omega)
+            )
+        return 0
+    print(format_estimate(cfg, args.ns_per_particle_step, args.cores))
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
