@@ -34,11 +34,11 @@ rule aggregate_scan:
     benchmark:
         side("benchmarks", P["dataset_scan"])
     localrule: True
+    conda:
+        "../envs/jamshear.yaml"
     resources:
         runtime=30,
         mem_mb=4000,
-    conda:
-        "../envs/jamshear.yaml"
     shell:
         "jamshear aggregate --runs-of-config --config {input.config}"
         " --out {output.dataset} > {log} 2>&1"
@@ -60,11 +60,11 @@ rule aggregate:
     benchmark:
         side("benchmarks", P["dataset"])
     localrule: True
+    conda:
+        "../envs/jamshear.yaml"
     resources:
         runtime=60,
         mem_mb=8000,
-    conda:
-        "../envs/jamshear.yaml"
     params:
         phi_c=lambda wildcards, input: (f"--phi-c {input.phi_c}" if input.phi_c else ""),
     shell:
