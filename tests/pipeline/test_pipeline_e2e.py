@@ -1,6 +1,6 @@
 """End to end: the whole pipeline on config/smoke.yaml in a temporary directory.
 
-    snakemake --cores 2 reproduce-paper --snakefile Snakefile
+    snakemake --cores 2 reproduce-paper --snakefile workflow/Snakefile
               --configfile config/smoke.yaml --directory <tmp>
 
 then: every documented output exists, the dataset opens with xarray and has the

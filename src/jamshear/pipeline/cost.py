@@ -24,6 +24,7 @@ from typing import Any
 
 from jamshear.errors import JamshearError
 from jamshear.naming import canon
+from jamshear.pipeline.config import load_config
 from jamshear.pipeline.sweep import (
     FIGURES,
     all_runs,
@@ -193,7 +194,7 @@ def estimate(
     :func:`jamshear.pipeline.config.load_config`) or an already loaded config;
     ``ns_per_particle_step`` defaults to the config's cost block.
     """
-    cfg = config if _is_loaded(config) else _load(config)
+    cfg = config if _is_loaded(config) else load_config(config)
     ns = (
         cfg["cost"]["ns_per_particle_step"]
         if ns_per_particle_step is None
@@ -229,12 +230,6 @@ def format_estimate(cfg: Mapping[str, Any], ns: float | None = None, cores: int 
         "(upper bound)"
     )
     return "\n".join(lines)
-
-
-def _load(config: Any) -> dict[str, Any]:
-    from jamshear.pipeline.config import load_config
-
-    return load_config(config)
 
 
 def runtime_minutes(cfg: Mapping[str, Any], rule: str, steps: int = 0, attempt: int = 1) -> int:
@@ -275,7 +270,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--runs", action="store_true", help="list the run keys known pre-checkpoint")
     args = ap.parse_args(argv)
     try:
-        cfg = _load(args.config)
+        cfg = load_config(args.config)
     except JamshearError as exc:
         print(f"jamshear: error: {exc}", file=sys.stderr)
         return 2
