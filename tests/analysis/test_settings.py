@@ -51,7 +51,7 @@ def test_schema_defaults_equal_analysis_defaults():
 def test_loaded_config_analysis_block_is_the_defaults():
     # the smallest valid config: after load_config (schema defaults filled), the
     # analysis block holds exactly ANALYSIS_DEFAULTS, so analysis_settings adds nothing
-    from jamshear.pipeline.sweep import load_config
+    from jamshear.pipeline.config import load_config
 
     cfg = load_config(Path(__file__).resolve().parents[2] / "config" / "smoke.yaml")
     block = {k: v for k, v in cfg["analysis"].items() if k not in ("G_th", "Q_phis")}

@@ -198,7 +198,7 @@ def test_project_config_figure_blocks(name):
     figure selects by is in its physical range (seeds: among the config's samples)."""
     import yaml
 
-    from jamshear.pipeline.sweep import load_config
+    from jamshear.pipeline.config import load_config
 
     path = ROOT / "config" / name
     cfg = load_config(
