@@ -4,21 +4,18 @@
 writes the report atomically. ``claims(...)`` returns the list of :class:`Claim`
 objects it is built from (for tests and other tools).
 
-Nothing in the report is typed in by hand except the paper's own numbers (the
-"paper" column, :mod:`jamshear.paper`). Our values come from the dataset
-(``dataset.nc``) and the analysis outputs (``phi_c.csv``, ``exponents.json``); every
-verdict is computed from them with the criterion printed next to it:
+Nothing in the report is typed in by hand except the paper's own numbers
+(:mod:`jamshear.paper`). Our values come from the dataset (``dataset.nc``) and the
+analysis outputs (``phi_c.csv``, ``exponents.json`` with its ``interval`` blocks); every
+verdict is one of four outcomes of one rule (:mod:`.verdict`): each claim is a band B
+(the paper's statement) and our 68 % interval I over samples; **holds** if I lies in B,
+**does not hold** if they are disjoint, **inconclusive at this resolution** otherwise
+(with the half-width that would decide), **not tested (reason)** without inputs or with
+fewer points than the claim needs. One claim per physical statement.
 
-* a number with an error bar (exponents): **holds** if |ours - paper| <= 2 sigma_c,
-  sigma_c = sqrt(sigma_ours^2 + sigma_paper^2) (a missing sigma counts as 0);
-* an inequality (G0 > 0, G(0+) != G(0)): **holds** if the difference exceeds
-  2 sigma of the noise/uncertainty estimates;
-* qualitative "almost" statements: the tolerance stated in the claim.
-
-A claim whose inputs are absent is "not tested (reason)".
-
-Layout: :mod:`.verdict` (the Claim record, the comparison rule), :mod:`.claims_data`
-(claims on the dataset), :mod:`.claims` (claims on the fits; :func:`claims`),
+Layout: :mod:`.verdict` (the rule, the tolerances, the Claim record), :mod:`.claims_data`
+(Fig. 1 and App. A claims on the dataset), :mod:`.claims_phi_c` (the jump at phi_c, the
+continuous onset, phi_c(mu)), :mod:`.claims` (claims on the fits; :func:`claims`),
 :mod:`.render` (Markdown).
 """
 
@@ -31,15 +28,34 @@ from jamshear.provenance import atomic_path
 
 from .claims import claims
 from .render import render
-from .verdict import FAILS, HOLDS, N_SIGMA, Claim, compare_value, not_tested
+from .verdict import (
+    FAILS,
+    HOLDS,
+    INCONCLUSIVE,
+    NOT_TESTED,
+    TOLERANCES,
+    Band,
+    Claim,
+    Interval,
+    Outcome,
+    judge,
+    judge_entry,
+    not_tested,
+)
 
 __all__ = [
     "FAILS",
     "HOLDS",
-    "N_SIGMA",
+    "INCONCLUSIVE",
+    "NOT_TESTED",
+    "TOLERANCES",
+    "Band",
     "Claim",
+    "Interval",
+    "Outcome",
     "claims",
-    "compare_value",
+    "judge",
+    "judge_entry",
     "not_tested",
     "render",
     "write_report",

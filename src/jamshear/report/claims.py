@@ -1,7 +1,15 @@
 """Claims on the fitted numbers (exponents.json) and :func:`claims`, the list of every claim.
 
-Each claim is a :class:`~jamshear.report.verdict.Claim` with the paper's statement, our
-number, the criterion and the verdict (see :mod:`jamshear.report.verdict`).
+One claim per physical statement (:mod:`jamshear.report.verdict` has the rule):
+
+* ``scaling_b1``, ``scaling_b2``, ``scaling_c`` -- Eq. 20; each is ONE claim with two
+  rows, the Eq. E1 fit (LM) and the model-free estimate (``scaling_model_free``),
+  combined by :func:`~.verdict.combine_estimates`. A1 is c (E1: F ~ x^-A1 at large x),
+  so it is not a claim of its own; A0 is listed as a detail of ``scaling_c`` (it is
+  comparable with the paper's only where b1 and b2 agree).
+* ``eq23_a`` -- Eq. 23, needs a for >= 2 mu; ``eq22`` -- Eq. 22, the zero Z* of the
+  line G0(Z0) against Z_iso = 3, needs >= 4 mu (2 degrees of freedom).
+* ``fig14_crossing_<phi>`` -- App. B, the mu* where Q_peak changes sign, on a log scale.
 """
 
 from __future__ import annotations
@@ -10,198 +18,267 @@ import math
 
 import numpy as np
 
-from jamshear.analysis import crossing_mu
-from jamshear.figures.inputs import (
-    AnalysisData,
-    load_analysis,
-    open_xr,
-)
-from jamshear.figures.select import fmt, mu_table, val
+from jamshear import paper
+from jamshear.figures.inputs import AnalysisData, load_analysis, open_xr
+from jamshear.figures.select import fmt, mu_table
 from jamshear.naming import close
-from jamshear.paper import RESULTS
 
-from .claims_data import (
-    claim_continuous,
-    claim_discontinuous,
-    claim_phi_c,
-    claims_eq16,
-    claims_omega,
-)
+from .claims_data import claims_fig1, claims_omega, pm
+from .claims_phi_c import claim_continuous, claim_discontinuity, claim_phi_c
 from .verdict import (
+    A_TOL,
     CROSSING_FACTOR,
+    EXPONENT_TOL,
     FAILS,
-    HOLDS,
-    N_SIGMA,
+    INCONCLUSIVE,
+    MIN_MU_A,
+    MIN_MU_EQ22,
+    MIN_SAMPLES,
+    Z_ISO_TOL,
+    Band,
     Claim,
-    compare_value,
+    Interval,
+    Outcome,
+    band_value,
+    combine_estimates,
+    interval_of,
+    judge,
+    judge_entry,
     not_tested,
-    paper_number,
-    pm,
 )
+
+_SCALING = {
+    "b1": ("Eq. (20)", "exponent of mu in the crossover strain gamma_c ~ mu^b1 dphi^b2"),
+    "b2": ("Eq. (20)", "exponent of phi - phi_c in the crossover strain"),
+    "c": ("Eq. (20); App. E", "large-x decay F(x) ~ x^-c of the scaling function (c = A1 of E1)"),
+}
 
 
 def claims_scaling(exps: dict) -> list[Claim]:
-    sc = exps.get("scaling") or {}
+    """b1, b2, c: the E1 fit and the model-free estimate as two rows of one claim each."""
+    e1 = exps.get("scaling") or {}
+    mf = exps.get("scaling_model_free") or {}
     out = []
-    where = {
-        "b1": "Eq. (20)",
-        "b2": "Eq. (20)",
-        "c": "Eq. (20)",
-        "A0": "App. E, Eq. (E1)",
-        "A1": "App. E, Eq. (E1)",
-    }
-    what = {
-        "b1": "exponent of mu in the crossover strain",
-        "b2": "exponent of phi - phi_c in the crossover strain",
-        "c": "large-x decay F(x) ~ x^-c (c ~ A1)",
-        "A0": "scaling-function parameter A0",
-        "A1": "scaling-function parameter A1",
-    }
-    for name in ("b1", "b2", "c", "A0", "A1"):
-        pv, pe = paper_number(exps, name)
+    for name, (where, what) in _SCALING.items():
+        band = band_value(name, EXPONENT_TOL)
         c = Claim(
             f"scaling_{name}",
-            where[name],
-            f"{name}: {what[name]} (fit of Eq. 17 with E1)",
-            pm(pv, pe),
-            criterion=f"|ours - paper| <= {N_SIGMA:g} sqrt(sigma_ours^2 + sigma_paper^2)",
+            where,
+            f"{name}: {what}",
+            pm(paper.value(name), paper.stderr(name)),
+            band=band.text,
+            criterion=f"interval of each estimate inside [{band.low:.3g}, {band.high:.3g}] "
+            f"(paper ± max(2 x stderr, {EXPONENT_TOL:g})); rows: Eq. E1 fit, model-free "
+            "(gamma_c regression); decided only where the tested rows agree",
         )
-        v, e = val(sc.get(name))
-        if not math.isfinite(v):
-            reason = sc.get("reason") or "no fitted value in exponents.json"
-            c.verdict = not_tested(str(reason))
-        else:
-            c.verdict, z = compare_value(v, e, pv, pe)
-            c.ours = pm(v, e)
+        rows = []
+        for label, blk in (("E1 fit", e1), ("model-free", mf)):
+            entry = blk.get(name)
+            if entry is None and name == "c":
+                entry = blk.get("A1")
+            o = judge_entry(entry, band)
+            if o.verdict.startswith("not tested") and blk.get("reason"):
+                o.verdict = not_tested(str(blk["reason"]))
+            rows.append(o)
+            n = blk.get("n_points")
             c.details.append(
-                f"distance {z:.2g} combined sigma; n_points = "
-                f"{sc.get('n_points', '?')}, chi2_red = {sc.get('chi2_red', '?')}"
+                f"{label}: {o.ours or 'n/a'} -> {o.verdict}"
+                + (f" ({o.decide})" if o.decide else "")
+                + (f"; n_points = {n}" if n is not None else "")
+            )
+        c.set(combine_estimates(rows))
+        c.ours = "; ".join(
+            f"{lab}: {o.ours or 'n/a'}" for lab, o in zip(("E1", "model-free"), rows, strict=True)
+        )
+        if name == "c":
+            a0, a0iv, a0e, _ = interval_of(e1.get("A0"))
+            a0s = a0iv.text() if a0iv is not None else pm(a0, a0e)
+            c.details.append(
+                f"A0 (E1) = {a0s}, paper {pm(paper.value('A0'), paper.stderr('A0'))}: a detail, "
+                "not a claim (A0 is comparable with the paper's only where b1 and b2 agree)"
             )
         out.append(c)
     return out
 
 
 def claim_a(exps: dict) -> Claim:
-    pv, pe = paper_number(exps, "a")
+    band = band_value("a", A_TOL)
     c = Claim(
         "eq23_a",
         "Eq. (23), Fig. 9 inset",
         "G_lin - G0 ~ (phi - phi_c)^a with a almost independent of mu",
-        pm(pv, pe),
-        criterion=f"overall a (mean over mu): |ours - paper| <= {N_SIGMA:g} combined sigma",
+        pm(paper.value("a"), paper.stderr("a")),
+        band=band.text,
+        criterion=f"interval of the overall a (over mu) inside [{band.low:.3g}, "
+        f"{band.high:.3g}] (paper ± max(2 x stderr, {A_TOL:g})); needs a for >= {MIN_MU_A} mu",
     )
     ab = exps.get("a") or {}
-    v, e = val(ab.get("overall"))
+    per = {m: v for m, v in mu_table(ab.get("per_mu")).items() if math.isfinite(v[0])}
     for m, (av, ae) in mu_table(ab.get("per_mu")).items():
         c.details.append(f"mu = {fmt(m)}: a = {pm(av, ae)}")
-    if not math.isfinite(v):
-        c.verdict = not_tested(str(ab.get("reason") or "no overall a in exponents.json"))
+    if len(per) < MIN_MU_A:
+        c.verdict = not_tested(f"a fitted for {len(per)} mu; need >= {MIN_MU_A}")
         return c
-    c.verdict, z = compare_value(v, e, pv, pe)
-    c.ours = pm(v, e)
-    c.details.append(f"distance {z:.2g} combined sigma")
+    c.set(judge_entry(ab.get("overall"), band))
     return c
+
+
+def _line_zero(x, y, sx, sy) -> tuple[float, float, int]:
+    """Z* - Z_iso = -b/k of the weighted line y = k x + b, with its error; and its dof."""
+    A = np.column_stack([x, np.ones_like(x)])
+    k0 = np.linalg.lstsq(A, y, rcond=None)[0][0]
+    w = 1.0 / (sy**2 + (k0 * sx) ** 2)  # effective variance: errors in Z0 and G0
+    cov = np.linalg.inv(A.T @ (A * w[:, None]))
+    k, b = cov @ (A.T @ (w * y))
+    dof = len(x) - 2
+    chi2 = float(np.sum(w * (y - A @ np.array([k, b])) ** 2)) / dof
+    cov = cov * max(1.0, chi2)
+    z = -b / k
+    gz = np.array([b / k**2, -1.0 / k])
+    return float(z), float(math.sqrt(max(gz @ cov @ gz, 0.0))), dof
 
 
 def claim_eq22(exps: dict) -> Claim:
+    zi = float(paper.RESULTS["Z_iso"])
     c = Claim(
         "eq22",
         "Eq. (22), Fig. 7",
-        "G0(mu) is proportional to Z0(mu) - Z_iso, Z_iso = 3",
-        "G0 = k (Z0 - 3), a line through the origin",
-        criterion=f"a free linear fit G0 = k (Z0 - 3) + b over mu > 0 gives |b| <= "
-        f"{N_SIGMA:g} sigma_b (needs >= 3 mu)",
+        f"G0(mu) is proportional to Z0(mu) - Z_iso, Z_iso = {zi:g}",
+        f"G0 = k (Z0 - {zi:g}): the line reaches G0 = 0 at Z* = Z_iso",
+        band=f"|Z* - {zi:g}| <= {Z_ISO_TOL:g}",
+        criterion=f"free line G0 = k (Z0 - {zi:g}) + b over mu > 0, weighted by the G0 and Z0 "
+        f"intervals (effective variance); Z* = {zi:g} - b/k; needs >= {MIN_MU_EQ22} mu "
+        f"(2 degrees of freedom); band |Z* - {zi:g}| <= {Z_ISO_TOL:g}",
     )
-    g0 = mu_table(exps.get("G0"))
-    z0 = mu_table(exps.get("Z0"))
-    pts = [
-        (z0[m][0] - 3.0, g0[m][0])
-        for m in g0
-        if m > 0 and m in z0 and math.isfinite(g0[m][0]) and math.isfinite(z0[m][0])
-    ]
-    if len(pts) < 3:
-        c.verdict = not_tested(f"G0 and Z0 for {len(pts)} mu > 0; need >= 3")
+    g0, z0 = exps.get("G0") or {}, exps.get("Z0") or {}
+    pts = []
+    for k, ge in g0.items():
+        try:
+            mu = float(k)
+        except ValueError:
+            continue
+        ze = next((v for kk, v in z0.items() if _num(kk) is not None and close(_num(kk), mu)), None)
+        gv, giv, gerr, _ = interval_of(ge)
+        zv, ziv, zerr, _ = interval_of(ze)
+        if mu > 0 and math.isfinite(gv) and math.isfinite(zv):
+            sg = giv.half_width if giv is not None else gerr
+            sz = ziv.half_width if ziv is not None else zerr
+            n = min(giv.n_samples if giv else 1, ziv.n_samples if ziv else 1)
+            pts.append((mu, zv - zi, gv, sz, sg, n))
+            c.details.append(f"mu = {fmt(mu)}: G0 = {pm(gv, sg)} k_n, Z0 = {pm(zv, sz, 4)}")
+    if len(pts) < MIN_MU_EQ22:
+        c.verdict = not_tested(f"G0 and Z0 for {len(pts)} mu > 0; need >= {MIN_MU_EQ22}")
         return c
-    x, y = np.array(pts).T
+    _mu, x, y, sx, sy, ns = (np.array(v, dtype=float) for v in zip(*pts, strict=True))
+    if not (np.isfinite(sx).all() and np.isfinite(sy).all() and (sy > 0).all()):
+        c.verdict = not_tested("no interval over samples (nor stderr) on every G0 and Z0")
+        return c
     if np.ptp(x) == 0:
         c.verdict = not_tested("all Z0 equal")
         return c
-    A = np.column_stack([x, np.ones_like(x)])
-    coef, *_ = np.linalg.lstsq(A, y, rcond=None)
-    r = y - A @ coef
-    dof = max(len(x) - 2, 1)
-    cov = np.linalg.inv(A.T @ A) * float(np.sum(r**2) / dof)
-    k, b = coef
-    sk, sb = np.sqrt(np.abs(np.diag(cov)))
-    c.ours = f"k = {pm(k, sk)}, b = {pm(b, sb)} k_n ({len(x)} mu)"
-    c.verdict = HOLDS if abs(b) <= N_SIGMA * sb else FAILS
-    sl = val((exps.get("G0_vs_Z0") or {}).get("slope"))
-    if math.isfinite(sl[0]):
-        c.details.append(f"slope through the origin (exponents.json): {pm(*sl)} k_n")
+    z, ez, dof = _line_zero(x, y, sx, sy)
+    n = int(ns.min())
+    iv = Interval(zi + z, zi + z - ez, zi + z + ez, n, "line fit" if n >= MIN_SAMPLES else "stderr")
+    c.ours = f"Z* = {iv.text(4)}, {len(x)} mu, {dof} dof"
+    c.set(judge(iv, Band(zi - Z_ISO_TOL, zi + Z_ISO_TOL)))
     return c
 
 
-def claims_crossing(exps: dict, config: dict) -> list[Claim]:
+def _num(k) -> float | None:
+    try:
+        return float(k)
+    except (TypeError, ValueError):
+        return None
+
+
+def _paper_crossings(exps: dict) -> dict[float, float]:
+    tab = (exps.get("paper") or {}).get("crossing_mu") or paper.RESULTS["crossing_mu"]
+    return {float(k): float(v) for k, v in tab.items() if _num(k) is not None and _num(v)}
+
+
+def _log_interval(iv: Interval) -> Interval:
+    lo = math.log10(iv.low) if iv.low > 0 else -math.inf
+    return Interval(math.log10(iv.value), lo, math.log10(iv.high), iv.n_samples, iv.method)
+
+
+def claims_crossing(exps: dict) -> list[Claim]:
     out = []
-    cm = exps.get("crossing_mu") or {}
-    qp = exps.get("Q_peak") or {}
-    paper_tab = {}
-    for k, v in ((exps.get("paper") or {}).get("crossing_mu") or {}).items():
-        try:
-            paper_tab[float(k)] = float(v)
-        except (TypeError, ValueError):
-            pass
-    if not paper_tab:
-        paper_tab = {float(k): float(v) for k, v in RESULTS["crossing_mu"].items()}
-    for phi, pv in sorted(paper_tab.items()):
+    cm, qp = exps.get("crossing_mu") or {}, exps.get("Q_peak") or {}
+    for phi, pv in sorted(_paper_crossings(exps).items()):
+        lb = math.log10(CROSSING_FACTOR)
+        band = Band(math.log10(pv) - lb, math.log10(pv) + lb)
         c = Claim(
             f"fig14_crossing_{phi:g}",
             "App. B, Fig. 14",
             f"Q_peak changes sign from > 0 (second plateau) to < 0 as mu increases, "
             f"near mu ~ {pv:g} at phi = {phi:g}",
             f"mu* ~ {pv:g}",
-            criterion=f"Q_peak > 0 at the smallest and < 0 at the largest mu tested, and the "
-            f"log-interpolated zero mu* within a factor {CROSSING_FACTOR:g} of the paper's",
+            band=f"mu* in [{pv / CROSSING_FACTOR:.3g}, {pv * CROSSING_FACTOR:.3g}]",
+            criterion=f"interval of log10 mu* inside log10 {pv:g} ± log10 {CROSSING_FACTOR:g}; "
+            "inconclusive where a Q_peak next to the crossing has an interval containing 0",
         )
-        table = next((mu_table(v) for k, v in qp.items() if close(float(k), phi)), {})
-        table = {m: v for m, v in table.items() if m > 0 and math.isfinite(v[0])}
-        if not table:
+        table = next((v for k, v in qp.items() if _num(k) is not None and close(_num(k), phi)), {})
+        q = {}
+        for k, e in (table or {}).items():
+            m = _num(k)
+            v, iv, _e, _r = interval_of(e)
+            if m is not None and m > 0 and math.isfinite(v):
+                q[m] = (v, iv)
+        if not q:
             c.verdict = not_tested(f"no Q_peak at phi = {phi:g} in exponents.json")
             out.append(c)
             continue
-        mus = sorted(table)
-        qs = [table[m][0] for m in mus]
+        mus = sorted(q)
         c.details.append(
-            "Q_peak: " + ", ".join(f"{fmt(m)}: {q:.3g}" for m, q in zip(mus, qs, strict=True))
+            "Q_peak: "
+            + ", ".join(f"{fmt(m)}: {q[m][1].text() if q[m][1] else f'{q[m][0]:.3g}'}" for m in mus)
         )
-        entry = next((v for k, v in cm.items() if close(float(k), phi)), None)
-        ms = val(entry)[0] if entry is not None else math.nan
-        if not math.isfinite(ms):
-            ms = float(crossing_mu(mus, qs))
-        bracket = next(
-            ((mus[i], mus[i + 1]) for i in range(len(mus) - 1) if qs[i] * qs[i + 1] < 0), None
+        entry = next(
+            (v for k, v in cm.items() if _num(k) is not None and close(_num(k), phi)), None
         )
-        if not math.isfinite(ms):
-            c.ours = f"no sign change over mu = {fmt(mus[0])} .. {fmt(mus[-1])}"
-            sign = "> 0" if qs[0] > 0 else "< 0"
-            c.details.append(f"Q_peak {sign} throughout")
-            c.verdict = (
-                FAILS
-                if len(mus) >= 2 and mus[0] < pv < mus[-1]
-                else not_tested(
-                    f"mu range {fmt(mus[0])} .. {fmt(mus[-1])} does not bracket the paper's {pv:g}"
-                    if len(mus) >= 2
-                    else "fewer than 2 mu with Q_peak"
-                )
-            )
-        else:
-            c.ours = f"mu* = {ms:.3g}" + (
-                f" (between {fmt(bracket[0])} and {fmt(bracket[1])})" if bracket else ""
-            )
-            ok = qs[0] > 0 and qs[-1] < 0 and abs(math.log(ms / pv)) <= math.log(CROSSING_FACTOR)
-            c.verdict = HOLDS if ok else FAILS
+        c.set(_crossing_outcome(c, entry, q, mus, pv, band))
         out.append(c)
     return out
+
+
+def _crossing_outcome(c: Claim, entry, q: dict, mus: list, pv: float, band: Band) -> Outcome:
+    ms, iv, e, reason = interval_of(entry)
+    if math.isfinite(ms) and ms > 0:
+        c.ours = f"mu* = {iv.text() if iv else pm(ms, e)}"
+        near = [m for i, m in enumerate(mus[:-1]) if q[m][0] * q[mus[i + 1]][0] < 0]
+        near = near[:1] + [mus[mus.index(near[0]) + 1]] if near else []
+        weak = [m for m in near if q[m][1] is not None and q[m][1].low <= 0 <= q[m][1].high]
+        if weak:
+            return Outcome(
+                INCONCLUSIVE,
+                "Q_peak errors larger than the values next to the crossing (mu = "
+                + ", ".join(fmt(m) for m in weak)
+                + "): needs Q_peak intervals that exclude 0 there",
+            )
+        if iv is None:
+            if math.isfinite(e) and e > 0:
+                iv = Interval(ms, ms - e, ms + e, 1, "fit stderr only")
+            else:
+                return Outcome(not_tested("no interval over samples"))
+        return judge(_log_interval(iv), band, "decades")
+    c.ours = f"no sign change over mu = {fmt(mus[0])} .. {fmt(mus[-1])}"
+    if not (len(mus) >= 2 and mus[0] < pv / CROSSING_FACTOR and mus[-1] > pv * CROSSING_FACTOR):
+        return Outcome(
+            not_tested(
+                f"mu range {fmt(mus[0])} .. {fmt(mus[-1])} does not bracket the paper's mu* band"
+            )
+        )
+    ivs = [q[m][1] for m in mus]
+    if all(v is not None and v.n_samples >= MIN_SAMPLES for v in ivs):
+        same = all(v.low > 0 for v in ivs) or all(v.high < 0 for v in ivs)
+        if same:
+            return Outcome(FAILS)
+        return Outcome(INCONCLUSIVE, "some Q_peak intervals contain 0: needs smaller Q_peak errors")
+    return Outcome(
+        INCONCLUSIVE,
+        f"needs Q_peak intervals over >= {MIN_SAMPLES} samples"
+        + (f" ({reason})" if reason else ""),
+    )
 
 
 def claims(
@@ -218,15 +295,14 @@ def claims(
         ds = open_xr(dataset_path, "dataset")
     an = analysis or load_analysis(analysis_dir)
     exps = an.exponents or {}
-    out = [claim_discontinuous(an), claim_continuous(ds, an, exps)]
-    out += claims_eq16(ds, an, config)
+    b2c = paper.value("b2") * paper.value("c")
+    out = claims_fig1(ds, config)
+    out.append(claim_discontinuity(ds, an, config))
+    out.append(claim_continuous(ds, an, b2c))
     out += claims_scaling(exps)
     out.append(claim_a(exps))
     out.append(claim_eq22(exps))
-    out += claims_crossing(exps, config)
-    out += claims_omega(ds, an, config)
+    out += claims_crossing(exps)
     out.append(claim_phi_c(an))
+    out += claims_omega(ds, an, config)
     return out
-
-
-# --------------------------------------------------------------------------- the report

@@ -17,9 +17,42 @@ from jamshear.provenance import provenance
 
 from .verdict import (
     FAILS,
-    HOLDS,
+    INCONCLUSIVE,
+    MIN_SAMPLES,
+    OUTCOMES,
+    TOLERANCES,
     Claim,
+    outcome_of,
 )
+
+
+def summary_line(claim_list: list[Claim]) -> str:
+    """The counts line: claims, then each outcome of :data:`OUTCOMES` with its count."""
+    counts = {o: 0 for o in OUTCOMES}
+    for c in claim_list:
+        counts[outcome_of(c.verdict)] += 1
+    return f"Claims: {len(claim_list)}; " + ", ".join(f"{o}: {counts[o]}" for o in OUTCOMES) + "."
+
+
+def rule_lines(claim_list: list[Claim]) -> list[str]:
+    """The verdict rule, the tolerances table and the summary line (the report's header)."""
+    L = [
+        "**Verdict rule.** Each claim is a band B, the paper's statement (the paper's value "
+        "± delta with delta = max(2 x the paper's stderr, a stated physical tolerance), or an "
+        "inequality such as Delta > 0), and our 68 % interval I, which includes the spread "
+        "over samples (seeds). **holds**: I inside B; **does not hold**: I and B disjoint "
+        "(the interval excludes the paper's statement); **inconclusive at this resolution**: "
+        "otherwise, with the interval half-width that would decide; **not tested (reason)**: "
+        f"inputs absent, or fewer points than the claim needs. An interval over fewer than "
+        f"{MIN_SAMPLES} samples (one seed, or a fit's stderr alone) is at most inconclusive; "
+        "a number without any error is not tested. Tolerances (fixed a priori, never tuned):",
+        "",
+        "| quantity | tolerance | source |",
+        "|---|---|---|",
+    ]
+    L += [f"| {_md_escape(a)} | {_md_escape(b)} | {_md_escape(c)} |" for a, b, c in TOLERANCES]
+    L += ["", summary_line(claim_list)]
+    return L
 
 
 def _find_keys(obj: Any, names: set[str], path: str = "") -> dict[str, list[tuple[str, Any]]]:
@@ -160,24 +193,27 @@ def render(
         "d0 = m0 = k_n = tau = 1 (moduli in k_n)."
     )
     L.append("")
-    counts = {
-        v: sum(1 for c in claim_list if c.verdict.startswith(v))
-        for v in (HOLDS, FAILS, "not tested")
-    }
-    L.append(
-        f"Claims: {len(claim_list)}; holds: {counts[HOLDS]}, does not hold: "
-        f"{counts[FAILS]}, not tested: {counts['not tested']}."
-    )
+    L.extend(rule_lines(claim_list))
     L.append("")
     L.append("## Summary")
     L.append("")
-    L.append("| claim | where | paper | ours | verdict |")
+    L.append("| claim | paper | ours (interval, n_samples) | criterion | verdict |")
     L.append("|---|---|---|---|---|")
     for c in claim_list:
         L.append(
-            f"| `{c.key}` | {_md_escape(c.where)} | {_md_escape(c.paper)} | "
-            f"{_md_escape(c.ours)} | **{_md_escape(c.verdict)}** |"
+            f"| `{c.key}` ({_md_escape(c.where)}) | {_md_escape(c.paper)} | "
+            f"{_md_escape(c.ours)} | {_md_escape(c.band or c.criterion)} | "
+            f"**{_md_escape(c.verdict)}** |"
         )
+    L.append("")
+    L.append("## What would decide the inconclusive ones")
+    L.append("")
+    undecided = [c for c in claim_list if outcome_of(c.verdict) == INCONCLUSIVE]
+    if undecided:
+        for c in undecided:
+            L.append(f"- `{c.key}`: {c.decide or 'see the claim details'}")
+    else:
+        L.append("- No claim is inconclusive.")
     L.append("")
     L.append("## Claims")
     for c in claim_list:
@@ -188,18 +224,19 @@ def render(
         L.append(f"- Paper: {c.paper}")
         L.append(f"- Ours: {c.ours}")
         L.append(f"- Criterion: {c.criterion}")
-        L.append(f"- Verdict: **{c.verdict}**")
+        L.append(f"- Band (the paper's statement): {c.band or '-'}")
+        L.append(f"- Verdict: **{c.verdict}**" + (f" ({c.decide})" if c.decide else ""))
         for d in c.details:
             L.append(f"  - {d}")
     L.append("")
     L.append("## Differences from the paper")
     L.append("")
-    diffs = [c for c in claim_list if not c.verdict.startswith(HOLDS)]
+    diffs = [c for c in claim_list if outcome_of(c.verdict) == FAILS]
     if diffs:
         for c in diffs:
             L.append(f"- `{c.key}` ({c.where}): {c.verdict}. Paper: {c.paper}; ours: {c.ours}.")
     else:
-        L.append("- Every claim tested holds by its criterion.")
+        L.append("- No claim is refuted by its interval (see the summary for the undecided ones).")
     setup = _setup_differences(ds, config)
     if setup:
         L.append("")
