@@ -143,6 +143,8 @@ def test_not_tested_for_too_few_points():
     two_mu = {"a": {"per_mu": {"0.01": block(0.5), "0.1": block(0.52)}}}
     two_mu["a"]["overall"] = block(0.51, 0.45, 0.57)
     assert claim_a(two_mu).verdict == HOLDS
+    two_mu["a"]["per_mu"]["0.1"]["n_points"] = 3  # Eq. 24 has 3 parameters: 0 dof
+    assert claim_a(two_mu).verdict.startswith("not tested")
 
     def eq22(mus):  # G0 = 0.3 (Z0 - 3) exactly, small intervals
         z = {str(m): 3.2 + 0.2 * i for i, m in enumerate(mus)}

@@ -33,6 +33,7 @@ from .verdict import (
     INCONCLUSIVE,
     MIN_MU_A,
     MIN_MU_EQ22,
+    MIN_POINTS_A,
     MIN_SAMPLES,
     Z_ISO_TOL,
     Band,
@@ -79,13 +80,15 @@ def claims_scaling(exps: dict) -> list[Claim]:
             o = judge_entry(entry, band)
             if o.verdict.startswith("not tested") and blk.get("reason"):
                 o.verdict = not_tested(str(blk["reason"]))
-            rows.append(o)
             n = blk.get("n_points")
             c.details.append(
                 f"{label}: {o.ours or 'n/a'} -> {o.verdict}"
                 + (f" ({o.decide})" if o.decide else "")
                 + (f"; n_points = {n}" if n is not None else "")
             )
+            if o.decide:
+                o.decide = f"{label}: {o.decide}"
+            rows.append(o)
         c.set(combine_estimates(rows))
         c.ours = "; ".join(
             f"{lab}: {o.ours or 'n/a'}" for lab, o in zip(("E1", "model-free"), rows, strict=True)
@@ -113,11 +116,18 @@ def claim_a(exps: dict) -> Claim:
         f"{band.high:.3g}] (paper ± max(2 x stderr, {A_TOL:g})); needs a for >= {MIN_MU_A} mu",
     )
     ab = exps.get("a") or {}
-    per = {m: v for m, v in mu_table(ab.get("per_mu")).items() if math.isfinite(v[0])}
+    per = {
+        m: e
+        for m, e in (ab.get("per_mu") or {}).items()
+        if math.isfinite(interval_of(e)[0])
+        and (not isinstance(e, dict) or (e.get("n_points") or MIN_POINTS_A) >= MIN_POINTS_A)
+    }
     for m, (av, ae) in mu_table(ab.get("per_mu")).items():
         c.details.append(f"mu = {fmt(m)}: a = {pm(av, ae)}")
     if len(per) < MIN_MU_A:
-        c.verdict = not_tested(f"a fitted for {len(per)} mu; need >= {MIN_MU_A}")
+        c.verdict = not_tested(
+            f"a fitted on >= {MIN_POINTS_A} points for {len(per)} mu; need >= {MIN_MU_A} mu"
+        )
         return c
     c.set(judge_entry(ab.get("overall"), band))
     return c
@@ -177,6 +187,9 @@ def claim_eq22(exps: dict) -> Claim:
         c.verdict = not_tested("all Z0 equal")
         return c
     z, ez, dof = _line_zero(x, y, sx, sy)
+    if not (math.isfinite(z) and math.isfinite(ez)):
+        c.verdict = not_tested("the fitted G0(Z0) line has no zero (slope 0)")
+        return c
     n = int(ns.min())
     iv = Interval(zi + z, zi + z - ez, zi + z + ez, n, "line fit" if n >= MIN_SAMPLES else "stderr")
     c.ours = f"Z* = {iv.text(4)}, {len(x)} mu, {dof} dof"

@@ -138,8 +138,9 @@ def claim_discontinuity(ds: Any, an: AnalysisData, config: dict) -> Claim:
             o = Outcome(INCONCLUSIVE, f"mu = {fmt(mu)}: needs >= {MIN_SAMPLES} samples (now {n})")
         parts.append(o)
         jumps = sum(1 for x in outs if x.verdict == HOLDS)
-        ours.append(f"mu = {fmt(mu)}: {jumps} of {n} tested samples jump")
-    c.ours = "; ".join(ours)
+        if n:
+            ours.append(f"mu = {fmt(mu)}: {jumps} of {n} tested samples jump")
+    c.ours = "; ".join(ours) or "no sample with scan points on both sides of phi_c"
     c.set(combine_all(parts))
     return c
 

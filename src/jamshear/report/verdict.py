@@ -83,6 +83,7 @@ CONTINUOUS_S_MIN = 0.5
 #: the claims' minimum inputs (fewer: "not tested")
 MIN_MU_TREND = 3  # mu values for a trend in mu (Fig. 1 narrowing)
 MIN_MU_A = 2  # mu values with an Eq. 23 fit for "a almost independent of mu"
+MIN_POINTS_A = 4  # phi > phi_c per Eq. 24 fit G_lin = G0 + A dphi^a (3 parameters, 1 dof)
 MIN_MU_EQ22 = 4  # mu values: a free line G0 = k (Z0 - 3) + b with >= 2 degrees of freedom
 MIN_POINTS_FIT = 3  # points of a power-law fit (one degree of freedom)
 MIN_NONLINEAR = 2  # nonlinear gamma0 values for the merge of G(mu)
