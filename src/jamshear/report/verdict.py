@@ -36,6 +36,7 @@ import numpy as np
 from scipy import stats
 
 from jamshear import paper
+from jamshear.figures.plot import NOISE_FACTOR
 
 HOLDS = "holds"
 FAILS = "does not hold"
@@ -123,6 +124,11 @@ TOLERANCES: list[tuple[str, str, str]] = [
         "G within noise of 0 / above G_th",
         f"{N_NOISE:g} x the run's noise estimate",
         "App. D's threshold G_th with the noise-aware test",
+    ),
+    (
+        "G counted at all",
+        f"G > {NOISE_FACTOR:g} x its noise estimate",
+        "the figures' open-symbol rule (jamshear.figures.plot.NOISE_FACTOR)",
     ),
     ("samples", f">= {MIN_SAMPLES} seeds per interval, level {LEVEL:g}", "INTERFACE10.md"),
 ]
