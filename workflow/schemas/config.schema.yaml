@@ -327,6 +327,13 @@ properties:
         default: [0.845, 0.87]
       Q_gamma0_min: {description: Q_peak searched above this gamma0, $ref: "#/$defs/positive", default: 1.0e-4}
       Q_smooth: {description: smoothing of ln G before Q, type: integer, minimum: 0, default: 0}
+      Q_window:
+        description: >
+          Q_peak is searched in gamma0 in [gamma_c / Q_window, gamma_c Q_window], gamma_c where
+          G/G_lin = 1/2 on that curve; null (or no gamma_c) = gamma0 >= Q_gamma0_min
+        type: ["number", "null"]
+        exclusiveMinimum: 1
+        default: 100.0
       scaling_mu:
         description: mu used in the Eq. 17 fit; null = all mu > 0
         oneOf:
@@ -345,6 +352,18 @@ properties:
         maxItems: 4
         items: {type: number}
         default: [1.0, 0.9, -1.0, 1.1]
+      scaling_gamma0_max:
+        description: yielding bound, points at gamma0 >= this are not in the Eq. 17 fits
+        $ref: "#/$defs/positive"
+        default: 1.0e-2
+      scaling_tail_dphi_max:
+        description: largest phi - phi_c of the tail that gives the model-free c
+        $ref: "#/$defs/positive"
+        default: 3.0e-3
+      scaling_tail_x_min:
+        description: the model-free c uses gamma0 / gamma_c >= this (x >> 1)
+        $ref: "#/$defs/positive"
+        default: 10.0
       glin_law_min_points:
         description: points above phi_c needed to fit Eq. 24 per mu
         type: integer

@@ -24,14 +24,21 @@ import numpy as np
 import pandas as pd
 
 from jamshear.analysis.common import jsonable
-from jamshear.analysis.frame import attach_dphi, reduce_runs, runs_frame
+from jamshear.analysis.frame import attach_dphi, attach_phi_c_err, reduce_runs, runs_frame
 from jamshear.analysis.g0 import g0_vs_z0_block, glin_law_blocks
 from jamshear.analysis.g_lin import g_lin_table_from_settings
-from jamshear.analysis.phi_c import phi_c_table_from_settings, read_phi_c_csv, write_phi_c_csv
+from jamshear.analysis.phi_c import (
+    phi_c_errors,
+    phi_c_table_from_settings,
+    read_phi_c_csv,
+    write_phi_c_csv,
+)
 from jamshear.analysis.q import q_blocks
 from jamshear.analysis.scaling import scaling_block
+from jamshear.analysis.scaling_free import model_free_block
 from jamshear.analysis.settings import analysis_settings
-from jamshear.naming import canon
+from jamshear.analysis.uncertainty import interval_block, samples_interval, widen
+from jamshear.naming import canon, close
 from jamshear.paper import RESULTS
 from jamshear.provenance import atomic_path, provenance
 
@@ -53,6 +60,64 @@ def analysis_runs(ds: Any, phi_c: pd.DataFrame | None) -> pd.DataFrame:
     if len(runs):
         runs = reduce_runs(runs, ["mu", "phi", "seed", "gamma0"])
     return attach_dphi(runs, phi_c)
+
+
+def phi_c_block(pc: pd.DataFrame, errors: pd.DataFrame) -> dict[str, Any]:
+    """exponents.json["phi_c"]: per mu the seed mean with its interval over the seeds.
+
+    value and stderr: the ``mean`` row of the table; interval: over the per-seed phi_c
+    (:func:`~jamshear.analysis.uncertainty.samples_interval`), widened by the mean
+    resolution of the per-seed values (``phi_c_shift`` = mean -+ that error,
+    :func:`~jamshear.analysis.phi_c.phi_c_errors`), so a scan step larger than the seed
+    spread shows.
+    """
+    out: dict[str, Any] = {}
+    if pc is None or pc.empty:
+        return out
+    for mu, d in pc.groupby("mu", sort=True):
+        seeds = d[d["seed"].astype(str) != "mean"]
+        vals = seeds["phi_c"].to_numpy(dtype=float)
+        vals = vals[np.isfinite(vals)]
+        mean = d[d["seed"].astype(str) == "mean"]
+        v = (
+            float(mean["phi_c"].iloc[0])
+            if len(mean)
+            else (float(vals.mean()) if vals.size else np.nan)
+        )
+        e = float(mean["phi_c_err"].iloc[0]) if len(mean) else np.nan
+        er = errors[close(errors["mu"].to_numpy(dtype=float), float(mu))]["err"].to_numpy(
+            dtype=float
+        )
+        res = float(np.nanmean(er)) if np.isfinite(er).any() else np.nan
+        iv = samples_interval(v, vals)
+        iv = widen(iv, v - res, v + res) if np.isfinite(res) else iv
+        out[canon(mu)] = {**interval_block(v, e, iv, n_points=int(vals.size)), "resolution": res}
+    return out
+
+
+def g_lin_block(glin: pd.DataFrame, runs: pd.DataFrame) -> dict[str, Any]:
+    """exponents.json["G_lin"]: {mu: {phi: block}} at the fixed-phi points.
+
+    value: the mean over seeds of the per-seed G_lin (:mod:`~jamshear.analysis.g_lin`);
+    stderr: the per-seed errors combined (sqrt(sum e^2) / k); interval: over the seeds.
+    Points defined relative to phi_c (phi_offset runs) have one seed per phi and are
+    left out (their G_lin enters G0 and a). G_lin does not depend on phi_c: no shift.
+    """
+    out: dict[str, Any] = {}
+    if glin.empty:
+        return out
+    offset = runs.groupby(["mu", "phi", "seed"])["phi_offset"].first().reset_index()
+    g = glin.merge(offset, on=["mu", "phi", "seed"], how="left")
+    g = g[~np.isfinite(g["phi_offset"].to_numpy(dtype=float)) & np.isfinite(g["G_lin"])]
+    for (mu, phi), d in g.groupby(["mu", "phi"], sort=True):
+        vals = d["G_lin"].to_numpy(dtype=float)
+        errs = d["G_lin_err"].to_numpy(dtype=float)
+        v = float(vals.mean())
+        e = float(np.sqrt(np.sum(errs**2)) / errs.size) if np.isfinite(errs).all() else None
+        out.setdefault(canon(mu), {})[canon(phi)] = interval_block(
+            v, e, samples_interval(v, vals), n_points=int(vals.size)
+        )
+    return out
 
 
 def write_exponents_json(exponents: Mapping[str, Any], path: str | Path) -> Path:
@@ -130,7 +195,10 @@ def run_analysis(
         source = "given"
 
     runs = analysis_runs(ds, pc)
-    glin = g_lin_table_from_settings(runs, pc, st)
+    scan = runs[close(runs["gamma0"].to_numpy(dtype=float), float(st["gamma0_phi_c"]))]
+    errors = phi_c_errors(pc, scan, config)
+    runs = attach_phi_c_err(runs, errors)
+    glin = attach_phi_c_err(g_lin_table_from_settings(runs, pc, st), errors)
     reasons: dict[str, str] = {}
     if len(runs) == 0:
         reasons["dataset"] = "the dataset has no runs"
@@ -142,6 +210,9 @@ def run_analysis(
     scaling = scaling_block(glin, runs, st)
     if scaling["reason"]:
         reasons["scaling"] = scaling["reason"]
+    model_free = model_free_block(glin, runs, st)
+    if model_free["reason"]:
+        reasons["scaling_model_free"] = model_free["reason"]
     a_block, g0_block, z0_block = glin_law_blocks(glin, st)
     if a_block["reason"]:
         reasons["a"] = a_block["reason"]
@@ -160,9 +231,13 @@ def run_analysis(
         **provenance(),
         "settings": st,
         "phi_c_source": source,
+        "phi_c": phi_c_block(pc, errors) or None,
+        "phi_c_errors": errors.to_dict(orient="records"),
+        "G_lin": g_lin_block(glin, runs) or None,
         "scaling": scaling,
+        "scaling_model_free": model_free,
         "a": a_block,
-        "G0": g0_block or None,
+        "G0": g0_block or None,  # per mu: interval block + method, n_seeds, dphi_min
         "Z0": z0_block or None,
         "G0_vs_Z0": g0z0,
         "Q_peak": qp,

@@ -7,7 +7,10 @@ xarray dataset, so that a plain dataset and one with a ``pandas.MultiIndex`` on
 * :func:`runs_frame` -- the section-5 dataset (``docs/schema.md``) as a DataFrame;
 * :func:`reduce_runs` -- one row per point: the smallest omega, duplicates averaged;
 * :func:`reliable` -- the points whose G is above ``noise_factor`` x its noise;
-* :func:`attach_dphi` -- ``dphi = phi - phi_c`` from the run itself or a phi_c table.
+* :func:`attach_dphi` -- ``dphi = phi - phi_c`` from the run itself or a phi_c table;
+* :func:`attach_phi_c_err`, :func:`shift_phi_c` -- the error of the row's phi_c(mu, seed)
+  and the frame as it is when phi_c moves by -+ that error (issue 10: phi_c's error
+  propagated into every number that depends on dphi).
 """
 
 from __future__ import annotations
@@ -20,7 +23,15 @@ import pandas as pd
 
 from jamshear.naming import close
 
-__all__ = ["RUN_FLOAT_COLUMNS", "attach_dphi", "reduce_runs", "reliable", "runs_frame"]
+__all__ = [
+    "RUN_FLOAT_COLUMNS",
+    "attach_dphi",
+    "attach_phi_c_err",
+    "reduce_runs",
+    "reliable",
+    "runs_frame",
+    "shift_phi_c",
+]
 
 #: the float columns of :func:`runs_frame` (besides the integer ``seed``)
 RUN_FLOAT_COLUMNS = (
@@ -90,7 +101,11 @@ def reduce_runs(df: pd.DataFrame, keys: Sequence[str]) -> pd.DataFrame:
 def reliable(G: np.ndarray, G_noise: np.ndarray | None, noise_factor: float) -> np.ndarray:
     """Mask of points whose G is finite, positive and above ``noise_factor`` x noise.
 
-    A NaN noise estimate means "unknown" and does not reject the point.
+    This is the one rule (issue 10, item 2) by which a point whose G is within its
+    error of 0 is not counted: with ``noise_factor`` >= 1 (default 3) every point with
+    |G| <= noise (or G <= 0) fails, so no estimate (phi_c, G_lin and hence G0, Z0 and
+    a, both scaling fits, Q) uses it. A NaN noise estimate means "unknown" and does not
+    reject the point (then only G > 0 is asked).
     """
     G = np.asarray(G, dtype=float)
     ok = np.isfinite(G) & (G > 0)
@@ -127,4 +142,38 @@ def attach_dphi(df: pd.DataFrame, phi_c: pd.DataFrame | None) -> pd.DataFrame:
         fill = ~np.isfinite(dphi)
         dphi[fill] = d["phi"].to_numpy(dtype=float)[fill] - pc[fill]
     d["dphi"] = dphi
+    return d
+
+
+def attach_phi_c_err(df: pd.DataFrame, errors: pd.DataFrame | None) -> pd.DataFrame:
+    """A copy of ``df`` with ``phi_c_err``: the error of the phi_c(mu, seed) of each row.
+
+    ``errors``: columns ``mu, seed, err`` (:func:`jamshear.analysis.phi_c.phi_c_errors`);
+    rows without an entry (or without errors) get NaN, i.e. no shift.
+    """
+    d = df.copy()
+    err = np.full(len(d), np.nan)
+    if errors is not None and len(errors) and len(d):
+        mus = d["mu"].to_numpy(dtype=float)
+        seeds = d["seed"].astype(str).to_numpy()
+        for mu, seed, e in zip(
+            errors["mu"], errors["seed"].astype(str), errors["err"], strict=True
+        ):
+            err[close(mus, float(mu)) & (seeds == seed)] = float(e)
+    d["phi_c_err"] = err
+    return d
+
+
+def shift_phi_c(df: pd.DataFrame, sign: int) -> pd.DataFrame:
+    """A copy of ``df`` as if every phi_c(mu, seed) were moved by ``sign`` x its error.
+
+    The runs stay where they are (their phi is what was simulated); only their
+    distance to the jamming point changes: dphi -> dphi - sign x phi_c_err (a NaN error
+    leaves the row unchanged). Rows that land at dphi <= 0 drop out of every estimate
+    above phi_c, as they should.
+    """
+    d = df.copy()
+    if "phi_c_err" in d.columns and "dphi" in d.columns:
+        e = np.nan_to_num(d["phi_c_err"].to_numpy(dtype=float), nan=0.0)
+        d["dphi"] = d["dphi"].to_numpy(dtype=float) - float(sign) * e
     return d

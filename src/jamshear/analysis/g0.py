@@ -19,6 +19,14 @@ import pandas as pd
 from scipy.optimize import least_squares
 
 from jamshear.analysis.common import lsq_cov, null_value, value_error
+from jamshear.analysis.frame import shift_phi_c
+from jamshear.analysis.uncertainty import (
+    interval_block,
+    resample_intervals,
+    samples_interval,
+    take_seeds,
+    widen,
+)
 from jamshear.errors import JamshearError
 from jamshear.naming import canon, close
 from jamshear.paper import RESULTS
@@ -184,6 +192,35 @@ def g0_from_glin(
     return v, e
 
 
+def _z0_closest(dm: pd.DataFrame) -> tuple[float, float, float] | None:
+    """(Z0, stderr, dphi): the mean Z at the smallest dphi of one mu; None without Z."""
+    z = dm.loc[np.isfinite(dm["Z"])]
+    if z.empty:
+        return None
+    zz = z.loc[close(z["dphi"].to_numpy(), z["dphi"].min()), "Z"]
+    ze = float(zz.std(ddof=1) / np.sqrt(zz.size)) if zz.size >= 2 else float("nan")
+    return float(zz.mean()), ze, float(z["dphi"].min())
+
+
+def _above(glin: pd.DataFrame) -> pd.DataFrame:
+    return glin[np.isfinite(glin["G_lin"]) & (glin["mu"] > 0) & (glin["dphi"] > 0)]
+
+
+def _mu_values(dm: pd.DataFrame, min_points: int) -> dict[str, float]:
+    """G0, Z0 and a (when the Eq. 24 fit is accepted) of one mu's G_lin rows."""
+    dm = _above(dm)
+    if dm.empty:
+        return {}
+    v, _, _, fit = g0_from_dphi(dm["dphi"].to_numpy(), dm["G_lin"].to_numpy(), min_points)
+    out = {"G0": v}
+    z = _z0_closest(dm)
+    if z is not None:
+        out["Z0"] = z[0]
+    if fit is not None:
+        out["a"] = fit["a"]["value"]
+    return out
+
+
 def glin_law_blocks(
     glin: pd.DataFrame, st: dict[str, Any]
 ) -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:
@@ -192,6 +229,13 @@ def glin_law_blocks(
     Per mu > 0: G0 by :func:`g0_from_dphi` (``st["glin_law_min_points"]``), the
     exponent a of that fit when it was accepted, and Z0 = the mean Z at the smallest
     dphi (closest point). ``a["overall"]`` is the mean of a over mu.
+
+    Intervals (:mod:`~jamshear.analysis.uncertainty`): G0 and Z0 are estimated on each
+    seed on its own (its G_lin rows, its dphi from its own phi_c) and the interval is
+    that of the per-seed values; a is a fit over the pooled seeds, so the seeds are
+    resampled and a refitted (the overall a of a replicate is the mean over mu of its
+    per-mu a). Every interval is widened by the estimates at phi_c -+ its error
+    (``glin["phi_c_err"]``, :func:`~jamshear.analysis.frame.shift_phi_c`).
     """
     a_block: dict[str, Any] = {
         "per_mu": {},
@@ -201,54 +245,93 @@ def glin_law_blocks(
     }
     g0_block: dict[str, Any] = {}
     z0_block: dict[str, Any] = {}
-    d = glin[np.isfinite(glin["G_lin"]) & (glin["mu"] > 0) & (glin["dphi"] > 0)]
+    d = _above(glin)
     if d.empty:
         a_block["reason"] = "no G_lin above phi_c for mu > 0"
         return a_block, g0_block, z0_block
+    mp = int(st["glin_law_min_points"])
+    shifted = {
+        sign: {
+            float(mu): _mu_values(dm, mp)
+            for mu, dm in shift_phi_c(glin[glin["mu"] > 0], sign).groupby("mu", sort=True)
+        }
+        for sign in (-1, 1)
+    }
+
+    def at(sign: int, mu: float, key: str) -> float | None:
+        hit = [v for m, v in shifted[sign].items() if close(m, mu)]
+        return hit[0].get(key) if hit else None
+
+    def shift(mu: float, key: str) -> tuple[float | None, float | None]:
+        return at(-1, mu, key), at(1, mu, key)
+
     for mu, dm in d.groupby("mu", sort=True):
         k = canon(mu)
         dp, gl = dm["dphi"].to_numpy(), dm["G_lin"].to_numpy()
-        v, e, method, fit = g0_from_dphi(dp, gl, st["glin_law_min_points"])
+        v, e, method, fit = g0_from_dphi(dp, gl, mp)
+        per_seed = {sd: _mu_values(ds_, mp) for sd, ds_ in dm.groupby("seed", sort=True)}
+        g0s = [p["G0"] for p in per_seed.values() if "G0" in p]
+        iv = widen(samples_interval(v, g0s), *shift(float(mu), "G0"))
         g0_block[k] = {
-            "value": v,
-            "stderr": e,
+            **interval_block(v, e, iv, n_points=int(dp.size)),
             "method": method,
-            "n_points": int(dp.size),
+            "n_seeds": len(g0s),
             "dphi_min": float(dp.min()),
         }
         if fit is not None:
+            av = fit["a"]["value"]
+            aiv = resample_intervals(
+                {"a": av},
+                sorted(dm["seed"].unique().tolist()),
+                lambda ss, dm=dm: _mu_values(take_seeds(dm, ss), mp),
+            )["a"]
             a_block["per_mu"][k] = {
-                **fit["a"],
+                **interval_block(
+                    av, fit["a"]["stderr"], widen(aiv, *shift(float(mu), "a")), fit["n_points"]
+                ),
                 "A": fit["A"]["value"],
                 "G0": v,
-                "n_points": fit["n_points"],
                 "chi2_red": fit["chi2_red"],
             }
         else:
             a_block["per_mu"][k] = null_value(
                 f"{np.unique(dp).size} distinct phi > phi_c (need >= "
-                f"{max(int(st['glin_law_min_points']), 4)}) or the fit of Eq. 24 failed"
+                f"{max(mp, 4)}) or the fit of Eq. 24 failed"
             )
-        z = dm.loc[np.isfinite(dm["Z"])]
-        if z.empty:
+        z = _z0_closest(dm)
+        if z is None:
             z0_block[k] = null_value("no coordination number Z in the dataset")
         else:
-            zz = z.loc[close(z["dphi"].to_numpy(), z["dphi"].min()), "Z"]
-            ze = float(zz.std(ddof=1) / np.sqrt(zz.size)) if zz.size >= 2 else float("nan")
+            zs = [p["Z0"] for p in per_seed.values() if "Z0" in p]
+            ziv = widen(samples_interval(z[0], zs), *shift(float(mu), "Z0"))
             z0_block[k] = {
-                "value": float(zz.mean()),
-                "stderr": ze,
+                **interval_block(z[0], z[1], ziv, n_points=len(zs)),
                 "method": "closest_point",
-                "dphi": float(z["dphi"].min()),
+                "dphi": z[2],
             }
-    vals = np.array(
-        [b["value"] for b in a_block["per_mu"].values() if b["value"] is not None], dtype=float
-    )
-    vals = vals[np.isfinite(vals)]
+    a_keys = [k for k, b in a_block["per_mu"].items() if b.get("value") is not None]
+    a_mus = [float(k) for k in a_keys]
+    vals = np.array([a_block["per_mu"][k]["value"] for k in a_keys], dtype=float)
     if vals.size:
+
+        def overall(ss: list[Any]) -> dict[str, float]:
+            sub = take_seeds(d, ss)
+            a = [_mu_values(sub[close(sub["mu"].to_numpy(), m)], mp).get("a") for m in a_mus]
+            return {"a": float(np.mean(a))} if all(x is not None for x in a) else {}
+
+        ov = float(vals.mean())
+        oiv = resample_intervals({"a": ov}, sorted(d["seed"].unique().tolist()), overall)["a"]
+        sh = [
+            float(np.mean(x)) if all(v is not None for v in x) else None
+            for x in ([at(sign, m, "a") for m in a_mus] for sign in (-1, 1))
+        ]
         a_block["overall"] = {
-            "value": float(vals.mean()),
-            "stderr": float(vals.std(ddof=1) / np.sqrt(vals.size)) if vals.size >= 2 else None,
+            **interval_block(
+                ov,
+                float(vals.std(ddof=1) / np.sqrt(vals.size)) if vals.size >= 2 else None,
+                widen(oiv, *sh),
+                n_points=int(vals.size),
+            ),
             "spread": float(vals.std(ddof=1)) if vals.size >= 2 else None,
             "n_mu": int(vals.size),
         }

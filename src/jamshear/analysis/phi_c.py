@@ -8,7 +8,9 @@
 * :func:`write_phi_c_csv`, :func:`read_phi_c_csv` -- the file format of ``phi_c.csv``
   (columns :data:`PHI_C_COLUMNS`, ``docs/schema.md`` section 6); every other part of the
   package reads the file through :func:`read_phi_c_csv`;
-* :func:`phi_c_lookup` -- one value of such a table.
+* :func:`phi_c_lookup` -- one value of such a table;
+* :func:`phi_c_errors` -- the error of each phi_c(mu, seed): the table's own, else the
+  resolution of the scan that found it.
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ from jamshear.provenance import atomic_path
 __all__ = [
     "PHI_C_COLUMNS",
     "find_phi_c",
+    "phi_c_errors",
     "phi_c_lookup",
     "phi_c_table",
     "phi_c_table_from_settings",
@@ -221,3 +224,55 @@ def phi_c_lookup(df: pd.DataFrame, mu: float, seed: int | str | None = "mean") -
         avail = sorted({(canon(a), str(b)) for a, b in zip(df["mu"], df["seed"], strict=True)})
         raise JamshearError(f"no phi_c for mu={canon(mu)}, seed={s}; available (mu, seed): {avail}")
     return float(df.loc[m, "phi_c"].iloc[0])
+
+
+def _config_step(config: Mapping[str, Any] | None, mu: float) -> float:
+    """The phi step of the config's phi_c scan for ``mu`` (first matching window wins)."""
+    block = (config or {}).get("phi_c") or {}
+    for w in block.get("windows") or []:
+        if any(close(float(m), mu) for m in np.atleast_1d(w.get("mu", []))):
+            return float(w.get("step", np.nan))
+    return float((block.get("scan") or {}).get("step", np.nan))
+
+
+def phi_c_errors(
+    pc: pd.DataFrame,
+    scan: pd.DataFrame | None = None,
+    config: Mapping[str, Any] | None = None,
+) -> pd.DataFrame:
+    """The error of every phi_c(mu, seed) of a :func:`phi_c_table` frame.
+
+    phi_c is the first scan point that passes the criterion, so it is known to the
+    resolution of the scan. Per (mu, seed) row, in order: its own ``phi_c_err`` when
+    finite (a finer search may write one); else the scan step at phi_c in ``scan`` (a
+    runs frame of the phi_c scan: the distance from phi_c to the scan point below it,
+    or above it at the grid's lower end); else the step of the config's ``phi_c`` scan
+    for that mu; else NaN (no shift). Returns columns ``mu, seed, phi_c, err, source``
+    (source: "phi_c.csv", "scan", "config" or "none").
+    """
+    rows = []
+    if pc is None or pc.empty:
+        return pd.DataFrame(columns=["mu", "seed", "phi_c", "err", "source"])
+    for mu, seed, p, e in zip(
+        pc["mu"], pc["seed"].astype(str), pc["phi_c"], pc["phi_c_err"], strict=True
+    ):
+        if seed == "mean":
+            continue
+        err, src = float(e), "phi_c.csv"
+        if not np.isfinite(err) and scan is not None and len(scan) and np.isfinite(p):
+            m = close(scan["mu"].to_numpy(dtype=float), float(mu)) & (
+                scan["seed"].astype(str).to_numpy() == seed
+            )
+            grid = np.unique(scan.loc[m, "phi"].to_numpy(dtype=float))
+            other = grid[~close(grid, float(p))]
+            below, above = other[other < p], other[other > p]
+            if below.size:
+                err, src = float(p - below.max()), "scan"
+            elif above.size:
+                err, src = float(above.min() - p), "scan"
+        if not np.isfinite(err):
+            err, src = _config_step(config, float(mu)), "config"
+        if not np.isfinite(err):
+            src = "none"
+        rows.append({"mu": float(mu), "seed": seed, "phi_c": float(p), "err": err, "source": src})
+    return pd.DataFrame(rows, columns=["mu", "seed", "phi_c", "err", "source"])

@@ -1,7 +1,9 @@
 """Q = d^2 ln G / d(ln gamma0)^2 (Eq. B1), its peak and the friction where it changes sign.
 
 * :func:`Q_curve` -- Q at the interior points of one G(gamma0) curve;
+* :func:`Q_curve_err` -- the same with each Q's error propagated from G's noise;
 * :func:`Q_peak` -- the maximum of Q in a gamma0 window (App. B, Fig. 13);
+* :func:`q_window` -- the window of the search, following gamma_c of the curve;
 * :func:`crossing_mu` -- the mu at which Q_peak(mu) changes sign (Fig. 14);
 * :func:`q_blocks` -- the ``Q_peak`` and ``crossing_mu`` blocks of ``exponents.json``.
 """
@@ -16,11 +18,14 @@ import numpy as np
 import pandas as pd
 
 from jamshear.analysis.frame import reliable
+from jamshear.analysis.g_lin import g_lin
+from jamshear.analysis.scaling_free import half_crossing
+from jamshear.analysis.uncertainty import LEVEL, interval_block, samples_interval
 from jamshear.errors import JamshearError
 from jamshear.naming import REL_TOL, canon, close
 from jamshear.paper import RESULTS
 
-__all__ = ["Q_curve", "Q_peak", "crossing_mu", "q_blocks"]
+__all__ = ["Q_curve", "Q_curve_err", "Q_peak", "crossing_mu", "q_blocks", "q_window"]
 
 
 def Q_curve(
@@ -126,62 +131,213 @@ def crossing_mu(mu: Sequence[float] | np.ndarray, Q_peak: Sequence[float] | np.n
     return float("nan")
 
 
+def Q_curve_err(
+    gamma0: Sequence[float] | np.ndarray,
+    G: Sequence[float] | np.ndarray,
+    G_noise: Sequence[float] | np.ndarray | None,
+    smooth: int = 0,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`Q_curve` with the error of each Q propagated from G's noise.
+
+    Q is linear in y = ln G (the three-point operator, after the optional moving
+    average), Q = L y, so with independent errors sigma_y = noise / G the error is
+    sqrt((L * L) sigma_y^2). Duplicate gamma0 are merged as in :func:`Q_curve` (their
+    sigma_y combined as for a mean). A NaN noise gives a NaN error. Returns (gamma0,
+    Q, Q_err) at the interior points.
+    """
+    g0 = np.asarray(gamma0, dtype=float).ravel()
+    G = np.asarray(G, dtype=float).ravel()
+    nz = np.full(G.size, np.nan) if G_noise is None else np.asarray(G_noise, dtype=float).ravel()
+    if g0.shape != G.shape or nz.shape != G.shape:
+        raise JamshearError(f"Q_curve_err: gamma0, G, G_noise sizes {g0.size}, {G.size}, {nz.size}")
+    ok = np.isfinite(g0) & (g0 > 0) & np.isfinite(G) & (G > 0)
+    x, y, v = g0[ok], np.log(G[ok]), (nz[ok] / G[ok]) ** 2
+    if x.size:
+        x, inv = np.unique(x, return_inverse=True)
+        cnt = np.bincount(inv)
+        y = np.bincount(inv, weights=y) / cnt
+        v = np.bincount(inv, weights=v) / cnt**2
+    n, k = x.size, int(smooth)
+    if n < 3 or (k > 0 and n < 2 * k + 3):
+        return np.empty(0), np.empty(0), np.empty(0)
+    S = np.eye(n)
+    if k > 0:
+        S = np.array(
+            [
+                np.r_[np.zeros(i), np.ones(2 * k + 1), np.zeros(n - 2 * k - 1 - i)]
+                for i in range(n - 2 * k)
+            ]
+        ) / (2 * k + 1)
+        x = x[k:-k]
+    u = np.log(x)
+    h1, h2 = u[1:-1] - u[:-2], u[2:] - u[1:-1]
+    m = u.size
+    D = np.zeros((m - 2, m))
+    r = np.arange(m - 2)
+    den = h1 * h2 * (h1 + h2)
+    D[r, r], D[r, r + 1], D[r, r + 2] = 2 * h2 / den, -2 * (h1 + h2) / den, 2 * h1 / den
+    L = D @ S
+    return x[1:-1], L @ y, np.sqrt((L * L) @ v)
+
+
+def _mean_curve(d: pd.DataFrame) -> pd.DataFrame:
+    """The seed mean G(gamma0) of one (mu, phi) with the noise of the mean."""
+    g = d.groupby("gamma0", as_index=False)
+    out = g["G_storage"].mean()
+    nz = g["G_storage_noise"].agg(lambda s: float(np.sqrt(np.sum(np.asarray(s) ** 2))) / len(s))
+    out["G_storage_noise"] = nz["G_storage_noise"].to_numpy()
+    return out
+
+
+def q_window(
+    gamma0: np.ndarray, G: np.ndarray, G_noise: np.ndarray, st: dict[str, Any]
+) -> tuple[float | None, float | None, float | None]:
+    """(gamma0_min, gamma0_max, gamma_c) of the Q_peak search on one curve.
+
+    With ``Q_window`` = w set, the window follows the crossover: gamma0 in [gamma_c / w,
+    gamma_c w], gamma_c where G/G_lin of that curve crosses 1/2
+    (:func:`~jamshear.analysis.scaling_free.half_crossing`, G_lin by the ``glin_*``
+    rule); gamma_c ~ mu^b1 moves by decades with mu, which a fixed window does not
+    follow. Without w or a crossing: gamma0 >= ``Q_gamma0_min`` as before.
+    """
+    w = st.get("Q_window")
+    if w is not None:
+        gl, _ = g_lin(
+            gamma0,
+            G,
+            G_noise,
+            noise_factor=st["noise_factor"],
+            rtol=st["glin_rtol"],
+            max_gamma0=st["glin_max_gamma0"],
+            method=str(st["glin_method"]),
+        )
+        if math.isfinite(gl) and gl > 0:
+            gc = half_crossing(gamma0, np.asarray(G, dtype=float) / gl)
+            if math.isfinite(gc):
+                return gc / float(w), gc * float(w), gc
+    return st["Q_gamma0_min"], None, None
+
+
+def _peak_err(
+    g: np.ndarray, G: np.ndarray, nz: np.ndarray, lo: float | None, hi: float | None, smooth: int
+) -> tuple[float, float, float]:
+    """(Q_peak, gamma0 at the peak, its error from G's noise) in [lo, hi]."""
+    x, q, qe = Q_curve_err(g, G, nz, smooth=smooth)
+    m = np.isfinite(q)
+    if lo is not None:
+        m &= x >= lo * (1 - REL_TOL)
+    if hi is not None:
+        m &= x <= hi * (1 + REL_TOL)
+    if not m.any():
+        return float("nan"), float("nan"), float("nan")
+    i = np.flatnonzero(m)[np.argmax(q[m])]
+    return float(q[i]), float(x[i]), float(qe[i])
+
+
 def q_blocks(
     runs: pd.DataFrame, st: dict[str, Any]
 ) -> tuple[dict[str, Any], dict[str, Any], list[str]]:
     """exponents.json["Q_peak"] and ["crossing_mu"] for each phi of ``Q_phis`` (Fig. 14).
 
     ``runs``: a reduced runs frame; ``st``: an ``analysis_settings`` dict (Q_phis,
-    noise_factor, Q_gamma0_min, Q_smooth). Per phi and mu: Q_peak of the seed-mean
-    G(gamma0) curve of the reliable points, then crossing_mu over mu. Returns the two
+    noise_factor, Q_gamma0_min, Q_window, Q_smooth, glin_*). Per phi and mu, on the
+    reliable points: the window of :func:`q_window` (from the seed-mean curve), Q_peak of
+    the seed-mean G(gamma0) curve in it (``value``) with ``stderr`` propagated from G's
+    noise (:func:`Q_curve_err`), and the interval over the per-seed Q_peak (each seed's
+    curve in the same window). Q_peak does not depend on phi_c (fixed phi), so there is
+    no phi_c shift. crossing_mu per phi: the sign change of Q_peak(mu) (value), with the
+    interval between the crossings of the lower and of the upper ends of the Q_peak
+    intervals (null where either does not cross inside the mu range). Returns the two
     blocks and notes for ``reasons`` (phis without runs).
     """
     qp: dict[str, Any] = {}
     cross: dict[str, Any] = {}
     notes: list[str] = []
     paper = RESULTS["crossing_mu"]
+    smooth = int(st["Q_smooth"])
     for phi in st["Q_phis"] or []:
         pk = canon(phi)
         d = runs[close(runs["phi"].to_numpy(), float(phi))] if len(runs) else runs
-        d = (
-            d[
+        if len(d):
+            d = d[
                 reliable(
                     d["G_storage"].to_numpy(), d["G_storage_noise"].to_numpy(), st["noise_factor"]
                 )
             ]
-            if len(d)
-            else d
-        )
         per_mu: dict[str, Any] = {}
-        mus, peaks = [], []
+        mus, peaks, lows, highs, ks = [], [], [], [], []
         for mu, dm in d.groupby("mu", sort=True) if len(d) else []:
-            # mean over seeds at each gamma0, then Q of the mean curve
-            curve = dm.groupby("gamma0", as_index=False)["G_storage"].mean()
-            q, g = Q_peak(
-                curve["gamma0"],
-                curve["G_storage"],
-                gamma0_min=st["Q_gamma0_min"],
-                smooth=int(st["Q_smooth"]),
+            curve = _mean_curve(dm)
+            cg, cG, cn = (
+                curve[c].to_numpy(dtype=float) for c in ("gamma0", "G_storage", "G_storage_noise")
             )
-            if math.isfinite(q):
-                per_mu[canon(mu)] = {"value": q, "gamma0": g, "n_points": int(len(curve))}
-                mus.append(float(mu))
-                peaks.append(q)
-            else:
+            lo, hi, gc = q_window(cg, cG, cn, st)
+            q, g, qe = _peak_err(cg, cG, cn, lo, hi, smooth)
+            if not math.isfinite(q):
                 per_mu[canon(mu)] = {
-                    "value": None,
+                    **interval_block(
+                        None,
+                        reason="fewer than 3 reliable gamma0 points, or no "
+                        "interior point in the Q window",
+                    ),
                     "gamma0": None,
+                    "gamma_c": gc,
+                    "window": [lo, hi],
                     "n_points": int(len(curve)),
-                    "reason": "fewer than 3 reliable gamma0 points, or no "
-                    "interior point above Q_gamma0_min",
                 }
+                continue
+            seeds = [
+                _peak_err(
+                    *(
+                        ds_.sort_values("gamma0")[c].to_numpy(dtype=float)
+                        for c in ("gamma0", "G_storage", "G_storage_noise")
+                    ),
+                    lo,
+                    hi,
+                    smooth,
+                )[0]
+                for _, ds_ in dm.groupby("seed", sort=True)
+            ]
+            iv = samples_interval(q, seeds)
+            per_mu[canon(mu)] = {
+                **interval_block(q, qe, iv, n_points=int(len(curve))),
+                "gamma0": g,
+                "gamma_c": gc,
+                "window": [lo, hi],
+                "n_seeds": int(np.isfinite(seeds).sum()),
+            }
+            mus.append(float(mu))
+            peaks.append(q)
+            lows.append(iv["low"] if iv else math.nan)
+            highs.append(iv["high"] if iv else math.nan)
+            ks.append(iv["n_samples"] if iv else 0)
         if not per_mu:
             notes.append(f"Q_peak at phi={pk}: no runs at this phi")
             qp[pk] = None
         else:
             qp[pk] = per_mu
         cm = crossing_mu(mus, peaks) if mus else float("nan")
-        entry: dict[str, Any] = {"value": cm, "paper": paper.get(pk), "reason": None}
+        civ, creason = None, None
+        if math.isfinite(cm):
+            ends = sorted(crossing_mu(mus, e) for e in (lows, highs))
+            if all(math.isfinite(e) for e in ends) and all(np.isfinite(lows)):
+                civ = {
+                    "low": ends[0],
+                    "high": ends[1],
+                    "level": LEVEL,
+                    "method": "crossings-of-Q_peak-interval-ends",
+                    "n_samples": int(min(ks)),
+                    "phi_c_shift": None,
+                }
+            else:
+                creason = (
+                    "the Q_peak intervals do not change sign inside the mu range at both "
+                    "ends (mu* not bracketed at this resolution), or a mu has no interval"
+                )
+        entry: dict[str, Any] = {
+            **interval_block(cm, None, civ, n_points=len(mus), reason=creason),
+            "paper": paper.get(pk),
+        }
         if not math.isfinite(cm):
             entry["reason"] = (
                 f"no runs at phi={pk}"

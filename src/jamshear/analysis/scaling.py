@@ -4,8 +4,11 @@ G / G_lin = F(gamma0 / (mu^b1 dphi^b2)) with F(x) = 1 / (1 + exp(A0 + A1 ln x)):
 
 * :func:`scaling_function` -- F of Eq. E1;
 * :func:`fit_scaling` -- b1, b2, A0, A1 (and c = A1) by Levenberg-Marquardt;
+* :func:`scaling_points` -- the points the law describes (no yielding, no frictionless
+  floor, no point that defines G_lin);
 * :func:`scaling_block` -- the ``scaling`` block of ``exponents.json``: the fit over
-  the usable runs of a dataset, with the paper's values beside it.
+  those points, intervals over seeds, the refits at phi_c -+ its error, and the
+  paper's values beside it. The model-free estimate is :mod:`.scaling_free`.
 """
 
 from __future__ import annotations
@@ -19,12 +22,19 @@ from scipy.optimize import least_squares
 from scipy.special import expit
 
 from jamshear.analysis.common import lsq_cov, value_error
-from jamshear.analysis.frame import reliable
+from jamshear.analysis.frame import reliable, shift_phi_c
+from jamshear.analysis.uncertainty import interval_block, resample_intervals, take_seeds, widen
 from jamshear.errors import JamshearError
 from jamshear.naming import REL_TOL, close
 from jamshear.paper import RESULTS
 
-__all__ = ["SCALING_PARAMETERS", "fit_scaling", "scaling_block", "scaling_function"]
+__all__ = [
+    "SCALING_PARAMETERS",
+    "fit_scaling",
+    "scaling_block",
+    "scaling_function",
+    "scaling_points",
+]
 
 #: the fitted numbers of the scaling block, in the order of exponents.json
 SCALING_PARAMETERS = ("b1", "b2", "c", "A0", "A1")
@@ -124,23 +134,29 @@ def fit_scaling(
     return out
 
 
-def scaling_block(glin: pd.DataFrame, runs: pd.DataFrame, st: dict[str, Any]) -> dict[str, Any]:
-    """exponents.json["scaling"]: fit of Eq. 17 over all usable runs (mu > 0, phi > phi_c).
+def scaling_points(
+    glin: pd.DataFrame, runs: pd.DataFrame, st: dict[str, Any], exclude_glin_points: bool = True
+) -> pd.DataFrame:
+    """The points Eq. 17 describes: runs merged with their G_lin, restricted (issue 10, 3).
 
-    ``runs``: a reduced runs frame with ``dphi`` (:mod:`jamshear.analysis.frame`);
-    ``glin``: its ``g_lin_table``; ``st``: an ``analysis_settings`` dict (noise_factor,
-    scaling_mu, scaling_dphi_max, scaling_p0). A fit that cannot be made leaves the
-    numbers None and says why in ``reason``.
+    Kept: reliable points (:func:`~jamshear.analysis.frame.reliable`: G above
+    ``noise_factor`` x noise) with mu > 0 (the frictionless floor G(mu = 0)/G_lin is not
+    part of the law), dphi > 0 and gamma0 below the yielding bound
+    ``scaling_gamma0_max`` (default 1e-2); with ``exclude_glin_points`` also gamma0 >
+    ``glin_max_gamma0``: G_lin is made from those points (their G/G_lin = 1 by
+    construction, and they would pull the fit to F = 1 at no information); then the
+    ``scaling_mu`` and ``scaling_dphi_max`` choices. The model-free estimate keeps the
+    G_lin points (``exclude_glin_points=False``): they bracket a crossing near them.
     """
-    names = SCALING_PARAMETERS
-    block: dict[str, Any] = {k: None for k in names}
-    block.update(n_points=0, chi2_red=None, paper={k: RESULTS[k] for k in names}, reason=None)
     if runs.empty or glin.empty:
-        block["reason"] = "no runs with a G_lin (need gamma0 <= glin_max_gamma0 and mu, phi)"
-        return block
+        return runs.iloc[0:0].assign(G_lin=pd.Series(dtype=float))
     d = runs.merge(glin[["mu", "phi", "seed", "G_lin"]], on=["mu", "phi", "seed"], how="inner")
     ok = reliable(d["G_storage"].to_numpy(), d["G_storage_noise"].to_numpy(), st["noise_factor"])
     d = d[ok & (d["mu"] > 0) & (d["dphi"] > 0)]
+    if st.get("scaling_gamma0_max") is not None:
+        d = d[d["gamma0"] < float(st["scaling_gamma0_max"]) * (1 - REL_TOL)]
+    if exclude_glin_points and st.get("glin_max_gamma0") is not None:
+        d = d[d["gamma0"] > float(st["glin_max_gamma0"]) * (1 + REL_TOL)]
     if st["scaling_mu"] is not None:
         keep = np.zeros(len(d), dtype=bool)
         for m in np.atleast_1d(st["scaling_mu"]):
@@ -148,16 +164,80 @@ def scaling_block(glin: pd.DataFrame, runs: pd.DataFrame, st: dict[str, Any]) ->
         d = d[keep]
     if st["scaling_dphi_max"] is not None:
         d = d[d["dphi"] <= float(st["scaling_dphi_max"]) * (1 + REL_TOL)]
+    return d.reset_index(drop=True)
+
+
+def _e1_fit(d: pd.DataFrame, st: dict[str, Any]) -> dict[str, Any]:
+    """:func:`fit_scaling` on a :func:`scaling_points` frame (raises JamshearError)."""
+    return fit_scaling(
+        d["gamma0"], d["mu"], d["dphi"], d["G_storage"], d["G_lin"], p0=tuple(st["scaling_p0"])
+    )
+
+
+def _e1_values(d: pd.DataFrame, st: dict[str, Any]) -> dict[str, float]:
+    """The fitted values of :func:`_e1_fit`, {} where the fit fails or does not converge."""
     try:
-        fit = fit_scaling(
-            d["gamma0"], d["mu"], d["dphi"], d["G_storage"], d["G_lin"], p0=tuple(st["scaling_p0"])
-        )
+        fit = _e1_fit(d, st)
+    except (JamshearError, ValueError, np.linalg.LinAlgError):
+        return {}
+    if not fit["success"]:
+        return {}
+    return {k: fit[k]["value"] for k in SCALING_PARAMETERS}
+
+
+def scaling_block(glin: pd.DataFrame, runs: pd.DataFrame, st: dict[str, Any]) -> dict[str, Any]:
+    """exponents.json["scaling"]: the Eq. 17 / E1 fit with intervals over seeds.
+
+    ``runs``: a reduced runs frame with ``dphi`` (and ``phi_c_err``, see
+    :func:`~jamshear.analysis.frame.shift_phi_c`); ``glin``: its ``g_lin_table``;
+    ``st``: an ``analysis_settings`` dict. The fit uses :func:`scaling_points`. Each of
+    b1, b2, c, A0, A1 is a block of :func:`~jamshear.analysis.uncertainty.interval_block`:
+    value and stderr of the fit on all seeds, and the 68 % interval from refits on
+    replicates of the seed set (jackknife below 8 seeds, else bootstrap), widened by the
+    refits at phi_c -+ its error; ``phi_c_shift`` repeats those refits per parameter
+    (also where there is no interval). A fit that cannot be made leaves the values None
+    and says why in ``reason``.
+    """
+    names = SCALING_PARAMETERS
+    block: dict[str, Any] = {k: None for k in names}
+    block.update(
+        n_points=0,
+        n_seeds=0,
+        chi2_red=None,
+        phi_c_shift=None,
+        selection=(
+            "reliable points, mu > 0, dphi > 0, glin_max_gamma0 < gamma0 < scaling_gamma0_max"
+        ),
+        paper={k: RESULTS[k] for k in names},
+        reason=None,
+    )
+    if runs.empty or glin.empty:
+        block["reason"] = "no runs with a G_lin (need gamma0 <= glin_max_gamma0 and mu, phi)"
+        return block
+    d = scaling_points(glin, runs, st)
+    try:
+        fit = _e1_fit(d, st)
     except JamshearError as exc:
         block["reason"] = str(exc)
         return block
+    values = {k: fit[k]["value"] for k in names}
+    seeds = sorted(d["seed"].unique().tolist())
+    iv = resample_intervals(values, seeds, lambda ss: _e1_values(take_seeds(d, ss), st))
+    shifted = {
+        sign: _e1_values(scaling_points(shift_phi_c(glin, sign), shift_phi_c(runs, sign), st), st)
+        for sign in (-1, 1)
+    }
+    block["phi_c_shift"] = {
+        k: {"minus": shifted[-1].get(k), "plus": shifted[1].get(k)} for k in names
+    }
     for k in names:
-        block[k] = fit[k]
-    block.update(n_points=fit["n_points"], chi2_red=fit["chi2_red"])
+        block[k] = interval_block(
+            fit[k]["value"],
+            fit[k]["stderr"],
+            widen(iv[k], shifted[-1].get(k), shifted[1].get(k)),
+            n_points=fit["n_points"],
+        )
+    block.update(n_points=fit["n_points"], n_seeds=len(seeds), chi2_red=fit["chi2_red"])
     if not fit["success"]:
         block["reason"] = f"Levenberg-Marquardt did not converge: {fit['message']}"
     return block

@@ -19,8 +19,9 @@ __all__ = ["ANALYSIS_DEFAULTS", "analysis_settings"]
 
 #: defaults of the ``analysis`` block of the configuration (see ``run_analysis``):
 #: the phi_c criterion (G_th, noise_factor, persist, gamma0_phi_c), the G_lin plateau
-#: (glin_*), Q_peak (Q_*), the Eq. 17 fit (scaling_*) and the Eq. 24 fit
-#: (glin_law_min_points). In a loaded config ``gamma0_phi_c`` is filled from
+#: (glin_*), Q_peak (Q_*, Q_window: the window follows gamma_c), the Eq. 17 fits
+#: (scaling_*: the yielding bound scaling_gamma0_max, the tail of the model-free c) and
+#: the Eq. 24 fit (glin_law_min_points). In a loaded config ``gamma0_phi_c`` is filled from
 #: ``phi_c.gamma0`` (schema default 1e-7, the paper's scan amplitude).
 ANALYSIS_DEFAULTS: dict[str, Any] = {
     "G_th": 1e-3,
@@ -33,9 +34,13 @@ ANALYSIS_DEFAULTS: dict[str, Any] = {
     "Q_phis": [0.845, 0.87],
     "Q_gamma0_min": 1e-4,
     "Q_smooth": 0,
+    "Q_window": 100.0,
     "scaling_mu": None,
     "scaling_dphi_max": None,
     "scaling_p0": [1.0, 0.9, -1.0, 1.1],
+    "scaling_gamma0_max": 1e-2,
+    "scaling_tail_dphi_max": 3e-3,
+    "scaling_tail_x_min": 10.0,
     "glin_law_min_points": 4,
 }
 
