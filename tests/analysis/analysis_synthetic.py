@@ -104,3 +104,42 @@ def make_dataset(rng=None, multiindex=False, noise=0.01):
     if multiindex:
         ds = ds.set_index(run=["mu", "phi", "gamma0", "omega", "seed"])
     return ds, phi_c_true
+
+
+def scaling_runs(n_seeds=4, noise=0.02, seed=5, phi_c_err=1e-4):
+    """Eq. 17 runs of several seeds laid out as issue 10 asks (runs frame, not a dataset).
+
+    mu in {1e-3, 1e-2, 1e-1}, dphi (phi_offset) from 5e-4 to 3e-2, gamma0 on a 1-2-5 grid
+    from 1e-10 to 5e-3 (G_lin from gamma0 <= 1e-9, where 1 - F < 2e-4); G = G_lin F(x)
+    (1 + noise n), noise estimate 0.3 % of G (every point reliable); every run's phi_c
+    known to ``phi_c_err``. Returns (runs frame, analysis settings).
+    """
+    from jamshear.analysis import analysis_settings
+
+    rng = np.random.default_rng(seed)
+    g0s = [m * 10.0**e for e in range(-10, -2) for m in (1, 2, 5)]
+    rows = []
+    for s in range(1, n_seeds + 1):
+        for mu in (1e-3, 1e-2, 1e-1):
+            for dp in (5e-4, 1e-3, 2e-3, 5e-3, 1e-2, 3e-2):
+                for g in g0s:
+                    G = (0.2 + np.sqrt(dp)) * eq17_F(g, mu, dp)
+                    G *= 1 + noise * rng.standard_normal()
+                    rows.append(
+                        dict(
+                            mu=mu,
+                            phi=0.84 + dp,
+                            gamma0=g,
+                            omega=1e-3,
+                            seed=s,
+                            phi_offset=dp,
+                            G_storage=G,
+                            G_storage_noise=0.003 * G,
+                            Z=4.0,
+                            pressure=1.0,
+                            dphi=dp,
+                            phi_c_err=phi_c_err,
+                        )
+                    )
+    st = analysis_settings({"analysis": {"glin_max_gamma0": 1e-9}})
+    return pd.DataFrame(rows), st

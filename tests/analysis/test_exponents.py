@@ -130,3 +130,34 @@ def test_run_analysis_empty_dataset(tmp_path, kind):
     assert isinstance(exps["crossing_mu"]["0.87"]["reason"], str)
     for k in ("dataset", "phi_c", "scaling", "a", "G0", "Z0", "Q_peak"):
         assert isinstance(exps["reasons"][k], str)
+
+
+def test_exponents_interval_blocks(tmp_path):
+    # INTERFACE10.md: every compared number has value, stderr, interval, n_points, reason
+    ds, truth = make_dataset()
+    exps = an.run_analysis(ds, {}, tmp_path)["exponents"]
+    keys = {"value", "stderr", "interval", "n_points", "reason"}
+    ivk = {"low", "high", "level", "method", "n_samples", "phi_c_shift"}
+    blocks = [exps["scaling"][k] for k in ("b1", "b2", "c", "A0")]
+    blocks += [exps["scaling_model_free"][k] for k in ("b1", "b2", "c")]
+    blocks += list(exps["G0"].values()) + list(exps["Z0"].values())
+    blocks += list(exps["phi_c"].values()) + [exps["a"]["overall"]]
+    for b in blocks:
+        assert keys <= set(b), b
+        iv = b["interval"]
+        assert set(iv) == ivk and iv["n_samples"] == 2 and iv["level"] == 0.68
+        assert iv["low"] <= b["value"] <= iv["high"]
+        assert iv["phi_c_shift"] is not None
+    # phi_c per seed is 0.84 / 0.8405 (scan step 1e-4): mean 0.84025, interval from the two
+    pc = exps["phi_c"]["0.01"]
+    assert pc["value"] == pytest.approx(0.84025) and pc["resolution"] == pytest.approx(1e-4)
+    assert pc["interval"]["low"] < 0.84 and pc["interval"]["high"] > 0.8405
+    assert {e["source"] for e in exps["phi_c_errors"]} == {"scan"}
+    # G_lin at the fixed-phi points (the scans): at phi = 0.8403 seed 0 (phi_c = 0.84) is
+    # jammed, seed 1 (0.8405) is not (G ~ 0, not reliable): one sample, no interval
+    g = exps["G_lin"]["0.01"]["0.8403"]
+    assert keys <= set(g) and g["n_points"] == 1
+    assert g["interval"] is None and "fewer than 2" in g["reason"]
+    assert "0.8397" not in exps["G_lin"]["0.01"]  # nobody jammed there
+    # the E1 fit excludes the G_lin points (gamma0 <= 1e-6) and yielding (>= 1e-2)
+    assert "glin_max_gamma0 < gamma0" in exps["scaling"]["selection"]

@@ -76,3 +76,79 @@ def test_crossing_mu():
     assert an.crossing_mu([1e-3, 1e-2], [0.0, -1.0]) == 1e-3
     assert math.isnan(an.crossing_mu(mu, -np.abs(q) - 1))
     assert math.isnan(an.crossing_mu([0.0, 1e-3], [1.0, 0.5]))
+
+
+# --------------------------------------------------------------------------- issue 10
+
+
+def test_Q_curve_err_propagates_noise():
+    from jamshear.analysis.q import Q_curve_err
+
+    gam = np.logspace(-8, -1, 29)  # 4 points a decade, h = ln(10)/4
+    u = np.log(gam)
+    G = np.exp(-0.5 * np.tanh((u - np.log(1e-4)) / 1.5))
+    x, q, qe = Q_curve_err(gam, G, 0.01 * G)
+    x0, q0 = an.Q_curve(gam, G)
+    np.testing.assert_allclose(q, q0, rtol=1e-9, atol=1e-12)
+    # uniform grid: Q = (y- - 2 y + y+)/h^2, sigma_y = 0.01: sigma_Q = sqrt(6) 0.01 / h^2
+    h = np.log(10) / 4
+    np.testing.assert_allclose(qe, np.sqrt(6) * 0.01 / h**2, rtol=1e-9)
+    # smoothing over 3 points: sigma of each smoothed y is 0.01/sqrt(3), with overlap
+    xs, qs, qse = Q_curve_err(gam, G, 0.01 * G, smooth=1)
+    np.testing.assert_allclose(qs, an.Q_curve(gam, G, smooth=1)[1], rtol=1e-9, atol=1e-12)
+    assert np.all(qse < qe[0])
+    # and the error is right: 400 noisy copies scatter by sigma_Q
+    rng = np.random.default_rng(9)
+    qs_ = [
+        an.Q_curve(gam, G * np.exp(0.01 * rng.standard_normal(gam.size)))[1][10] for _ in range(400)
+    ]
+    assert np.std(qs_) == pytest.approx(qe[10], rel=0.15)  # 400 samples: 3.5 % s.e.
+
+
+def test_q_blocks_window_follows_gamma_c_and_crossing_interval():
+    import pandas as pd
+
+    from jamshear.analysis import analysis_settings
+    from jamshear.analysis.q import q_blocks
+
+    # a known Q curve: ln G = ln F(gamma0 / mu) + k(mu) bump(ln gamma0 / mu): F of Eq. E1
+    # and a Gaussian bump of height s(mu) (Q > 0 near the bump's flanks) 20 gamma_c up;
+    # s(mu) = 0.3 ln(0.004 / mu) (0 above 0.004): Q_peak > 0 for mu < 0.004, and < 0
+    # above (E1 alone has Q < 0 everywhere, -0.1 at the bump), so the sign changes
+    # between mu = 1e-4 and 1e-2
+    gam = np.array([m * 10.0**e for e in range(-8, 0) for m in (1, 2, 5)])
+    rows = []
+    rng = np.random.default_rng(3)
+    mus = (1e-4, 1e-3, 1e-2, 1e-1)
+    for seed in (1, 2, 3):
+        for mu in mus:
+            x = gam / (mu * 1e-2)
+            z = np.log(x / 20.0)
+            s = max(0.0, 0.3 * np.log(0.004 / mu))
+            lnG = -np.log1p(np.exp(-1.13 + 1.13 * np.log(x))) + s * np.exp(-0.5 * z**2)
+            G = 0.2 * np.exp(lnG + 1e-4 * rng.standard_normal(gam.size))
+            rows += [
+                dict(mu=mu, phi=0.845, gamma0=g, seed=seed, G_storage=v, G_storage_noise=1e-4 * v)
+                for g, v in zip(gam, G, strict=True)
+            ]
+    runs = pd.DataFrame(rows)
+    st = analysis_settings({"analysis": {"Q_phis": [0.845], "Q_window": 30.0}})
+    qp, cross, notes = q_blocks(runs, st)
+    assert not notes
+    gcs = [qp["0.845"][f"{mu:g}"]["gamma_c"] for mu in mus]
+    # the window follows gamma_c ~ mu (x = gamma0 / (mu 1e-2)): a decade per decade of mu
+    # (the bump and G_lin from gamma0 <= 1e-6 move the smallest mu's crossing by ~2x)
+    assert np.all((np.diff(np.log10(gcs)) > 0.6) & (np.diff(np.log10(gcs)) < 1.4))
+    assert gcs[-1] == pytest.approx(1e-3 * np.e, rel=0.2)
+    for mu in mus:
+        b = qp["0.845"][f"{mu:g}"]
+        lo, hi = b["window"]
+        assert lo == pytest.approx(b["gamma_c"] / 30) and hi == pytest.approx(b["gamma_c"] * 30)
+        assert lo <= b["gamma0"] <= hi
+        assert b["interval"]["n_samples"] == 3 and b["stderr"] > 0
+    qs = [qp["0.845"][f"{mu:g}"]["value"] for mu in mus]
+    assert qs[0] > 0 > qs[-1]
+    c = cross["0.845"]
+    assert 1e-4 < c["value"] < 1e-2
+    assert c["interval"]["low"] <= c["value"] <= c["interval"]["high"]
+    assert c["interval"]["method"] == "crossings-of-Q_peak-interval-ends"

@@ -11,6 +11,7 @@ import math
 import numpy as np
 import pytest
 from analysis_synthetic import A0, A1, B1, B2, scaling_grid
+from scipy import stats
 
 from jamshear import analysis as an
 from jamshear.errors import JamshearError
@@ -68,3 +69,79 @@ def test_fit_scaling_uses_only_valid_points_and_sigma():
 def test_fit_scaling_too_few_points():
     with pytest.raises(JamshearError, match="usable points"):
         an.fit_scaling([1e-6] * 3, [1e-2] * 3, [1e-3] * 3, [0.1] * 3, [0.2] * 3)
+
+
+# --------------------------------------------------------------------------- issue 10
+
+
+T95_OVER_T68 = float(stats.t.ppf(0.975, 3) / stats.t.ppf(0.84, 3))
+
+
+def _blocks():
+    from analysis_synthetic import scaling_runs
+
+    from jamshear.analysis.g_lin import g_lin_table_from_settings
+    from jamshear.analysis.scaling import scaling_block
+    from jamshear.analysis.scaling_free import model_free_block
+
+    runs, st = scaling_runs()
+    glin = g_lin_table_from_settings(runs, None, st)
+    glin["phi_c_err"] = 1e-4
+    return runs, glin, st, scaling_block(glin, runs, st), model_free_block(glin, runs, st)
+
+
+def test_scaling_points_restricted():
+    from jamshear.analysis.scaling import scaling_points
+
+    runs, glin, st, _, _ = _blocks()
+    d = scaling_points(glin, runs, st)
+    assert d["gamma0"].max() < 1e-2 and d["gamma0"].min() > 1e-9
+    assert (d["mu"] > 0).all()
+    extra = runs.assign(mu=0.0)
+    assert len(scaling_points(glin, extra, st)) == 0  # no frictionless floor
+    keep = scaling_points(glin, runs, st, exclude_glin_points=False)
+    assert keep["gamma0"].min() == pytest.approx(1e-10)
+
+
+def test_both_scaling_estimators_recover_truth_with_intervals():
+    # 4 seeds x 3 mu x 6 dphi x 24 gamma0 with 2 % noise, phi_c known to 1e-4
+    _, _, _, e1, mf = _blocks()
+    truth = {"b1": B1, "b2": B2, "c": A1}
+    for name, blk, tol in (("E1", e1, 0.01), ("model-free", mf, 0.02)):
+        for k, t in truth.items():
+            b = blk[k]
+            # E1: the fit of the generating form, 1 % (stderr ~ 1e-3); model-free: the
+            # log-interpolated crossing errs by up to ~0.03 in ln gamma_c per curve, 2 %
+            assert b["value"] == pytest.approx(t, rel=tol), (name, k)
+            iv = b["interval"]
+            assert iv["method"] == "jackknife-seeds" and iv["n_samples"] == 4
+            assert iv["phi_c_shift"] is not None
+            half = (iv["high"] - iv["low"]) / 2
+            # a 68 % interval misses the truth 1 time in 3; asked here: the truth within
+            # the 95 % interval of the same jackknife (half width x t_{3,.975}/t_{3,.84}
+            # = 2.65 for 4 seeds)
+            assert abs(b["value"] - t) <= T95_OVER_T68 * half, (name, k, b)
+    # b2 is what phi_c moves: the shifted refits dominate its interval
+    for blk in (e1, mf):
+        sh = blk["phi_c_shift"]["b2"]
+        assert sh["minus"] > blk["b2"]["value"] > sh["plus"]
+        assert blk["b2"]["interval"]["low"] <= B2 <= blk["b2"]["interval"]["high"]
+    assert mf["n_curves"] >= 60 and mf["n_tail_points"] >= 50
+
+
+def test_half_crossing_and_gamma_c_regression():
+    from jamshear.analysis.scaling_free import fit_gamma_c, fit_tail, half_crossing
+
+    g = np.array([1e-6, 1e-5, 1e-4])
+    # ln r linear in ln g between 1e-5 (r = 1) and 1e-4 (r = 0.25): 1/2 at 10^-4.5
+    assert half_crossing(g, [1.0, 1.0, 0.25]) == pytest.approx(10**-4.5, rel=1e-12)
+    assert math.isnan(half_crossing(g, [0.4, 0.3, 0.2]))
+    mu = np.array([1e-3, 1e-2, 1e-3, 1e-2])
+    dp = np.array([1e-3, 1e-3, 1e-2, 1e-2])
+    fit = fit_gamma_c(mu, dp, 2.0 * mu**1.1 * dp**0.8)
+    assert fit["b1"][0] == pytest.approx(1.1) and fit["b2"][0] == pytest.approx(0.8)
+    with pytest.raises(JamshearError, match="need >= 2"):
+        fit_gamma_c(mu[:2], dp[:2], mu[:2])
+    x = np.logspace(1, 3, 9)
+    c, _, n = fit_tail(x, 1 / (1 + x**1.13))
+    assert c == pytest.approx(1.13, rel=1e-9) and n == 9
