@@ -14,9 +14,15 @@ estimator, each owning its block of exponents.json:
   Eqs. 21-24, G_lin = G0 + A (phi - phi_c)^a, G0(mu) and Z0(mu) (Figs. 6-9).
 * :mod:`.scaling` -- :func:`scaling_function`, :func:`fit_scaling`: Eq. 17 with F of
   Eq. E1 fitted by Levenberg-Marquardt (App. E): b1, b2, A0, A1 and c ~ A1.
-* :mod:`.q` -- :func:`Q_curve`, :func:`Q_peak`, :func:`crossing_mu`: Q = d^2 ln G /
-  d(ln gamma0)^2 (Eq. B1), its peak and the friction where the peak changes sign
-  (Fig. 14).
+* :mod:`.scaling_free` -- :func:`half_crossing`, :func:`fit_gamma_c`, :func:`fit_tail`: the
+  model-free b1, b2 (gamma_c where G/G_lin = 1/2, regressed on ln mu and ln dphi) and c
+  (the tail), the ``scaling_model_free`` block.
+* :mod:`.q` -- :func:`Q_curve`, :func:`Q_curve_err`, :func:`Q_peak`, :func:`crossing_mu`:
+  Q = d^2 ln G / d(ln gamma0)^2 (Eq. B1) with its error from G's noise, its peak in a
+  window that follows gamma_c and the friction where the peak changes sign (Fig. 14).
+* :mod:`.uncertainty` -- :func:`samples_interval`, :func:`resample_intervals`,
+  :func:`widen`: the 68 % intervals over seeds (jackknife-t / expanded bootstrap) and
+  phi_c's error propagated into them, the ``interval`` of every compared number.
 * :mod:`.exponents` -- :func:`run_analysis`: everything above, written atomically.
 * :mod:`.settings` -- :data:`ANALYSIS_DEFAULTS` and :func:`analysis_settings`, the one
   home of the ``analysis`` block's defaults.
@@ -37,15 +43,24 @@ from jamshear.analysis.g_lin import g_lin, g_lin_table, g_lin_table_from_setting
 from jamshear.analysis.phi_c import (
     PHI_C_COLUMNS,
     find_phi_c,
+    phi_c_errors,
     phi_c_lookup,
     phi_c_table,
     phi_c_table_from_settings,
     read_phi_c_csv,
     write_phi_c_csv,
 )
-from jamshear.analysis.q import Q_curve, Q_peak, crossing_mu
-from jamshear.analysis.scaling import fit_scaling, scaling_function
+from jamshear.analysis.q import Q_curve, Q_curve_err, Q_peak, crossing_mu
+from jamshear.analysis.scaling import fit_scaling, scaling_function, scaling_points
+from jamshear.analysis.scaling_free import fit_gamma_c, fit_tail, half_crossing
 from jamshear.analysis.settings import ANALYSIS_DEFAULTS, analysis_settings
+from jamshear.analysis.uncertainty import (
+    interval_block,
+    jackknife_interval,
+    resample_intervals,
+    samples_interval,
+    widen,
+)
 from jamshear.paper import RESULTS as PAPER_VALUES  # the paper's numbers, under their old name
 
 __all__ = [
@@ -53,25 +68,36 @@ __all__ = [
     "PAPER_VALUES",
     "PHI_C_COLUMNS",
     "Q_curve",
+    "Q_curve_err",
     "Q_peak",
     "analysis_runs",
     "analysis_settings",
     "crossing_mu",
     "find_phi_c",
+    "fit_gamma_c",
     "fit_glin_law",
     "fit_power_law",
     "fit_scaling",
+    "fit_tail",
     "g0_from_glin",
     "g_lin",
     "g_lin_table",
     "g_lin_table_from_settings",
+    "half_crossing",
+    "interval_block",
+    "jackknife_interval",
+    "phi_c_errors",
     "phi_c_lookup",
     "phi_c_table",
     "phi_c_table_from_settings",
     "read_phi_c_csv",
+    "resample_intervals",
     "run_analysis",
     "runs_frame",
+    "samples_interval",
     "scaling_function",
+    "scaling_points",
+    "widen",
     "write_exponents_json",
     "write_phi_c_csv",
 ]

@@ -2,10 +2,13 @@
 
 * :func:`run_analysis` -- every estimator of the package on one dataset, in order:
   phi_c (:mod:`~jamshear.analysis.phi_c`), G_lin (:mod:`~jamshear.analysis.g_lin`),
-  the scaling fit (:mod:`~jamshear.analysis.scaling`), G0, Z0 and a
+  the scaling fits (:mod:`~jamshear.analysis.scaling`, :mod:`~jamshear.analysis.scaling_free`),
+  G0, Z0 and a
   (:mod:`~jamshear.analysis.g0`), Q_peak and crossing_mu (:mod:`~jamshear.analysis.q`);
 * :func:`analysis_runs` -- the runs frame those estimators share (one row per point,
   with dphi);
+* :func:`phi_c_block`, :func:`g_lin_block` -- the ``phi_c`` and ``G_lin`` blocks (the
+  seed means with their intervals);
 * :func:`write_exponents_json` -- the one writer of ``exponents.json`` (strict JSON,
   NaN as null, atomic).
 
@@ -42,7 +45,14 @@ from jamshear.naming import canon, close
 from jamshear.paper import RESULTS
 from jamshear.provenance import atomic_path, provenance
 
-__all__ = ["EXPONENTS_SCHEMA", "analysis_runs", "run_analysis", "write_exponents_json"]
+__all__ = [
+    "EXPONENTS_SCHEMA",
+    "analysis_runs",
+    "g_lin_block",
+    "phi_c_block",
+    "run_analysis",
+    "write_exponents_json",
+]
 
 #: the ``schema`` and ``schema_version`` fields of exponents.json
 EXPONENTS_SCHEMA = ("jamshear.exponents", 1)
@@ -156,26 +166,45 @@ def run_analysis(
     * ``glin_max_gamma0`` [1e-6], ``glin_rtol`` [0.05], ``glin_method`` ["mean"] --
       G_lin plateau and estimator (:func:`~jamshear.analysis.g_lin.g_lin`; "linear"
       extrapolates to 0);
-    * ``Q_phis`` [[0.845, 0.87]], ``Q_gamma0_min`` [1e-4], ``Q_smooth`` [0] -- Q_peak
-      (Fig. 13: the peak lies above gamma0 = 1e-4) and crossing_mu per phi;
+    * ``Q_phis`` [[0.845, 0.87]], ``Q_gamma0_min`` [1e-4], ``Q_window`` [100],
+      ``Q_smooth`` [0] -- Q_peak per phi: searched in [gamma_c / Q_window, gamma_c
+      Q_window] around the curve's own crossover gamma_c (G/G_lin = 1/2), or above
+      Q_gamma0_min where there is none (Fig. 13); crossing_mu per phi;
     * ``scaling_mu`` [None = all mu > 0], ``scaling_dphi_max`` [None],
-      ``scaling_p0`` [[1.0, 0.9, -1.0, 1.1]] -- data and start of the Eq. 17 fit
-      (the law does not hold on a second plateau, so it may be restricted);
+      ``scaling_p0`` [[1.0, 0.9, -1.0, 1.1]], ``scaling_gamma0_max`` [1e-2] -- data and
+      start of the Eq. 17 fits (no yielding: gamma0 < scaling_gamma0_max; no mu = 0; the
+      E1 fit also leaves out the gamma0 <= glin_max_gamma0 that define G_lin);
+      ``scaling_tail_dphi_max`` [3e-3], ``scaling_tail_x_min`` [10] -- the tail that
+      gives the model-free c;
     * ``glin_law_min_points`` [4] -- points above phi_c needed to fit Eq. 24 per mu.
+
+    Uncertainties (issue 10, INTERFACE10.md): every compared number is a block
+    ``{"value", "stderr", "interval", "n_points", "reason"}`` where ``interval`` =
+    ``{"low", "high", "level": 0.68, "method", "n_samples", "phi_c_shift": {"minus",
+    "plus"} | null}`` is the spread over seeds (:mod:`~jamshear.analysis.uncertainty`:
+    jackknife-t below 8 seeds, expanded bootstrap from 8), widened to include the
+    estimates at phi_c -+ its error (:func:`~jamshear.analysis.phi_c.phi_c_errors`);
+    null with a reason for fewer than 2 seeds.
 
     exponents.json (section 6 layout plus documentation fields)::
 
         {"schema": "jamshear.exponents", "schema_version": 1, <provenance>,
          "settings": {...}, "phi_c_source": "computed" | "given",
-         "scaling": {b1, b2, c, A0, A1: {"value","stderr"} | null, "n_points",
-                     "chi2_red", "paper": {...}, "reason": null | str},
-         "a": {"per_mu": {mu: {"value","stderr",...} | {"value": null, "reason"}},
-               "overall": {"value","stderr","spread","n_mu"} | null, "paper", "reason"},
-         "G0": {mu: {"value","stderr","method","n_points","dphi_min"}},
-         "Z0": {mu: {"value","stderr","method","dphi"}},
+         "phi_c": {mu: block + "resolution"},
+         "phi_c_errors": [{"mu", "seed", "phi_c", "err", "source"}],
+         "G_lin": {mu: {phi: block}} (fixed-phi points, mean over seeds),
+         "scaling": {b1, b2, c, A0, A1: block | null, "n_points", "n_seeds",
+                     "chi2_red", "phi_c_shift": {name: {"minus", "plus"}}, "selection",
+                     "paper": {...}, "reason": null | str},
+         "scaling_model_free": {b1, b2, c: block, "gamma_c_const", "n_curves",
+                     "n_tail_points", "n_seeds", "phi_c_shift", "method", "paper", "reason"},
+         "a": {"per_mu": {mu: block + "A", "G0", "chi2_red" | {"value": null, "reason"}},
+               "overall": block + "spread", "n_mu" | null, "paper", "reason"},
+         "G0": {mu: block + "method", "n_seeds", "dphi_min"},
+         "Z0": {mu: block + "method", "n_seeds", "dphi"},
          "G0_vs_Z0": {"slope": {"value","stderr"} | null, "Z_iso": 3, "n_mu", "reason"},
-         "Q_peak": {phi: {mu: {"value","gamma0","n_points"}} | null},
-         "crossing_mu": {phi: {"value", "paper", "reason"}},
+         "Q_peak": {phi: {mu: block + "gamma0", "gamma_c", "window", "n_seeds"} | null},
+         "crossing_mu": {phi: block + "paper"},
          "paper": {...the paper's values...}, "reasons": {section: why empty}}
 
     NaN is written as null; every value that could not be computed is null with a
@@ -195,7 +224,14 @@ def run_analysis(
         source = "given"
 
     runs = analysis_runs(ds, pc)
-    scan = runs[close(runs["gamma0"].to_numpy(dtype=float), float(st["gamma0_phi_c"]))]
+    # the scan behind phi_c is in ds only where phi_c was computed from ds (a given
+    # phi_c.csv comes from a separate scan dataset: then the config's scan step is used)
+    scan = None
+    if source == "computed" and len(runs):
+        scan = runs[
+            close(runs["gamma0"].to_numpy(dtype=float), float(st["gamma0_phi_c"]))
+            & ~np.isfinite(runs["phi_offset"].to_numpy(dtype=float))
+        ]
     errors = phi_c_errors(pc, scan, config)
     runs = attach_phi_c_err(runs, errors)
     glin = attach_phi_c_err(g_lin_table_from_settings(runs, pc, st), errors)

@@ -192,14 +192,16 @@ def g0_from_glin(
     return v, e
 
 
-def _z0_closest(dm: pd.DataFrame) -> tuple[float, float, float] | None:
-    """(Z0, stderr, dphi): the mean Z at the smallest dphi of one mu; None without Z."""
+def _z0_closest(dm: pd.DataFrame) -> tuple[float, float, float, int] | None:
+    """(Z0, stderr, dphi, n): the mean of the n Z at the smallest dphi of one mu.
+
+    None without Z."""
     z = dm.loc[np.isfinite(dm["Z"])]
     if z.empty:
         return None
     zz = z.loc[close(z["dphi"].to_numpy(), z["dphi"].min()), "Z"]
     ze = float(zz.std(ddof=1) / np.sqrt(zz.size)) if zz.size >= 2 else float("nan")
-    return float(zz.mean()), ze, float(z["dphi"].min())
+    return float(zz.mean()), ze, float(z["dphi"].min()), int(zz.size)
 
 
 def _above(glin: pd.DataFrame) -> pd.DataFrame:
@@ -305,8 +307,9 @@ def glin_law_blocks(
             zs = [p["Z0"] for p in per_seed.values() if "Z0" in p]
             ziv = widen(samples_interval(z[0], zs), *shift(float(mu), "Z0"))
             z0_block[k] = {
-                **interval_block(z[0], z[1], ziv, n_points=len(zs)),
+                **interval_block(z[0], z[1], ziv, n_points=z[3]),
                 "method": "closest_point",
+                "n_seeds": len(zs),
                 "dphi": z[2],
             }
     a_keys = [k for k, b in a_block["per_mu"].items() if b.get("value") is not None]

@@ -70,7 +70,9 @@ def gamma_c_table(points: pd.DataFrame) -> pd.DataFrame:
     for (mu, phi, seed), d in points.groupby(["mu", "phi", "seed"], sort=True):
         gc = half_crossing(d["gamma0"], d["G_storage"] / d["G_lin"])
         if math.isfinite(gc):
-            rows.append([float(mu), float(phi), seed, float(d["dphi"].median()), gc])
+            rows.append([float(mu), float(phi), int(seed), float(d["dphi"].median()), gc])
+    if not rows:
+        return pd.DataFrame({c: pd.Series(dtype=np.int64 if c == "seed" else float) for c in cols})
     return pd.DataFrame(rows, columns=cols)
 
 
@@ -147,6 +149,9 @@ def _estimate(points: pd.DataFrame, st: dict[str, Any]) -> dict[str, Any]:
         out.update(b1=fit["b1"], b2=fit["b2"], const=fit["const"], n_points=fit["n_points"])
     except JamshearError as exc:
         out["reasons"]["b1"] = out["reasons"]["b2"] = str(exc)
+    if gc.empty:
+        out["reasons"]["c"] = "model-free tail: no curve crosses G/G_lin = 1/2"
+        return out
     d = points.merge(gc[["mu", "phi", "seed", "gamma_c"]], on=["mu", "phi", "seed"])
     x = d["gamma0"].to_numpy(dtype=float) / d["gamma_c"].to_numpy(dtype=float)
     tail = (x >= float(st["scaling_tail_x_min"])) & (
