@@ -267,6 +267,16 @@ def glin_law_blocks(
     def shift(mu: float, key: str) -> tuple[float | None, float | None]:
         return at(-1, mu, key), at(1, mu, key)
 
+    cache: dict[tuple[str, tuple[Any, ...]], dict[str, float]] = {}
+
+    def replicate(mu: float, ss: list[Any]) -> dict[str, float]:
+        """G0, Z0, a of one mu on a replicate of the seed set (memoised: the per-mu and
+        the overall intervals resample the same seed sets)."""
+        key = (canon(mu), tuple(ss))
+        if key not in cache:
+            cache[key] = _mu_values(take_seeds(d[close(d["mu"].to_numpy(), mu)], ss), mp)
+        return cache[key]
+
     for mu, dm in d.groupby("mu", sort=True):
         k = canon(mu)
         dp, gl = dm["dphi"].to_numpy(), dm["G_lin"].to_numpy()
@@ -285,7 +295,7 @@ def glin_law_blocks(
             aiv = resample_intervals(
                 {"a": av},
                 sorted(dm["seed"].unique().tolist()),
-                lambda ss, dm=dm: _mu_values(take_seeds(dm, ss), mp),
+                lambda ss, mu=float(mu): replicate(mu, ss),
             )["a"]
             a_block["per_mu"][k] = {
                 **interval_block(
@@ -318,8 +328,7 @@ def glin_law_blocks(
     if vals.size:
 
         def overall(ss: list[Any]) -> dict[str, float]:
-            sub = take_seeds(d, ss)
-            a = [_mu_values(sub[close(sub["mu"].to_numpy(), m)], mp).get("a") for m in a_mus]
+            a = [replicate(m, ss).get("a") for m in a_mus]
             return {"a": float(np.mean(a))} if all(x is not None for x in a) else {}
 
         ov = float(vals.mean())

@@ -139,10 +139,15 @@ def fit_tail(
     return float(coef[1]), float(math.sqrt(abs(cov[1, 1]))), int(x.size)
 
 
-def _estimate(points: pd.DataFrame, st: dict[str, Any]) -> dict[str, Any]:
-    """b1, b2 (gamma_c regression) and c (tail) on one points frame, with reasons."""
+def _estimate(
+    points: pd.DataFrame, st: dict[str, Any], gc: pd.DataFrame | None = None
+) -> dict[str, Any]:
+    """b1, b2 (gamma_c regression) and c (tail) on one points frame, with reasons.
+
+    ``gc``: its :func:`gamma_c_table` if already known (a curve's gamma_c does not
+    depend on which other seeds are in a replicate)."""
     out: dict[str, Any] = {"n_curves": 0, "n_tail": 0, "reasons": {}}
-    gc = gamma_c_table(points)
+    gc = gamma_c_table(points) if gc is None else gc
     out["n_curves"] = len(gc)
     try:
         fit = fit_gamma_c(gc["mu"], gc["dphi"], gc["gamma_c"])
@@ -165,8 +170,10 @@ def _estimate(points: pd.DataFrame, st: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def _values(points: pd.DataFrame, st: dict[str, Any]) -> dict[str, float]:
-    e = _estimate(points, st)
+def _values(
+    points: pd.DataFrame, st: dict[str, Any], gc: pd.DataFrame | None = None
+) -> dict[str, float]:
+    e = _estimate(points, st, gc)
     return {k: e[k][0] for k in MODEL_FREE_PARAMETERS if k in e}
 
 
@@ -197,10 +204,13 @@ def model_free_block(glin: pd.DataFrame, runs: pd.DataFrame, st: dict[str, Any])
         block["reason"] = "no runs with a G_lin"
         return block
     pts = scaling_points(glin, runs, st, exclude_glin_points=False)
-    est = _estimate(pts, st)
+    gc = gamma_c_table(pts)
+    est = _estimate(pts, st, gc)
     values = {k: est[k][0] for k in MODEL_FREE_PARAMETERS if k in est}
     seeds = sorted(pts["seed"].unique().tolist())
-    iv = resample_intervals(values, seeds, lambda ss: _values(take_seeds(pts, ss), st))
+    iv = resample_intervals(
+        values, seeds, lambda ss: _values(take_seeds(pts, ss), st, take_seeds(gc, ss))
+    )
     shifted = {
         sign: _values(
             scaling_points(shift_phi_c(glin, sign), shift_phi_c(runs, sign), st, False), st
