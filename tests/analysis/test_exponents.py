@@ -121,9 +121,13 @@ def test_run_analysis_empty_dataset(tmp_path, kind):
     exps = _assert_strict_json(tmp_path / "exponents.json")
     assert exps == res["exponents"]
     sc = exps["scaling"]
-    assert all(sc[k] is None for k in ("b1", "b2", "c", "A0", "A1"))
+    # INTERFACE10.md: a number that cannot be computed is still a block, value null
+    for blk in (sc, exps["scaling_model_free"]):
+        assert all(blk[k]["value"] is None for k in ("b1", "b2", "c"))
+        assert all(isinstance(blk[k]["reason"], str) for k in ("b1", "b2", "c"))
+        assert all(blk[k]["interval"] is None for k in ("b1", "b2", "c"))
     assert isinstance(sc["reason"], str) and sc["paper"]["c"]["value"] == 1.13
-    assert exps["a"]["overall"] is None and isinstance(exps["a"]["reason"], str)
+    assert exps["a"]["overall"]["value"] is None and isinstance(exps["a"]["reason"], str)
     assert exps["G0"] is None and exps["Z0"] is None
     assert exps["Q_peak"] == {"0.845": None, "0.87": None}
     assert exps["crossing_mu"]["0.87"]["value"] is None

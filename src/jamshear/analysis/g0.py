@@ -250,6 +250,7 @@ def glin_law_blocks(
     d = _above(glin)
     if d.empty:
         a_block["reason"] = "no G_lin above phi_c for mu > 0"
+        a_block["overall"] = interval_block(None, reason=a_block["reason"])
         return a_block, g0_block, z0_block
     mp = int(st["glin_law_min_points"])
     shifted = {
@@ -349,6 +350,7 @@ def glin_law_blocks(
         }
     else:
         a_block["reason"] = "no mu with enough phi > phi_c to fit Eq. 24"
+        a_block["overall"] = interval_block(None, reason=a_block["reason"])
     return a_block, g0_block, z0_block
 
 

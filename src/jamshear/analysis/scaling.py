@@ -195,8 +195,8 @@ def scaling_block(glin: pd.DataFrame, runs: pd.DataFrame, st: dict[str, Any]) ->
     value and stderr of the fit on all seeds, and the 68 % interval from refits on
     replicates of the seed set (jackknife below 8 seeds, else bootstrap), widened by the
     refits at phi_c -+ its error; ``phi_c_shift`` repeats those refits per parameter
-    (also where there is no interval). A fit that cannot be made leaves the values None
-    and says why in ``reason``.
+    (also where there is no interval). A fit that cannot be made gives blocks with value
+    None and says why in their and the block's ``reason``.
     """
     names = SCALING_PARAMETERS
     block: dict[str, Any] = {k: None for k in names}
@@ -212,13 +212,14 @@ def scaling_block(glin: pd.DataFrame, runs: pd.DataFrame, st: dict[str, Any]) ->
         reason=None,
     )
     if runs.empty or glin.empty:
-        block["reason"] = "no runs with a G_lin (need gamma0 <= glin_max_gamma0 and mu, phi)"
+        why = "no runs with a G_lin (need gamma0 <= glin_max_gamma0 and mu, phi)"
+        block.update({k: interval_block(None, reason=why) for k in names}, reason=why)
         return block
     d = scaling_points(glin, runs, st)
     try:
         fit = _e1_fit(d, st)
     except JamshearError as exc:
-        block["reason"] = str(exc)
+        block.update({k: interval_block(None, reason=str(exc)) for k in names}, reason=str(exc))
         return block
     values = {k: fit[k]["value"] for k in names}
     seeds = sorted(d["seed"].unique().tolist())

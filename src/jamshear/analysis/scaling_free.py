@@ -201,7 +201,9 @@ def model_free_block(glin: pd.DataFrame, runs: pd.DataFrame, st: dict[str, Any])
         reason=None,
     )
     if runs.empty or glin.empty:
-        block["reason"] = "no runs with a G_lin"
+        why = "no runs with a G_lin"
+        block.update({k: interval_block(None, reason=why) for k in MODEL_FREE_PARAMETERS})
+        block["reason"] = why
         return block
     pts = scaling_points(glin, runs, st, exclude_glin_points=False)
     gc = gamma_c_table(pts)
