@@ -32,10 +32,8 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-import numpy as np
-from scipy import stats
-
 from jamshear import paper
+from jamshear.analysis import samples_interval
 from jamshear.figures.plot import NOISE_FACTOR
 
 HOLDS = "holds"
@@ -202,17 +200,16 @@ class Outcome:
 def seed_interval(
     value: float, samples: Sequence[float], method: str = "t-seeds"
 ) -> Interval | None:
-    """Student's t interval of the mean of per-seed values, centred on ``value``.
-
-    The rule of ``jamshear.analysis`` for per-seed estimates with k < 8 (jackknife-t =
-    Student's t for a mean, INTERFACE10.md): value +- t_{k-1}((1 + LEVEL)/2) s / sqrt(k).
-    Used for numbers the report derives from the dataset itself. None for < 2 samples.
+    """The interval of a number the report derives from the dataset itself, from its
+    per-seed values: :func:`jamshear.analysis.samples_interval` (the one rule of the
+    analysis: jackknife-t below 8 seeds, expanded bootstrap from 8), centred on
+    ``value``. None for < 2 samples.
     """
-    x = np.asarray([s for s in samples if s is not None and math.isfinite(s)], dtype=float)
-    if x.size < 2 or not math.isfinite(value):
+    x = [float(s) for s in samples if s is not None and math.isfinite(float(s))]
+    block = samples_interval(value, x, level=LEVEL)
+    if block is None:
         return None
-    h = float(stats.t.ppf(0.5 * (1 + LEVEL), x.size - 1) * x.std(ddof=1) / math.sqrt(x.size))
-    return Interval(value, value - h, value + h, int(x.size), method)
+    return Interval(value, block["low"], block["high"], int(block["n_samples"]), method)
 
 
 def interval_of(entry: Any) -> tuple[float, Interval | None, float, str]:
