@@ -96,77 +96,31 @@ def run_benchmark(
 def pass_breakdown(sim: Simulation, repeats: int = 200) -> dict[str, float]:
     """ns per particle of each pass of one kernel step, timed separately on copies of
     the simulation's arrays (best of 3 x ``repeats`` calls from Python, so each figure
-    includes ~1 us of call overhead; at N = 4000 that is < 0.3 ns per particle)."""
+    includes ~1 us of call overhead; at N = 4000 that is < 0.3 ns per particle).
+
+    The bundles come from the kernel's own setup (:func:`jamshear.engine.integrator.setup`);
+    the kick is timed on zeroed forces so that repeating it does not blow up.
+    """
     from jamshear.engine import integrator as K
+    from jamshear.engine import passes as P
 
     n = sim.n
     box = float(sim.sc[K.SC_BOX])
-    p = sim.params
-    pi, pj, ox, oy, dij, code = K.flat_pairs(
-        sim.start, sim.nbr_j, sim.kx, sim.ky, sim.inc, sim.diam, box
-    )
-    rad = 0.5 * sim.diam
-    inv_m = 1.0 / sim.mass
-    inv_i = 1.0 / sim.inertia
     dt = sim.dt
-    soa = [
-        np.ascontiguousarray(a)
-        for a in (sim.pos[:, 0], sim.pos[:, 1], sim.vel[:, 0], sim.vel[:, 1], sim.angvel)
-    ]
-    soa += [np.zeros(n), np.zeros(n)]
-    fk_prev = np.zeros(4 * n)
-    fk_prev[0::4] = sim.fprev[:, 0]
-    fk_prev[1::4] = sim.fprev[:, 1]
-    pk = np.empty(8 * n)
-    K.pack_rows(*soa[:5], rad, sim.diam, fk_prev, inv_m, 0.5 * dt, pk)
-    g, geo, fpair = K.pair_workspace(pi.shape[0])
-    red = np.zeros(8)
-    fk = np.zeros(4 * n)
-    delta = sim.delta.copy()
-    lim2 = (0.1 * sim.diam) ** 2
-    fk_kick = np.zeros(4 * n)
-    pk_kick = pk.copy()
+    particles, verlet, law, stepping = sim.kernel_bundles()
+    particles = K.Particles(*(a.copy() for a in particles))
+    verlet = K.Verlet(*(a.copy() for a in verlet))
+    work, pairs = K.setup(particles, verlet, box, stepping)
+    kick = work._replace(fk=np.zeros_like(work.fk), pk=work.pk.copy())
+    delta = verlet.delta
     shift = float(sim.strain) * box
     cases = {
-        "gather": lambda: K.gather_pairs(pk, pi, pj, ox, oy, shift, box, g),
-        "geometry": lambda: K.geometry_pass(g, dij, geo),
-        "contact_law": lambda: K.contact_pass(
-            g,
-            geo,
-            delta,
-            code,
-            fpair,
-            1e-8,
-            1e-8,
-            dt,
-            p.k_n,
-            p.k_t,
-            p.eta_n,
-            p.eta_t,
-            p.mu,
-            p.history_code,
-            False,
-            red,
-        ),
-        "scatter": lambda: (fk.fill(0.0), K.scatter_pairs(fpair, pi, pj, fk)),
-        "kick_drift": lambda: K.kick_drift(
-            *soa,
-            fk_kick,
-            inv_m,
-            inv_i,
-            sim.mass,
-            sim.inertia,
-            rad,
-            pk_kick,
-            dt,
-            0.5 * dt,
-            1e-8,
-            1e-9,
-            red,
-        ),
-        "post_kick": lambda: K.post_kick(
-            soa[2], soa[3], fk_kick, inv_m, 0.5 * dt, pk_kick, soa[5], soa[6], lim2, dt
-        ),
+        "gather": lambda: P.gather_pairs(work.pk, pairs, shift, box),
+        "geometry": lambda: P.geometry_pass(pairs),
+        "contact_law": lambda: P.contact_pass(pairs, delta, law, dt, 1e-8, 1e-8, False),
+        "scatter": lambda: (work.fk.fill(0.0), P.scatter_pairs(pairs, work.fk)),
+        "kick_drift": lambda: P.kick_drift(kick, dt, 1e-8, 1e-9),
+        "post_kick": lambda: P.post_kick(kick, dt),
     }
     out: dict[str, float] = {}
     for name, fn in cases.items():

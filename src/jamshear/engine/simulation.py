@@ -119,20 +119,29 @@ class Simulation:
                 keep = nb.in_contact.astype(bool)
                 contacts = (nb.pairs[keep], nb.tangential_displacement[keep])
             self.rebuild(contacts)
-        self._cp = self._contact_array()
 
     # ------------------------------------------------------------------ internals
-    def _contact_array(self) -> np.ndarray:
+    def kernel_bundles(self) -> tuple[K.Particles, K.Verlet, K.Law, K.Stepping]:
+        """The simulation's arrays and settings as the kernel takes them (the arrays
+        themselves, not copies: :func:`jamshear.engine.integrator.advance` updates them)."""
         p = self.params
-        cp = np.zeros(K.CP_SIZE)
-        cp[K.CP_KN] = p.k_n
-        cp[K.CP_KT] = p.k_t
-        cp[K.CP_ETAN] = p.eta_n
-        cp[K.CP_ETAT] = p.eta_t
-        cp[K.CP_MU] = p.mu
-        cp[K.CP_DT] = self.dt
-        cp[K.CP_MAXDISP] = self.max_step_displacement
-        return cp
+        particles = K.Particles(
+            self.pos,
+            self.vel,
+            self.angvel,
+            self.diam,
+            self.mass,
+            self.inertia,
+            self.fprev,
+            self.tprev,
+            self.disp,
+        )
+        verlet = K.Verlet(self.start, self.nbr_j, self.kx, self.ky, self.delta, self.inc)
+        law = K.Law(
+            float(p.k_n), float(p.k_t), float(p.eta_n), float(p.eta_t), float(p.mu), p.history_code
+        )
+        stepping = K.Stepping(self.dt, self.velocity_mode, self.max_step_displacement)
+        return particles, verlet, law, stepping
 
     @property
     def n(self) -> int:
@@ -182,7 +191,6 @@ class Simulation:
     def set_mu(self, mu: float) -> None:
         """Change the friction coefficient (keeps the tangential history)."""
         self.params = self.params.replace(mu=float(mu))
-        self._cp = self._contact_array()
 
     def reset_history(self) -> None:
         self.delta[:] = 0.0
@@ -219,39 +227,12 @@ class Simulation:
                 raise JamshearError("Oscillation.step0 and gamma_base must be set (use run())")
         else:
             on, g_base, g0, w, s0 = False, 0.0, 0.0, 0.0, 0
-        res = K.advance(
-            self.pos,
-            self.vel,
-            self.angvel,
-            self.diam,
-            self.mass,
-            self.inertia,
-            self.fprev,
-            self.tprev,
-            self.disp,
-            self.start,
-            self.nbr_j,
-            self.kx,
-            self.ky,
-            self.delta,
-            self.inc,
-            self.sc,
-            self._cp,
-            self.params.history_code,
-            self.velocity_mode,
-            self.step,
-            nsteps,
-            on,
-            float(g_base),
-            float(g0),
-            float(w),
-            int(s0),
-            int(relax_min_steps),
-            float(T_th),
-            bool(want_energy),
-            out,
-            status,
+        particles, verlet, law, stepping = self.kernel_bundles()
+        drive = K.Drive(on, float(g_base), float(g0), float(w), int(s0))
+        control = K.Control(
+            self.step, int(nsteps), int(relax_min_steps), float(T_th), bool(want_energy)
         )
+        res = K.advance(particles, verlet, self.sc, law, stepping, drive, control, out, status)
         self.start, self.nbr_j, self.kx, self.ky, self.delta, self.inc = res
         done = int(status[K.ST_STEPS])
         self.step += done

@@ -1,0 +1,452 @@
+"""The per-step passes of the kernel (see :mod:`jamshear.engine.integrator`), and the two
+bundles they work on.
+
+* :class:`Work` -- structure-of-arrays working copies of the particle data, the packed
+  rows that the pair gather reads, the force accumulators and per-particle constants;
+* :class:`Pairs` -- the flat pair list of the last neighbour-list build and the
+  per-step pair buffers.
+
+A step runs :func:`gather_pairs` -> :func:`geometry_pass` -> :func:`contact_pass` ->
+:func:`scatter_pairs` -> :func:`kick_drift` -> :func:`post_kick`. The sums a pass takes
+(stress, virial, energies, counts) come back as named tuples (:class:`ContactSums`,
+:class:`KineticSums`). :func:`make_work` and :func:`make_pairs` set the bundles up, for
+:func:`jamshear.engine.integrator.advance` and for the benchmark alike.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from jamshear.engine.contact import pair_force
+
+# fast-math flags for the vectorised passes: re-association (so that the sums over
+# pairs and particles vectorise), FMA contraction and no signed zeros. Never "nnan" or
+# "ninf": the blow-up check relies on NaN comparing false. The result of a pass is a
+# fixed function of its inputs and the compiled code, so runs stay bit-identical.
+_FASTMATH = {"reassoc", "contract", "nsz"}
+
+
+class Work(NamedTuple):
+    """Particle data of a kernel call (arrays updated in place by the passes).
+
+    ``pk`` holds 8 numbers per particle, one 64-byte row gathered by the pair pass:
+    x, y, vx and vy estimated at t_n, d w(n - 1/2) / 2, d, vx and vy at n - 1/2.
+    ``fk`` holds 4 accumulators per particle: fx, fy, sum of F_t (the torque after
+    :func:`kick_drift`), unused. ``half`` is dt/2 for the extrapolated velocity
+    estimate (velocity mode 2), 0 for the half-step velocities (mode 0); ``lim2`` the
+    squared largest allowed displacement of a step.
+    """
+
+    x: np.ndarray
+    y: np.ndarray
+    vx: np.ndarray
+    vy: np.ndarray
+    w: np.ndarray
+    dispx: np.ndarray
+    dispy: np.ndarray
+    diam: np.ndarray
+    rad: np.ndarray
+    mass: np.ndarray
+    inertia: np.ndarray
+    inv_m: np.ndarray
+    inv_i: np.ndarray
+    lim2: np.ndarray
+    pk: np.ndarray
+    fk: np.ndarray
+    half: float
+
+
+class Pairs(NamedTuple):
+    """The flat pair list and per-step buffers.
+
+    ``pi, pj``: the two indices (unsigned, so that indexing needs no wrap-around
+    test); ``ox = kx L`` and ``oy = ky`` the fixed image offsets (the shift term is
+    oy s(t)); ``dij = (d_i + d_j)/2``; ``code`` the contact code (0 open, 1 sticking,
+    3 sliding) as float64. Buffers: ``g`` (7, M) from :func:`gather_pairs`, ``geo``
+    (3, M) from :func:`geometry_pass`, ``fpair`` (3, M) from :func:`contact_pass`.
+    """
+
+    pi: np.ndarray
+    pj: np.ndarray
+    ox: np.ndarray
+    oy: np.ndarray
+    dij: np.ndarray
+    code: np.ndarray
+    g: np.ndarray
+    geo: np.ndarray
+    fpair: np.ndarray
+
+
+class ContactSums(NamedTuple):
+    """Sums over the pairs of one force evaluation (:func:`contact_pass`)."""
+
+    sigma_c: float  # contact shear stress times L^2: -sum dx F_y
+    virial: float  # sum r_ij . F_ij
+    u_el: float  # elastic energy (0 unless asked for)
+    n_contact: float  # touching pairs
+    n_slide_gain: float  # sliding pairs with F_t v_t > 0 (the paper-rule trap)
+
+
+class KineticSums(NamedTuple):
+    """Sums over the particles of one kick (:func:`kick_drift`)."""
+
+    sigma_k: float  # kinetic shear stress times L^2 at t_n: -sum m vx vy
+    virial_k: float  # sum m |v|^2 at t_n
+    ke: float  # KE(n + 1/2)
+    ke_old: float  # KE(n - 1/2)
+    ke_rot: float  # rotational KE(n + 1/2)
+    ke_rot_old: float  # rotational KE(n - 1/2)
+
+
+@njit(cache=True, error_model="numpy")
+def make_work(pos, vel, angvel, disp, diam, mass, inertia, fprev, half, max_step_displacement):
+    """The :class:`Work` of a kernel call: copies of the state arrays, the forces of the
+    last evaluation in ``fk`` and the packed rows (:func:`pack_rows`)."""
+    n = pos.shape[0]
+    fk = np.zeros(4 * n)
+    for i in range(n):
+        fk[4 * i] = fprev[i, 0]
+        fk[4 * i + 1] = fprev[i, 1]
+    work = Work(
+        pos[:, 0].copy(),
+        pos[:, 1].copy(),
+        vel[:, 0].copy(),
+        vel[:, 1].copy(),
+        angvel.copy(),
+        disp[:, 0].copy(),
+        disp[:, 1].copy(),
+        diam,
+        0.5 * diam,
+        mass,
+        inertia,
+        1.0 / mass,
+        1.0 / inertia,
+        (max_step_displacement * diam) ** 2,
+        np.empty(8 * n),
+        fk,
+        half,
+    )
+    pack_rows(work)
+    return work
+
+
+@njit(cache=True)
+def make_pairs(start, nbr_j, kx, ky, inc, diam, box):
+    """The :class:`Pairs` of a neighbour list (CSR ``start``/``nbr_j``, images kx, ky,
+    contact flags ``inc``), done at every rebuild."""
+    n = start.shape[0] - 1
+    m = nbr_j.shape[0]
+    pi = np.empty(m, dtype=np.uint32)
+    pj = np.empty(m, dtype=np.uint32)
+    ox = np.empty(m)
+    oy = np.empty(m)
+    dij = np.empty(m)
+    code = np.empty(m)
+    for i in range(n):
+        for k in range(start[i], start[i + 1]):
+            j = nbr_j[k]
+            pi[k] = i
+            pj[k] = j
+            ox[k] = kx[k] * box
+            oy[k] = ky[k]
+            dij[k] = 0.5 * (diam[i] + diam[j])
+            code[k] = inc[k]
+    return Pairs(pi, pj, ox, oy, dij, code, np.empty((7, m)), np.empty((3, m)), np.empty((3, m)))
+
+
+@njit(cache=True, error_model="numpy")
+def gather_pairs(pk, pairs, shift, box):
+    """Pass 1 (scalar gathers): per-pair separations and relative velocities into
+    ``pairs.g`` = dx, dy, dvx, dvy (estimate at t_n, without the streaming part),
+    dvx, dvy at n - 1/2 and w_roll = (d_i w_i + d_j w_j) / 2."""
+    pi = pairs.pi
+    pj = pairs.pj
+    ox = pairs.ox
+    oy = pairs.oy
+    g = pairs.g
+    m = pi.shape[0]
+    gdx = g[0]
+    gdy = g[1]
+    gvx = g[2]
+    gvy = g[3]
+    ghx = g[4]
+    ghy = g[5]
+    gws = g[6]
+    eight = np.uint32(8)
+    for k in range(m):
+        i = pi[k] * eight
+        j = pj[k] * eight
+        o = oy[k]
+        gdx[k] = pk[i] - pk[j] + ox[k] + o * shift
+        gdy[k] = pk[i + 1] - pk[j + 1] + o * box
+        gvx[k] = pk[i + 2] - pk[j + 2]
+        gvy[k] = pk[i + 3] - pk[j + 3]
+        ghx[k] = pk[i + 6] - pk[j + 6]
+        ghy[k] = pk[i + 7] - pk[j + 7]
+        gws[k] = pk[i + 4] + pk[j + 4]
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FASTMATH)
+def geometry_pass(pairs):
+    """Pass 2 (vectorised): unit normal and overlap of every pair, ``pairs.geo`` =
+    (n_x, n_y, xi = d_ij - r). Kept apart from the contact law so that the long
+    sqrt -> division chain overlaps across pairs (a fused loop is ~15 % slower)."""
+    g = pairs.g
+    dij = pairs.dij
+    geo = pairs.geo
+    m = dij.shape[0]
+    gdx = g[0]
+    gdy = g[1]
+    gnx = geo[0]
+    gny = geo[1]
+    gxi = geo[2]
+    for k in range(m):
+        dx = gdx[k]
+        dy = gdy[k]
+        r2 = dx * dx + dy * dy
+        nonzero = r2 > 0.0
+        r = math.sqrt(r2)
+        inv_r = 1.0 / (r if nonzero else 1.0)
+        gnx[k] = dx * inv_r if nonzero else 1.0  # coincident centres: a fixed direction
+        gny[k] = dy * inv_r
+        gxi[k] = dij[k] - r
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FASTMATH)
+def contact_pass(pairs, delta, law, dt, gdot, gdot_half, want_energy):
+    """Pass 3 (vectorised, no gathers): the contact law for every listed pair.
+
+    History leapfrog: a pair that was touching and sticking at the last evaluation
+    (code 1) first advances delta += dt v_t(n - 1/2) with the half-step velocities.
+    Open pairs (xi < 0) get zero force, delta = 0 and code 0 (masks, no branches).
+    Writes ``pairs.fpair`` = (fx, fy, F_t), updates ``delta`` and ``pairs.code``;
+    returns the :class:`ContactSums` (the elastic energy only if ``want_energy``).
+    """
+    g = pairs.g
+    geo = pairs.geo
+    code = pairs.code
+    fpair = pairs.fpair
+    k_n = law.k_n
+    k_t = law.k_t
+    eta_n = law.eta_n
+    eta_t = law.eta_t
+    mu = law.mu
+    history = law.history
+    m = delta.shape[0]
+    gdx = g[0]
+    gdy = g[1]
+    gvx = g[2]
+    gvy = g[3]
+    ghx = g[4]
+    ghy = g[5]
+    gws = g[6]
+    gnx = geo[0]
+    gny = geo[1]
+    gxi = geo[2]
+    ffx = fpair[0]
+    ffy = fpair[1]
+    fft = fpair[2]
+    sig_c = 0.0
+    pvir = 0.0
+    u_el = 0.0
+    ncontact = 0.0
+    nslide = 0.0
+    for k in range(m):
+        dx = gdx[k]
+        dy = gdy[k]
+        nx = gnx[k]
+        ny = gny[k]
+        xi = gxi[k]
+        touch = xi >= 0.0
+        ws = gws[k]
+        vt_half = -(ghx[k] + gdot_half * dy) * ny + ghy[k] * nx - ws
+        d0 = delta[k] + (dt * vt_half if code[k] == 1.0 else 0.0)
+        fx, fy, ft, dnew, pw, sliding = pair_force(
+            nx, ny, xi, gvx[k] + gdot * dy, gvy[k], ws, d0, k_n, k_t, eta_n, eta_t, mu, history
+        )
+        tf = 1.0 if touch else 0.0
+        fx *= tf
+        fy *= tf
+        ffx[k] = fx
+        ffy[k] = fy
+        fft[k] = ft * tf
+        delta[k] = dnew * tf
+        code[k] = tf * (3.0 if sliding else 1.0)
+        sig_c -= dx * fy
+        pvir += dx * fx + dy * fy
+        if want_energy:
+            u_el += tf * (0.5 * k_n * xi * xi + 0.5 * k_t * d0 * d0)
+        ncontact += tf
+        nslide += tf if (sliding and pw > 0.0) else 0.0
+    return ContactSums(sig_c, pvir, u_el, ncontact, nslide)
+
+
+@njit(cache=True, error_model="numpy")
+def scatter_pairs(pairs, fk):
+    """Pass 4 (scalar scatters): add the pair forces to fk (4 per particle: fx, fy,
+    sum of F_t). Every pair of particle i has the lever arm d_i / 2, so its torque is
+    -d_i / 2 times that sum (applied in :func:`kick_drift`)."""
+    pi = pairs.pi
+    pj = pairs.pj
+    fpair = pairs.fpair
+    m = pi.shape[0]
+    ffx = fpair[0]
+    ffy = fpair[1]
+    fft = fpair[2]
+    four = np.uint32(4)
+    for k in range(m):
+        i = pi[k] * four
+        j = pj[k] * four
+        fx = ffx[k]
+        fy = ffy[k]
+        ft = fft[k]
+        fk[i] += fx
+        fk[i + 1] += fy
+        fk[i + 2] += ft
+        fk[j] -= fx
+        fk[j + 1] -= fy
+        fk[j + 2] += ft
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FASTMATH)
+def kick_drift(work, dt, gdot, dgamma):
+    """Kick + drift of every particle (SLLOD leapfrog), packing the next step's rows
+    (all but the velocity estimate, see :func:`post_kick`).
+
+    Turns the F_t sums of :func:`scatter_pairs` into torques (fk[4i+2] becomes the
+    torque). Returns the :class:`KineticSums`.
+    """
+    x = work.x
+    y = work.y
+    vx = work.vx
+    vy = work.vy
+    w = work.w
+    dispx = work.dispx
+    dispy = work.dispy
+    fk = work.fk
+    inv_m = work.inv_m
+    inv_i = work.inv_i
+    mass = work.mass
+    inertia = work.inertia
+    rad = work.rad
+    pk = work.pk
+    n = mass.shape[0]
+    sig_k = 0.0
+    pkin = 0.0
+    ke = 0.0
+    ke_old = 0.0
+    kr = 0.0
+    kr_old = 0.0
+    for i in range(n):
+        m = mass[i]
+        a = 4 * i
+        vx0 = vx[i]
+        vy0 = vy[i]
+        ax = fk[a] * inv_m[i]
+        ay = fk[a + 1] * inv_m[i]
+        tq = -rad[i] * fk[a + 2]
+        fk[a + 2] = tq
+        vy1 = vy0 + dt * ay
+        vyn = 0.5 * (vy0 + vy1)
+        vx1 = vx0 + dt * (ax - gdot * vyn)
+        vxn = 0.5 * (vx0 + vx1)
+        w0 = w[i]
+        w1 = w0 + dt * tq * inv_i[i]
+        vx[i] = vx1
+        vy[i] = vy1
+        w[i] = w1
+        sig_k -= m * vxn * vyn
+        pkin += m * (vxn * vxn + vyn * vyn)
+        ke += 0.5 * m * (vx1 * vx1 + vy1 * vy1)
+        ke_old += 0.5 * m * (vx0 * vx0 + vy0 * vy0)
+        kr += 0.5 * inertia[i] * w1 * w1
+        kr_old += 0.5 * inertia[i] * w0 * w0
+        ddx = dt * vx1
+        ddy = dt * vy1
+        x1 = x[i] + ddx + dgamma * (y[i] + 0.5 * ddy)
+        y1 = y[i] + ddy
+        x[i] = x1
+        y[i] = y1
+        dispx[i] += ddx
+        dispy[i] += ddy
+        b = 8 * i
+        pk[b] = x1
+        pk[b + 1] = y1
+        pk[b + 4] = rad[i] * w1
+        pk[b + 6] = vx1
+        pk[b + 7] = vy1
+    return KineticSums(sig_k, pkin, ke, ke_old, kr, kr_old)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _estimate(v, f, inv_m, half):
+    """Velocity estimate at t_n for the dashpots, v(n) = v(n - 1/2) + dt/2 F(n-1)/m.
+    Strict arithmetic, one expression for both callers (:func:`pack_rows` at the
+    start of a call, from the saved forces; :func:`post_kick` after every kick), so
+    that a run cut into several calls is bit-identical to one call."""
+    return v + half * f * inv_m
+
+
+@njit(cache=True, error_model="numpy")
+def pack_rows(work):
+    """Fill the packed rows ``work.pk`` that :func:`gather_pairs` reads: x, y, the
+    velocity estimate at t_n, rad w, d, and the half-step velocity; ``work.fk`` holds
+    the forces of the last evaluation."""
+    x = work.x
+    y = work.y
+    vx = work.vx
+    vy = work.vy
+    w = work.w
+    rad = work.rad
+    diam = work.diam
+    fk = work.fk
+    inv_m = work.inv_m
+    half = work.half
+    pk = work.pk
+    for i in range(x.shape[0]):
+        b = 8 * i
+        pk[b] = x[i]
+        pk[b + 1] = y[i]
+        pk[b + 2] = _estimate(vx[i], fk[4 * i], inv_m[i], half)
+        pk[b + 3] = _estimate(vy[i], fk[4 * i + 1], inv_m[i], half)
+        pk[b + 4] = rad[i] * w[i]
+        pk[b + 5] = diam[i]
+        pk[b + 6] = vx[i]
+        pk[b + 7] = vy[i]
+
+
+@njit(cache=True, error_model="numpy")
+def post_kick(work, dt):
+    """After the kick: the velocity estimate for the next step (:func:`_estimate`),
+    and the checks. Returns (first particle whose last step exceeded its limit or is
+    not finite, or -1; the largest squared non-affine displacement since the last
+    build)."""
+    vx = work.vx
+    vy = work.vy
+    fk = work.fk
+    inv_m = work.inv_m
+    half = work.half
+    pk = work.pk
+    dispx = work.dispx
+    dispy = work.dispy
+    lim2 = work.lim2
+    n = lim2.shape[0]
+    err = -1
+    dmax2 = 0.0
+    for i in range(n):
+        vxi = vx[i]
+        vyi = vy[i]
+        pk[8 * i + 2] = _estimate(vxi, fk[4 * i], inv_m[i], half)
+        pk[8 * i + 3] = _estimate(vyi, fk[4 * i + 1], inv_m[i], half)
+        step2 = dt * dt * (vxi * vxi + vyi * vyi)
+        if not (step2 <= lim2[i]):
+            if err < 0:
+                err = i
+        d2 = dispx[i] * dispx[i] + dispy[i] * dispy[i]
+        if d2 > dmax2:
+            dmax2 = d2
+    return err, dmax2
