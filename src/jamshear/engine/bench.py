@@ -6,7 +6,8 @@ omega = 1e-4 for ``steps`` steps on one thread. The first (JIT-compile) call is
 excluded; the figure is the best of ``repeats`` timed calls.
 
 :func:`pass_breakdown` times the kernel's passes one by one on the same state
-(gather, geometry, contact law, scatter, kick + drift, estimate + checks), to show
+(gather, geometry, contact law, scatter, kick + drift, kinetic sums, estimate +
+checks), to show
 where a step goes.
 """
 
@@ -120,6 +121,7 @@ def pass_breakdown(sim: Simulation, repeats: int = 200) -> dict[str, float]:
         "contact_law": lambda: P.contact_pass(pairs, delta, law, dt, 1e-8, 1e-8, False),
         "scatter": lambda: (work.fk.fill(0.0), P.scatter_pairs(pairs, work.fk)),
         "kick_drift": lambda: P.kick_drift(kick, dt, 1e-8, 1e-9),
+        "kinetic": lambda: P.kinetic_pass(kick, 0.0, 0.0),
         "post_kick": lambda: P.post_kick(kick, dt),
     }
     out: dict[str, float] = {}

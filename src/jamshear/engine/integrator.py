@@ -60,12 +60,15 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from jamshear.engine import trig
 from jamshear.engine.neighbours import build_list, carry_history, wrap_positions
 from jamshear.engine.passes import (
     contact_pass,
     gather_pairs,
     geometry_pass,
     kick_drift,
+    kinetic_energies,
+    kinetic_pass,
     make_pairs,
     make_work,
     post_kick,
@@ -170,9 +173,10 @@ class Control(NamedTuple):
 
 @njit(cache=True)
 def strain_at(step: int, gamma_base: float, gamma0: float, omega: float, step0: int, dt: float):
-    """gamma(t) = gamma_base + gamma0 (1 - cos(omega t)), t = (step - step0) dt."""
+    """gamma(t) = gamma_base + gamma0 (1 - cos(omega t)), t = (step - step0) dt (with
+    :func:`jamshear.engine.trig.cos`, the same bits on every CPU)."""
     t = (step - step0) * dt
-    return gamma_base + gamma0 * (1.0 - math.cos(omega * t))
+    return gamma_base + gamma0 * (1.0 - trig.cos(omega * t))
 
 
 @njit(cache=True, error_model="numpy")
@@ -235,12 +239,13 @@ def advance(particles, verlet, sc, law, stepping, drive, control, out, status):
     y = work.y
     pos = particles.pos
     delta = verlet.delta
+    ke_old, kr_old = kinetic_energies(work)
     for s in range(control.nsteps):
         step = control.step_start + s
         if shear_on:
             gamma_n = strain_at(step, gamma_base, gamma0, omega, shear_step0, dt)
             gamma_np1 = strain_at(step + 1, gamma_base, gamma0, omega, shear_step0, dt)
-            gdot = gamma0 * omega * math.sin(omega * (step - shear_step0) * dt)
+            gdot = gamma0 * omega * trig.sin(omega * (step - shear_step0) * dt)
         else:
             gamma_n = sc[SC_STRAIN]
             gamma_np1 = gamma_n
@@ -262,7 +267,10 @@ def advance(particles, verlet, sc, law, stepping, drive, control, out, status):
         scatter_pairs(pairs, work.fk)
         # kick + drift
         dgamma = gamma_np1 - gamma_n
-        ks = kick_drift(work, dt, gdot, dgamma)
+        kick_drift(work, dt, gdot, dgamma)
+        ks = kinetic_pass(work, ke_old, kr_old)
+        ke_old = ks.ke
+        kr_old = ks.ke_rot
         err, dmax2 = post_kick(work, dt)
         sc[SC_STRAIN] = gamma_np1
         sc[SC_TV] += abs(dgamma)

@@ -17,6 +17,14 @@ projection onto cos(wt) is split into ``n_blocks`` consecutive blocks; if the no
 decorrelates within a block, the blocks are independent and the standard error of
 G is (w / pi gamma0) sqrt(sum_b c_b^2), c_b the block's contribution. Same for G''
 with sin(wt).
+
+Arithmetic (issue 9): everything is numba code in a fixed order -- cosines and sines
+from :mod:`jamshear.engine.trig` (not numpy's SIMD variants, nor the C library's,
+whose FMA and SSE2 builds differ in the last bit),
+the small least-squares problems solved through the normal equations with a Cholesky
+factorisation written out here (not LAPACK, whose kernels depend on the CPU), sums in
+fixed lanes (:func:`jamshear.engine.passes.lane_sum`). The columns are orthogonal on
+a full period, so the normal equations are well conditioned (condition number ~2).
 """
 
 from __future__ import annotations
@@ -24,6 +32,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
+
+from jamshear.engine import trig
+from jamshear.engine.passes import LANES, lane_sum
 
 
 def period_bounds(n_steps: int, omega: float, dt: float) -> list[tuple[int, int]]:
@@ -67,30 +79,16 @@ def moduli_of_period(
     through the fractional step at the window's ends, which at gamma0 = 1e-7 would
     swamp G.
     """
-    t = step_index.astype(np.float64) * dt
-    c = np.cos(omega * t)
-    s = np.sin(omega * t)
-    cols = [np.ones_like(t), c, s]
-    for k in range(2, n_harmonics + 1):
-        cols.append(np.cos(k * omega * t))
-        cols.append(np.sin(k * omega * t))
-    basis = np.stack(cols, axis=1)
-    coef, *_ = np.linalg.lstsq(basis, sigma, rcond=None)
-    g_storage = -float(coef[1]) / gamma0
-    g_loss = float(coef[2]) / gamma0
-    # noise: residual after also removing a linear drift
-    span = max(float(t[-1] - t[0]), dt)
-    basis_d = np.concatenate([basis, ((t - t.mean()) / span)[:, None]], axis=1)
-    coef_d, *_ = np.linalg.lstsq(basis_d, sigma, rcond=None)
-    resid = sigma - basis_d @ coef_d
+    sigma = np.ascontiguousarray(sigma, dtype=np.float64)
+    steps = np.ascontiguousarray(step_index, dtype=np.float64)
+    nb = max(1, min(n_blocks, sigma.size // 8))
+    edges = np.linspace(0, sigma.size, nb + 1).astype(np.int64)
+    c1, s1, cb, sb = _fit(sigma, steps, float(omega), float(dt), int(n_harmonics), edges)
+    g_storage = -c1 / gamma0
+    g_loss = s1 / gamma0
     pref = omega / math.pi / gamma0 * dt
-    nb = max(1, min(n_blocks, resid.size // 8))
-    edges = np.linspace(0, resid.size, nb + 1).astype(int)
-    pairs = list(zip(edges[:-1], edges[1:], strict=True))
-    cb = np.array([np.dot(resid[a:b], c[a:b]) for a, b in pairs])
-    sb = np.array([np.dot(resid[a:b], s[a:b]) for a, b in pairs])
-    noise_storage = pref * float(np.sqrt(np.sum(cb**2)))
-    noise_loss = pref * float(np.sqrt(np.sum(sb**2)))
+    noise_storage = pref * math.sqrt(cb)
+    noise_loss = pref * math.sqrt(sb)
     return g_storage, g_loss, noise_storage, noise_loss
 
 
@@ -111,3 +109,105 @@ def moduli_per_period(
         res["G_loss_noise"][p] = ngl
     res["period"] = np.arange(1, len(bounds) + 1, dtype=np.int64)
     return res
+
+
+@njit(cache=True, error_model="numpy")
+def _basis(steps, omega, dt, n_harmonics, drift):
+    """Rows {1, cos kwt, sin kwt (k <= n_harmonics)} (+ the linear drift (t - <t>) /
+    span as the last column if ``drift``) at t = steps * dt; also returns t."""
+    n = steps.shape[0]
+    t = np.empty(n)
+    for i in range(n):
+        t[i] = steps[i] * dt
+    ncol = 1 + 2 * n_harmonics + (1 if drift else 0)
+    basis = np.empty((n, ncol))
+    for i in range(n):
+        basis[i, 0] = 1.0
+        basis[i, 1] = trig.cos(omega * t[i])
+        basis[i, 2] = trig.sin(omega * t[i])
+        for k in range(2, n_harmonics + 1):
+            kw = k * omega
+            basis[i, 2 * k - 1] = trig.cos(kw * t[i])
+            basis[i, 2 * k] = trig.sin(kw * t[i])
+    if drift:
+        t_mean = lane_sum(t) / n
+        span = max(t[n - 1] - t[0], dt)
+        for i in range(n):
+            basis[i, ncol - 1] = (t[i] - t_mean) / span
+    return basis, t
+
+
+@njit(cache=True, error_model="numpy")
+def _least_squares(basis, y, k):
+    """argmin |basis[:, :k] x - y| from the normal equations (Gram matrix in fixed
+    lanes, Cholesky factorisation and substitutions in a fixed order)."""
+    n = basis.shape[0]
+    gram = np.zeros((k, k, LANES))
+    rhs = np.zeros((k, LANES))
+    for i in range(n):
+        lane = i % LANES
+        for a in range(k):
+            ba = basis[i, a]
+            rhs[a, lane] += ba * y[i]
+            for b in range(a + 1):
+                gram[a, b, lane] += ba * basis[i, b]
+    g = np.empty((k, k))
+    r = np.empty(k)
+    for a in range(k):
+        r[a] = lane_sum(rhs[a])
+        for b in range(a + 1):
+            g[a, b] = lane_sum(gram[a, b])
+    # Cholesky g = L L^T (lower triangle in place)
+    for j in range(k):
+        d = g[j, j]
+        for m in range(j):
+            d -= g[j, m] * g[j, m]
+        g[j, j] = math.sqrt(d)
+        for i in range(j + 1, k):
+            v = g[i, j]
+            for m in range(j):
+                v -= g[i, m] * g[j, m]
+            g[i, j] = v / g[j, j]
+    x = np.empty(k)
+    for i in range(k):  # L z = r
+        v = r[i]
+        for m in range(i):
+            v -= g[i, m] * x[m]
+        x[i] = v / g[i, i]
+    for i in range(k - 1, -1, -1):  # L^T x = z
+        v = x[i]
+        for m in range(i + 1, k):
+            v -= g[m, i] * x[m]
+        x[i] = v / g[i, i]
+    return x
+
+
+@njit(cache=True, error_model="numpy")
+def _fit(sigma, steps, omega, dt, n_harmonics, edges):
+    """(cos and sin coefficients of the Fourier fit, sum_b c_b^2, sum_b s_b^2) for
+    :func:`moduli_of_period`. sigma is centred on its mean first (the constant column
+    absorbs it; this only keeps the sums small)."""
+    n = sigma.shape[0]
+    mean = lane_sum(sigma) / n
+    y = np.empty(n)
+    for i in range(n):
+        y[i] = sigma[i] - mean
+    basis_d, _ = _basis(steps, omega, dt, n_harmonics, True)
+    k = basis_d.shape[1]
+    coef = _least_squares(basis_d, y, k - 1)  # without the drift column
+    coef_d = _least_squares(basis_d, y, k)
+    cb2 = 0.0
+    sb2 = 0.0
+    for blk in range(edges.shape[0] - 1):
+        cb = 0.0
+        sb = 0.0
+        for i in range(edges[blk], edges[blk + 1]):
+            fit = 0.0
+            for j in range(k):
+                fit += basis_d[i, j] * coef_d[j]
+            resid = y[i] - fit
+            cb += resid * basis_d[i, 1]
+            sb += resid * basis_d[i, 2]
+        cb2 += cb * cb
+        sb2 += sb * sb
+    return coef[1], coef[2], cb2, sb2

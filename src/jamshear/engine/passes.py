@@ -23,11 +23,8 @@ from numba import njit
 
 from jamshear.engine.contact import pair_force
 
-# fast-math flags for the vectorised passes: re-association (so that the sums over
-# pairs and particles vectorise), FMA contraction and no signed zeros. Never "nnan" or
-# "ninf": the blow-up check relies on NaN comparing false. The result of a pass is a
-# fixed function of its inputs and the compiled code, so runs stay bit-identical.
-_FASTMATH = {"reassoc", "contract", "nsz"}
+#: Lanes of the fixed-order sums (:func:`lane_sum`).
+LANES = 8
 
 
 class Work(NamedTuple):
@@ -36,9 +33,10 @@ class Work(NamedTuple):
     ``pk`` holds 8 numbers per particle, one 64-byte row gathered by the pair pass:
     x, y, vx and vy estimated at t_n, d w(n - 1/2) / 2, d, vx and vy at n - 1/2.
     ``fk`` holds 4 accumulators per particle: fx, fy, sum of F_t (the torque after
-    :func:`kick_drift`), unused. ``half`` is dt/2 for the extrapolated velocity
-    estimate (velocity mode 2), 0 for the half-step velocities (mode 0); ``lim2`` the
-    squared largest allowed displacement of a step.
+    :func:`kick_drift`), unused; ``part`` (4, N) each particle's terms of the
+    :class:`KineticSums`. ``half`` is dt/2 for the extrapolated velocity estimate
+    (velocity mode 2), 0 for the half-step velocities (mode 0); ``lim2`` the squared
+    largest allowed displacement of a step.
     """
 
     x: np.ndarray
@@ -57,6 +55,7 @@ class Work(NamedTuple):
     lim2: np.ndarray
     pk: np.ndarray
     fk: np.ndarray
+    part: np.ndarray
     half: float
 
 
@@ -67,7 +66,8 @@ class Pairs(NamedTuple):
     test); ``ox = kx L`` and ``oy = ky`` the fixed image offsets (the shift term is
     oy s(t)); ``dij = (d_i + d_j)/2``; ``code`` the contact code (0 open, 1 sticking,
     3 sliding) as float64. Buffers: ``g`` (7, M) from :func:`gather_pairs`, ``geo``
-    (3, M) from :func:`geometry_pass`, ``fpair`` (3, M) from :func:`contact_pass`.
+    (3, M) from :func:`geometry_pass`, ``fpair`` (3, M) from :func:`contact_pass` and
+    ``part`` (3, M), each pair's terms of the :class:`ContactSums`.
     """
 
     pi: np.ndarray
@@ -79,6 +79,7 @@ class Pairs(NamedTuple):
     g: np.ndarray
     geo: np.ndarray
     fpair: np.ndarray
+    part: np.ndarray
 
 
 class ContactSums(NamedTuple):
@@ -92,7 +93,7 @@ class ContactSums(NamedTuple):
 
 
 class KineticSums(NamedTuple):
-    """Sums over the particles of one kick (:func:`kick_drift`)."""
+    """Sums over the particles of one kick (:func:`kinetic_pass`)."""
 
     sigma_k: float  # kinetic shear stress times L^2 at t_n: -sum m vx vy
     virial_k: float  # sum m |v|^2 at t_n
@@ -108,7 +109,10 @@ def make_work(pos, vel, angvel, disp, diam, mass, inertia, fprev, half, max_step
     last evaluation in ``fk`` and the packed rows (:func:`pack_rows`)."""
     n = pos.shape[0]
     fk = np.zeros(4 * n)
+    lim2 = np.empty(n)
     for i in range(n):
+        lim = max_step_displacement * diam[i]
+        lim2[i] = lim * lim  # a product, not pow (libm's pow has CPU-specific builds)
         fk[4 * i] = fprev[i, 0]
         fk[4 * i + 1] = fprev[i, 1]
     work = Work(
@@ -125,9 +129,10 @@ def make_work(pos, vel, angvel, disp, diam, mass, inertia, fprev, half, max_step
         inertia,
         1.0 / mass,
         1.0 / inertia,
-        (max_step_displacement * diam) ** 2,
+        lim2,
         np.empty(8 * n),
         fk,
+        np.empty((4, n)),
         half,
     )
     pack_rows(work)
@@ -155,7 +160,54 @@ def make_pairs(start, nbr_j, kx, ky, inc, diam, box):
             oy[k] = ky[k]
             dij[k] = 0.5 * (diam[i] + diam[j])
             code[k] = inc[k]
-    return Pairs(pi, pj, ox, oy, dij, code, np.empty((7, m)), np.empty((3, m)), np.empty((3, m)))
+    return Pairs(
+        pi,
+        pj,
+        ox,
+        oy,
+        dij,
+        code,
+        np.empty((7, m)),
+        np.empty((3, m)),
+        np.empty((3, m)),
+        np.empty((3, m)),
+    )
+
+
+@njit(cache=True, error_model="numpy")
+def lane_sum(a):
+    """Sum of a 1-d array in an order fixed by its length alone.
+
+    Eight partial sums s_l = a[l] + a[l + 8] + a[l + 16] + ... (each a sequential IEEE
+    sum), combined as ((s0 + s1) + (s2 + s3)) + ((s4 + s5) + (s6 + s7)), then the last
+    len % 8 elements in sequence. The eight chains are independent, so LLVM may keep
+    them in vector registers of any width (or none) without changing a bit, which a
+    re-associated (fast-math) sum would not guarantee.
+    """
+    n = a.shape[0]
+    nb = n // LANES
+    s0 = 0.0
+    s1 = 0.0
+    s2 = 0.0
+    s3 = 0.0
+    s4 = 0.0
+    s5 = 0.0
+    s6 = 0.0
+    s7 = 0.0
+    for b in range(nb):
+        k = LANES * b
+        s0 += a[k]
+        s1 += a[k + 1]
+        s2 += a[k + 2]
+        s3 += a[k + 3]
+        s4 += a[k + 4]
+        s5 += a[k + 5]
+        s6 += a[k + 6]
+        s7 += a[k + 7]
+    s = ((s0 + s1) + (s2 + s3)) + ((s4 + s5) + (s6 + s7))
+    for k in range(LANES * nb, n):
+        s += a[k]
+    return s
 
 
 @njit(cache=True, error_model="numpy")
@@ -190,7 +242,7 @@ def gather_pairs(pk, pairs, shift, box):
         gws[k] = pk[i + 4] + pk[j + 4]
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FASTMATH)
+@njit(cache=True, error_model="numpy")
 def geometry_pass(pairs):
     """Pass 2 (vectorised): unit normal and overlap of every pair, ``pairs.geo`` =
     (n_x, n_y, xi = d_ij - r). Kept apart from the contact law so that the long
@@ -216,7 +268,7 @@ def geometry_pass(pairs):
         gxi[k] = dij[k] - r
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FASTMATH)
+@njit(cache=True, error_model="numpy")
 def contact_pass(pairs, delta, law, dt, gdot, gdot_half, want_energy):
     """Pass 3 (vectorised, no gathers): the contact law for every listed pair.
 
@@ -225,6 +277,9 @@ def contact_pass(pairs, delta, law, dt, gdot, gdot_half, want_energy):
     Open pairs (xi < 0) get zero force, delta = 0 and code 0 (masks, no branches).
     Writes ``pairs.fpair`` = (fx, fy, F_t), updates ``delta`` and ``pairs.code``;
     returns the :class:`ContactSums` (the elastic energy only if ``want_energy``).
+    Strict IEEE arithmetic: the loop has no floating-point reduction (each pair's
+    terms go to ``pairs.part``; the counts are integers), so LLVM vectorises it
+    without re-association and every vector width gives the same bits.
     """
     g = pairs.g
     geo = pairs.geo
@@ -250,11 +305,11 @@ def contact_pass(pairs, delta, law, dt, gdot, gdot_half, want_energy):
     ffx = fpair[0]
     ffy = fpair[1]
     fft = fpair[2]
-    sig_c = 0.0
-    pvir = 0.0
-    u_el = 0.0
-    ncontact = 0.0
-    nslide = 0.0
+    psig = pairs.part[0]
+    pvir = pairs.part[1]
+    pu = pairs.part[2]
+    ncontact = 0
+    nslide = 0
     for k in range(m):
         dx = gdx[k]
         dy = gdy[k]
@@ -276,13 +331,13 @@ def contact_pass(pairs, delta, law, dt, gdot, gdot_half, want_energy):
         fft[k] = ft * tf
         delta[k] = dnew * tf
         code[k] = tf * (3.0 if sliding else 1.0)
-        sig_c -= dx * fy
-        pvir += dx * fx + dy * fy
-        if want_energy:
-            u_el += tf * (0.5 * k_n * xi * xi + 0.5 * k_t * d0 * d0)
-        ncontact += tf
-        nslide += tf if (sliding and pw > 0.0) else 0.0
-    return ContactSums(sig_c, pvir, u_el, ncontact, nslide)
+        psig[k] = -(dx * fy)
+        pvir[k] = dx * fx + dy * fy
+        pu[k] = tf * (0.5 * k_n * xi * xi + 0.5 * k_t * d0 * d0) if want_energy else 0.0
+        ncontact += 1 if touch else 0
+        nslide += 1 if (touch and sliding and pw > 0.0) else 0
+    u_el = lane_sum(pu) if want_energy else 0.0
+    return ContactSums(lane_sum(psig), lane_sum(pvir), u_el, float(ncontact), float(nslide))
 
 
 @njit(cache=True, error_model="numpy")
@@ -312,13 +367,14 @@ def scatter_pairs(pairs, fk):
         fk[j + 2] += ft
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FASTMATH)
+@njit(cache=True, error_model="numpy")
 def kick_drift(work, dt, gdot, dgamma):
-    """Kick + drift of every particle (SLLOD leapfrog), packing the next step's rows
-    (all but the velocity estimate, see :func:`post_kick`).
+    """Kick + drift of every particle (SLLOD leapfrog), packing the positions and
+    d w / 2 of the next step's rows (the half-step velocities follow in
+    :func:`kinetic_pass`, the velocity estimate in :func:`post_kick`).
 
     Turns the F_t sums of :func:`scatter_pairs` into torques (fk[4i+2] becomes the
-    torque). Returns the :class:`KineticSums`.
+    torque). Elementwise, no reduction: LLVM vectorises it in strict arithmetic.
     """
     x = work.x
     y = work.y
@@ -330,19 +386,10 @@ def kick_drift(work, dt, gdot, dgamma):
     fk = work.fk
     inv_m = work.inv_m
     inv_i = work.inv_i
-    mass = work.mass
-    inertia = work.inertia
     rad = work.rad
     pk = work.pk
-    n = mass.shape[0]
-    sig_k = 0.0
-    pkin = 0.0
-    ke = 0.0
-    ke_old = 0.0
-    kr = 0.0
-    kr_old = 0.0
+    n = x.shape[0]
     for i in range(n):
-        m = mass[i]
         a = 4 * i
         vx0 = vx[i]
         vy0 = vy[i]
@@ -353,18 +400,10 @@ def kick_drift(work, dt, gdot, dgamma):
         vy1 = vy0 + dt * ay
         vyn = 0.5 * (vy0 + vy1)
         vx1 = vx0 + dt * (ax - gdot * vyn)
-        vxn = 0.5 * (vx0 + vx1)
-        w0 = w[i]
-        w1 = w0 + dt * tq * inv_i[i]
+        w1 = w[i] + dt * tq * inv_i[i]
         vx[i] = vx1
         vy[i] = vy1
         w[i] = w1
-        sig_k -= m * vxn * vyn
-        pkin += m * (vxn * vxn + vyn * vyn)
-        ke += 0.5 * m * (vx1 * vx1 + vy1 * vy1)
-        ke_old += 0.5 * m * (vx0 * vx0 + vy0 * vy0)
-        kr += 0.5 * inertia[i] * w1 * w1
-        kr_old += 0.5 * inertia[i] * w0 * w0
         ddx = dt * vx1
         ddy = dt * vy1
         x1 = x[i] + ddx + dgamma * (y[i] + 0.5 * ddy)
@@ -377,9 +416,72 @@ def kick_drift(work, dt, gdot, dgamma):
         pk[b] = x1
         pk[b + 1] = y1
         pk[b + 4] = rad[i] * w1
-        pk[b + 6] = vx1
-        pk[b + 7] = vy1
-    return KineticSums(sig_k, pkin, ke, ke_old, kr, kr_old)
+
+
+@njit(cache=True, error_model="numpy")
+def kinetic_energies(work):
+    """(KE, KE_rot) of the current half-step velocities, summed by :func:`lane_sum`.
+
+    The same terms in the same order as the new-velocity sums of :func:`kinetic_pass`,
+    so that the energies at n - 1/2 of a call's first step are bit-identical to those
+    the previous step computed (a run cut into calls is one run)."""
+    vx = work.vx
+    vy = work.vy
+    w = work.w
+    mass = work.mass
+    inertia = work.inertia
+    p_ke = work.part[2]
+    p_kr = work.part[3]
+    for i in range(vx.shape[0]):
+        p_ke[i] = 0.5 * mass[i] * (vx[i] * vx[i] + vy[i] * vy[i])
+        p_kr[i] = 0.5 * inertia[i] * w[i] * w[i]
+    ke = lane_sum(p_ke)
+    kr = lane_sum(p_kr)
+    return ke, kr
+
+
+@njit(cache=True, error_model="numpy")
+def kinetic_pass(work, ke_old, kr_old):
+    """After the kick: the kinetic sums (:class:`KineticSums`) in a fixed order, and
+    the half-step velocities of the packed rows.
+
+    The old half-step velocities are still in the rows (``pk[8i+6]``, ``pk[8i+7]``),
+    so p_y(n) = (p_y(n - 1/2) + p_y(n + 1/2)) / 2 is formed exactly as in the kick.
+    ``ke_old``/``kr_old`` are the energies at n - 1/2 (the previous step's KE, KE_rot,
+    or :func:`kinetic_energies` at the start of a call). The terms are computed
+    elementwise into ``work.part`` and summed by :func:`lane_sum`: the result does not
+    depend on the vector width.
+    """
+    vx = work.vx
+    vy = work.vy
+    w = work.w
+    mass = work.mass
+    inertia = work.inertia
+    pk = work.pk
+    part = work.part
+    p_sig = part[0]
+    p_vir = part[1]
+    p_ke = part[2]
+    p_kr = part[3]
+    n = vx.shape[0]
+    for i in range(n):
+        m = mass[i]
+        vx1 = vx[i]
+        vy1 = vy[i]
+        vxn = 0.5 * (pk[8 * i + 6] + vx1)
+        vyn = 0.5 * (pk[8 * i + 7] + vy1)
+        p_sig[i] = -(m * vxn * vyn)
+        p_vir[i] = m * (vxn * vxn + vyn * vyn)
+        p_ke[i] = 0.5 * m * (vx1 * vx1 + vy1 * vy1)
+        p_kr[i] = 0.5 * inertia[i] * w[i] * w[i]
+    for i in range(n):
+        pk[8 * i + 6] = vx[i]
+        pk[8 * i + 7] = vy[i]
+    sig = lane_sum(p_sig)
+    vir = lane_sum(p_vir)
+    ke = lane_sum(p_ke)
+    kr = lane_sum(p_kr)
+    return KineticSums(sig, vir, ke, ke_old, kr, kr_old)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
