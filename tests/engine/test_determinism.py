@@ -122,3 +122,25 @@ def test_outputs_do_not_depend_on_the_compilation_target(tmp_path: Path) -> None
         for fname in ("init.h5", "comp.h5", "run.h5"):
             report += [f"{name} vs host: {line}" for line in _differences(ref / fname, d / fname)]
     assert not report, "outputs depend on the target:\n" + "\n".join(report)
+
+
+def test_fastmath_opt_in_is_close_to_the_portable_kernel(monkeypatch: pytest.MonkeyPatch) -> None:
+    """JAMSHEAR_FASTMATH=1 runs the re-associated passes: over a short sheared run they
+    agree with the portable ones to round-off (a chaotic packing amplifies the last-bit
+    differences ~e-fold per few hundred steps, so 300 steps stay far below 1e-8), and
+    the state says that its numbers depend on the CPU."""
+    from jamshear.engine.bench import make_packing
+    from jamshear.engine.simulation import FASTMATH_ENV, Oscillation, Simulation
+
+    st = make_packing(256, 0.86, 0.01, seed=2, relax_steps=2000)
+    out = {}
+    for flag in ("", "1"):
+        monkeypatch.setenv(FASTMATH_ENV, flag)
+        sim = Simulation(st)
+        trace = sim.run(300, shear=Oscillation(1e-3, 0.05))
+        out[flag] = (sim.to_state(), trace["sigma"])
+    (portable, sig_p), (fast, sig_f) = out[""], out["1"]
+    assert "kernel_fastmath" not in portable.attrs and fast.attrs["kernel_fastmath"] == 1
+    assert not np.array_equal(sig_p, sig_f)  # the fast path really ran
+    np.testing.assert_allclose(fast.position, portable.position, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(sig_f, sig_p, rtol=1e-8, atol=1e-14)

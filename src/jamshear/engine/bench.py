@@ -20,7 +20,7 @@ import time
 import numpy as np
 
 from jamshear.engine.params import ContactParams
-from jamshear.engine.simulation import Oscillation, Simulation
+from jamshear.engine.simulation import Oscillation, Simulation, fastmath_requested
 from jamshear.engine.state import State, bidisperse_diameters, box_length_for
 
 
@@ -90,6 +90,7 @@ def run_benchmark(
         "prepare_s": t_prep,
         "machine": machine_description(),
         "numba_threads": int(os.environ.get("NUMBA_NUM_THREADS", "0") or 0),
+        "kernel": "fastmath (CPU-dependent)" if fastmath_requested() else "portable",
         "passes_ns_per_particle": per_pass,
     }
 

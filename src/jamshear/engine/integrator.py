@@ -43,13 +43,13 @@ Layout of a step (chosen by measurement, see README "Run time"; the passes are i
   particle data and packs the rows for the next gather;
 * ``post_kick`` writes the dashpot velocity estimate and runs the checks.
 
-The three vectorised passes use fast-math flags (re-association, FMA contraction,
-no signed zeros; never "no NaNs"): their sums (stress, virial, energies) are taken in
-a vector order instead of the sequential one. A compiled pass is a fixed function of
-its inputs, so runs (and restarts, and runs cut into calls) stay bit-identical on a
-machine; on a machine with another vector width the last bits may differ. Measured at
-N = 4000 (README "Run time"): 55 ns per particle-step, against 101 for the fused
-scalar loop this replaced.
+Arithmetic is strict IEEE everywhere (no fast-math flags: no re-association, no FMA
+contraction), so vectorised elementwise code gives the same bits for every vector
+width; the sums (stress, virial, energies, the temperature of the stop rule) are
+taken in a fixed lane order (:func:`jamshear.engine.passes.lane_sum`) and the strain
+uses :mod:`jamshear.engine.trig`. Results are bit-identical on every x86-64 CPU
+(tests/engine/test_determinism.py), and runs, restarts and runs cut into calls are
+bit-identical to each other.
 """
 
 from __future__ import annotations
@@ -64,9 +64,11 @@ from jamshear.engine import trig
 from jamshear.engine.neighbours import build_list, carry_history, wrap_positions
 from jamshear.engine.passes import (
     contact_pass,
+    contact_pass_fast,
     gather_pairs,
     geometry_pass,
     kick_drift,
+    kick_drift_fast,
     kinetic_energies,
     kinetic_pass,
     make_pairs,
@@ -141,11 +143,14 @@ class Law(NamedTuple):
 
 class Stepping(NamedTuple):
     """Integration settings: time step, dashpot velocity estimate (0 half-step,
-    2 extrapolated) and the blow-up limit (fraction of a diameter per step)."""
+    2 extrapolated), the blow-up limit (fraction of a diameter per step) and whether
+    the opt-in fast-math passes run (results then depend on the CPU; see
+    :data:`jamshear.engine.simulation.FASTMATH_ENV`)."""
 
     dt: float
     velocity_mode: int
     max_step_displacement: float
+    fastmath: bool
 
 
 class Drive(NamedTuple):
@@ -222,6 +227,7 @@ def advance(particles, verlet, sc, law, stepping, drive, control, out, status):
     box = sc[SC_BOX]
     skin = sc[SC_SKIN]
     dt = stepping.dt
+    fast = stepping.fastmath
     shear_on = drive.shear_on
     gamma_base = drive.gamma_base
     gamma0 = drive.gamma0
@@ -261,14 +267,20 @@ def advance(particles, verlet, sc, law, stepping, drive, control, out, status):
         # forces at t_n
         gather_pairs(work.pk, pairs, shift, box)
         geometry_pass(pairs)
-        cs = contact_pass(pairs, delta, law, dt, gdot, gdot_half, control.want_energy)
+        if fast:
+            cs = contact_pass_fast(pairs, delta, law, dt, gdot, gdot_half, control.want_energy)
+        else:
+            cs = contact_pass(pairs, delta, law, dt, gdot, gdot_half, control.want_energy)
         status[ST_SLIDE_GAIN] += int(cs.n_slide_gain)
         work.fk[:] = 0.0
         scatter_pairs(pairs, work.fk)
         # kick + drift
         dgamma = gamma_np1 - gamma_n
-        kick_drift(work, dt, gdot, dgamma)
-        ks = kinetic_pass(work, ke_old, kr_old)
+        if fast:
+            ks = kick_drift_fast(work, dt, gdot, dgamma, ke_old, kr_old)
+        else:
+            kick_drift(work, dt, gdot, dgamma)
+            ks = kinetic_pass(work, ke_old, kr_old)
         ke_old = ks.ke
         kr_old = ks.ke_rot
         err, dmax2 = post_kick(work, dt)

@@ -25,6 +25,9 @@ from jamshear.engine.contact import pair_force
 
 #: Lanes of the fixed-order sums (:func:`lane_sum`).
 LANES = 8
+#: fast-math flags of the opt-in fast passes (``JAMSHEAR_FASTMATH=1``): re-association,
+#: FMA contraction, no signed zeros; never "no NaNs" (the blow-up check needs NaN).
+FAST_FLAGS = {"reassoc", "contract", "nsz"}
 
 
 class Work(NamedTuple):
@@ -33,10 +36,11 @@ class Work(NamedTuple):
     ``pk`` holds 8 numbers per particle, one 64-byte row gathered by the pair pass:
     x, y, vx and vy estimated at t_n, d w(n - 1/2) / 2, d, vx and vy at n - 1/2.
     ``fk`` holds 4 accumulators per particle: fx, fy, sum of F_t (the torque after
-    :func:`kick_drift`), unused; ``part`` (4, N) each particle's terms of the
-    :class:`KineticSums`. ``half`` is dt/2 for the extrapolated velocity estimate
-    (velocity mode 2), 0 for the half-step velocities (mode 0); ``lim2`` the squared
-    largest allowed displacement of a step.
+    :func:`kick_drift`), and its kinetic stress term; ``pk[8i+5]`` (d at the start of
+    a call, not read by the gather) receives its kinetic virial term; ``part`` (2, N)
+    the kinetic energy terms (:func:`kinetic_energies`). ``half`` is dt/2 for the
+    extrapolated velocity estimate (velocity mode 2), 0 for the half-step velocities
+    (mode 0); ``lim2`` the squared largest allowed displacement of a step.
     """
 
     x: np.ndarray
@@ -132,7 +136,7 @@ def make_work(pos, vel, angvel, disp, diam, mass, inertia, fprev, half, max_step
         lim2,
         np.empty(8 * n),
         fk,
-        np.empty((4, n)),
+        np.empty((2, n)),
         half,
     )
     pack_rows(work)
@@ -268,6 +272,47 @@ def geometry_pass(pairs):
         gxi[k] = dij[k] - r
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _law_of_pair(k, pairs, delta, law, dt, gdot, gdot_half):
+    """The contact law of pair k: writes its force, history and code, returns
+    (dx, dy, fx, fy, xi, delta used, touching, sliding with F_t v_t > 0)."""
+    g = pairs.g
+    geo = pairs.geo
+    dx = g[0, k]
+    dy = g[1, k]
+    nx = geo[0, k]
+    ny = geo[1, k]
+    xi = geo[2, k]
+    touch = xi >= 0.0
+    ws = g[6, k]
+    vt_half = -(g[4, k] + gdot_half * dy) * ny + g[5, k] * nx - ws
+    d0 = delta[k] + (dt * vt_half if pairs.code[k] == 1.0 else 0.0)
+    fx, fy, ft, dnew, pw, sliding = pair_force(
+        nx,
+        ny,
+        xi,
+        g[2, k] + gdot * dy,
+        g[3, k],
+        ws,
+        d0,
+        law.k_n,
+        law.k_t,
+        law.eta_n,
+        law.eta_t,
+        law.mu,
+        law.history,
+    )
+    tf = 1.0 if touch else 0.0
+    fx *= tf
+    fy *= tf
+    pairs.fpair[0, k] = fx
+    pairs.fpair[1, k] = fy
+    pairs.fpair[2, k] = ft * tf
+    delta[k] = dnew * tf
+    pairs.code[k] = tf * (3.0 if sliding else 1.0)
+    return dx, dy, fx, fy, xi, d0, touch, touch and sliding and pw > 0.0
+
+
 @njit(cache=True, error_model="numpy")
 def contact_pass(pairs, delta, law, dt, gdot, gdot_half, want_energy):
     """Pass 3 (vectorised, no gathers): the contact law for every listed pair.
@@ -281,63 +326,51 @@ def contact_pass(pairs, delta, law, dt, gdot, gdot_half, want_energy):
     terms go to ``pairs.part``; the counts are integers), so LLVM vectorises it
     without re-association and every vector width gives the same bits.
     """
-    g = pairs.g
-    geo = pairs.geo
-    code = pairs.code
-    fpair = pairs.fpair
     k_n = law.k_n
     k_t = law.k_t
-    eta_n = law.eta_n
-    eta_t = law.eta_t
-    mu = law.mu
-    history = law.history
-    m = delta.shape[0]
-    gdx = g[0]
-    gdy = g[1]
-    gvx = g[2]
-    gvy = g[3]
-    ghx = g[4]
-    ghy = g[5]
-    gws = g[6]
-    gnx = geo[0]
-    gny = geo[1]
-    gxi = geo[2]
-    ffx = fpair[0]
-    ffy = fpair[1]
-    fft = fpair[2]
     psig = pairs.part[0]
     pvir = pairs.part[1]
     pu = pairs.part[2]
     ncontact = 0
     nslide = 0
-    for k in range(m):
-        dx = gdx[k]
-        dy = gdy[k]
-        nx = gnx[k]
-        ny = gny[k]
-        xi = gxi[k]
-        touch = xi >= 0.0
-        ws = gws[k]
-        vt_half = -(ghx[k] + gdot_half * dy) * ny + ghy[k] * nx - ws
-        d0 = delta[k] + (dt * vt_half if code[k] == 1.0 else 0.0)
-        fx, fy, ft, dnew, pw, sliding = pair_force(
-            nx, ny, xi, gvx[k] + gdot * dy, gvy[k], ws, d0, k_n, k_t, eta_n, eta_t, mu, history
+    for k in range(delta.shape[0]):
+        dx, dy, fx, fy, xi, d0, touch, gain = _law_of_pair(
+            k, pairs, delta, law, dt, gdot, gdot_half
         )
         tf = 1.0 if touch else 0.0
-        fx *= tf
-        fy *= tf
-        ffx[k] = fx
-        ffy[k] = fy
-        fft[k] = ft * tf
-        delta[k] = dnew * tf
-        code[k] = tf * (3.0 if sliding else 1.0)
         psig[k] = -(dx * fy)
         pvir[k] = dx * fx + dy * fy
         pu[k] = tf * (0.5 * k_n * xi * xi + 0.5 * k_t * d0 * d0) if want_energy else 0.0
         ncontact += 1 if touch else 0
-        nslide += 1 if (touch and sliding and pw > 0.0) else 0
+        nslide += 1 if gain else 0
     u_el = lane_sum(pu) if want_energy else 0.0
     return ContactSums(lane_sum(psig), lane_sum(pvir), u_el, float(ncontact), float(nslide))
+
+
+@njit(cache=True, error_model="numpy", fastmath=FAST_FLAGS)
+def contact_pass_fast(pairs, delta, law, dt, gdot, gdot_half, want_energy):
+    """:func:`contact_pass` with fast-math sums (opt-in, results depend on the CPU):
+    the sums are re-associated into vector registers of the target's width and
+    multiplies and adds may be fused."""
+    k_n = law.k_n
+    k_t = law.k_t
+    sig_c = 0.0
+    pvir = 0.0
+    u_el = 0.0
+    ncontact = 0
+    nslide = 0
+    for k in range(delta.shape[0]):
+        dx, dy, fx, fy, xi, d0, touch, gain = _law_of_pair(
+            k, pairs, delta, law, dt, gdot, gdot_half
+        )
+        tf = 1.0 if touch else 0.0
+        sig_c -= dx * fy
+        pvir += dx * fx + dy * fy
+        if want_energy:
+            u_el += tf * (0.5 * k_n * xi * xi + 0.5 * k_t * d0 * d0)
+        ncontact += 1 if touch else 0
+        nslide += 1 if gain else 0
+    return ContactSums(sig_c, pvir, u_el, float(ncontact), float(nslide))
 
 
 @njit(cache=True, error_model="numpy")
@@ -367,71 +400,99 @@ def scatter_pairs(pairs, fk):
         fk[j + 2] += ft
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _kick_one(i, work, dt, gdot, dgamma):
+    """Kick + drift of particle i (SLLOD leapfrog); packs its row (all but the
+    velocity estimate) and turns its F_t sum into the torque. Returns (vx, vy, w) at
+    n - 1/2 and n + 1/2 and p_x(n), p_y(n) / m (means of the half steps)."""
+    a = 4 * i
+    fk = work.fk
+    vx0 = work.vx[i]
+    vy0 = work.vy[i]
+    w0 = work.w[i]
+    ax = fk[a] * work.inv_m[i]
+    ay = fk[a + 1] * work.inv_m[i]
+    tq = -work.rad[i] * fk[a + 2]
+    fk[a + 2] = tq
+    vy1 = vy0 + dt * ay
+    vyn = 0.5 * (vy0 + vy1)
+    vx1 = vx0 + dt * (ax - gdot * vyn)
+    vxn = 0.5 * (vx0 + vx1)
+    w1 = w0 + dt * tq * work.inv_i[i]
+    work.vx[i] = vx1
+    work.vy[i] = vy1
+    work.w[i] = w1
+    ddx = dt * vx1
+    ddy = dt * vy1
+    x1 = work.x[i] + ddx + dgamma * (work.y[i] + 0.5 * ddy)
+    y1 = work.y[i] + ddy
+    work.x[i] = x1
+    work.y[i] = y1
+    work.dispx[i] += ddx
+    work.dispy[i] += ddy
+    b = 8 * i
+    pk = work.pk
+    pk[b] = x1
+    pk[b + 1] = y1
+    pk[b + 4] = work.rad[i] * w1
+    pk[b + 6] = vx1
+    pk[b + 7] = vy1
+    return vx0, vy0, w0, vx1, vy1, w1, vxn, vyn
+
+
 @njit(cache=True, error_model="numpy")
 def kick_drift(work, dt, gdot, dgamma):
-    """Kick + drift of every particle (SLLOD leapfrog), packing the positions and
-    d w / 2 of the next step's rows (the half-step velocities follow in
-    :func:`kinetic_pass`, the velocity estimate in :func:`post_kick`).
+    """Kick + drift of every particle (SLLOD leapfrog), packing the next step's rows
+    (all but the velocity estimate, see :func:`post_kick`).
 
     Turns the F_t sums of :func:`scatter_pairs` into torques (fk[4i+2] becomes the
-    torque). Elementwise, no reduction: LLVM vectorises it in strict arithmetic.
+    torque) and leaves each particle's kinetic stress and virial terms at t_n in the
+    free slots fk[4i+3] and pk[8i+5] for :func:`kinetic_pass`. Elementwise, no
+    reduction (no new arrays either, which would stop LLVM from vectorising it):
+    strict arithmetic, the same bits for every vector width.
     """
-    x = work.x
-    y = work.y
-    vx = work.vx
-    vy = work.vy
-    w = work.w
-    dispx = work.dispx
-    dispy = work.dispy
-    fk = work.fk
-    inv_m = work.inv_m
-    inv_i = work.inv_i
-    rad = work.rad
-    pk = work.pk
-    n = x.shape[0]
-    for i in range(n):
-        a = 4 * i
-        vx0 = vx[i]
-        vy0 = vy[i]
-        ax = fk[a] * inv_m[i]
-        ay = fk[a + 1] * inv_m[i]
-        tq = -rad[i] * fk[a + 2]
-        fk[a + 2] = tq
-        vy1 = vy0 + dt * ay
-        vyn = 0.5 * (vy0 + vy1)
-        vx1 = vx0 + dt * (ax - gdot * vyn)
-        w1 = w[i] + dt * tq * inv_i[i]
-        vx[i] = vx1
-        vy[i] = vy1
-        w[i] = w1
-        ddx = dt * vx1
-        ddy = dt * vy1
-        x1 = x[i] + ddx + dgamma * (y[i] + 0.5 * ddy)
-        y1 = y[i] + ddy
-        x[i] = x1
-        y[i] = y1
-        dispx[i] += ddx
-        dispy[i] += ddy
-        b = 8 * i
-        pk[b] = x1
-        pk[b + 1] = y1
-        pk[b + 4] = rad[i] * w1
+    mass = work.mass
+    for i in range(mass.shape[0]):
+        m = mass[i]
+        _, _, _, _, _, _, vxn, vyn = _kick_one(i, work, dt, gdot, dgamma)
+        work.fk[4 * i + 3] = -(m * vxn * vyn)
+        work.pk[8 * i + 5] = m * (vxn * vxn + vyn * vyn)
+
+
+@njit(cache=True, error_model="numpy", fastmath=FAST_FLAGS)
+def kick_drift_fast(work, dt, gdot, dgamma, ke_old, kr_old):
+    """:func:`kick_drift` + :func:`kinetic_pass` with fast-math sums (opt-in, results
+    depend on the CPU). Returns the :class:`KineticSums`."""
+    mass = work.mass
+    inertia = work.inertia
+    sig_k = 0.0
+    pkin = 0.0
+    ke = 0.0
+    kr = 0.0
+    for i in range(mass.shape[0]):
+        m = mass[i]
+        _, _, _, vx1, vy1, w1, vxn, vyn = _kick_one(i, work, dt, gdot, dgamma)
+        sig_k -= m * vxn * vyn
+        pkin += m * (vxn * vxn + vyn * vyn)
+        ke += 0.5 * m * (vx1 * vx1 + vy1 * vy1)
+        kr += 0.5 * inertia[i] * w1 * w1
+    return KineticSums(sig_k, pkin, ke, ke_old, kr, kr_old)
 
 
 @njit(cache=True, error_model="numpy")
 def kinetic_energies(work):
-    """(KE, KE_rot) of the current half-step velocities, summed by :func:`lane_sum`.
-
-    The same terms in the same order as the new-velocity sums of :func:`kinetic_pass`,
-    so that the energies at n - 1/2 of a call's first step are bit-identical to those
-    the previous step computed (a run cut into calls is one run)."""
+    """(KE, KE_rot) of the current half-step velocities: terms computed elementwise
+    into ``work.part``, summed by :func:`lane_sum`. :func:`kinetic_pass` calls it after
+    every kick, :func:`jamshear.engine.integrator.advance` once at the start of a call,
+    so the energies at n - 1/2 of a call's first step are bit-identical to those the
+    previous step computed (a run cut into calls is one run)."""
     vx = work.vx
     vy = work.vy
     w = work.w
     mass = work.mass
     inertia = work.inertia
-    p_ke = work.part[2]
-    p_kr = work.part[3]
+    p_ke = work.part[0]
+    p_kr = work.part[1]
     for i in range(vx.shape[0]):
         p_ke[i] = 0.5 * mass[i] * (vx[i] * vx[i] + vy[i] * vy[i])
         p_kr[i] = 0.5 * inertia[i] * w[i] * w[i]
@@ -442,45 +503,14 @@ def kinetic_energies(work):
 
 @njit(cache=True, error_model="numpy")
 def kinetic_pass(work, ke_old, kr_old):
-    """After the kick: the kinetic sums (:class:`KineticSums`) in a fixed order, and
-    the half-step velocities of the packed rows.
-
-    The old half-step velocities are still in the rows (``pk[8i+6]``, ``pk[8i+7]``),
-    so p_y(n) = (p_y(n - 1/2) + p_y(n + 1/2)) / 2 is formed exactly as in the kick.
-    ``ke_old``/``kr_old`` are the energies at n - 1/2 (the previous step's KE, KE_rot,
-    or :func:`kinetic_energies` at the start of a call). The terms are computed
-    elementwise into ``work.part`` and summed by :func:`lane_sum`: the result does not
-    depend on the vector width.
-    """
-    vx = work.vx
-    vy = work.vy
-    w = work.w
-    mass = work.mass
-    inertia = work.inertia
-    pk = work.pk
-    part = work.part
-    p_sig = part[0]
-    p_vir = part[1]
-    p_ke = part[2]
-    p_kr = part[3]
-    n = vx.shape[0]
-    for i in range(n):
-        m = mass[i]
-        vx1 = vx[i]
-        vy1 = vy[i]
-        vxn = 0.5 * (pk[8 * i + 6] + vx1)
-        vyn = 0.5 * (pk[8 * i + 7] + vy1)
-        p_sig[i] = -(m * vxn * vyn)
-        p_vir[i] = m * (vxn * vxn + vyn * vyn)
-        p_ke[i] = 0.5 * m * (vx1 * vx1 + vy1 * vy1)
-        p_kr[i] = 0.5 * inertia[i] * w[i] * w[i]
-    for i in range(n):
-        pk[8 * i + 6] = vx[i]
-        pk[8 * i + 7] = vy[i]
-    sig = lane_sum(p_sig)
-    vir = lane_sum(p_vir)
-    ke = lane_sum(p_ke)
-    kr = lane_sum(p_kr)
+    """After the kick: the :class:`KineticSums`, each in the fixed order of
+    :func:`lane_sum` -- the stress and virial terms that :func:`kick_drift` left in
+    the rows, the energies at n + 1/2 from :func:`kinetic_energies`; ``ke_old`` and
+    ``kr_old`` are those at n - 1/2 (the previous step's, or :func:`kinetic_energies`
+    at the start of a call: the same function of the same velocities)."""
+    sig = lane_sum(work.fk[3::4])
+    vir = lane_sum(work.pk[5::8])
+    ke, kr = kinetic_energies(work)
     return KineticSums(sig, vir, ke, ke_old, kr, kr_old)
 
 

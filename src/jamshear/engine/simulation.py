@@ -14,6 +14,7 @@ split into several :meth:`Simulation.run` calls is bit-identical to one call.
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -31,6 +32,18 @@ from jamshear.engine.state import Neighbours, State
 from jamshear.errors import BlowUpError, JamshearError
 
 DEFAULT_SKIN = 0.25
+
+#: Environment variable that opts in to the fast-math kernel passes: ``1`` = the sums
+#: over pairs and particles are re-associated for the CPU's vector width and
+#: multiplies and adds may be fused, about 20 % faster at N = 4000, but the results
+#: then depend on the CPU (and differ from the default, portable ones in the last
+#: bits, which a chaotic packing turns into different packings). Default: unset.
+FASTMATH_ENV = "JAMSHEAR_FASTMATH"
+
+
+def fastmath_requested() -> bool:
+    """True if ``JAMSHEAR_FASTMATH=1`` (any other value: the portable default)."""
+    return os.environ.get(FASTMATH_ENV, "") == "1"
 
 
 @dataclass(frozen=True)
@@ -140,7 +153,9 @@ class Simulation:
         law = K.Law(
             float(p.k_n), float(p.k_t), float(p.eta_n), float(p.eta_t), float(p.mu), p.history_code
         )
-        stepping = K.Stepping(self.dt, self.velocity_mode, self.max_step_displacement)
+        stepping = K.Stepping(
+            self.dt, self.velocity_mode, self.max_step_displacement, fastmath_requested()
+        )
         return particles, verlet, law, stepping
 
     @property
@@ -228,6 +243,8 @@ class Simulation:
         else:
             on, g_base, g0, w, s0 = False, 0.0, 0.0, 0.0, 0
         particles, verlet, law, stepping = self.kernel_bundles()
+        if stepping.fastmath:  # saved states say that their numbers depend on the CPU
+            self.attrs["kernel_fastmath"] = 1
         drive = K.Drive(on, float(g_base), float(g0), float(w), int(s0))
         control = K.Control(
             self.step, int(nsteps), int(relax_min_steps), float(T_th), bool(want_energy)
