@@ -16,6 +16,7 @@ split into several :meth:`Simulation.run` calls is bit-identical to one call.
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -33,6 +34,18 @@ from jamshear.engine.state import Neighbours, State
 from jamshear.errors import BlowUpError, JamshearError
 
 DEFAULT_SKIN = 0.25
+
+#: Environment variable that opts in to the fast-math kernel passes: ``1`` = the sums
+#: over pairs and particles are re-associated for the CPU's vector width and
+#: multiplies and adds may be fused, about 20 % faster at N = 4000, but the results
+#: then depend on the CPU (and differ from the default, portable ones in the last
+#: bits, which a chaotic packing turns into different packings). Default: unset.
+FASTMATH_ENV = "JAMSHEAR_FASTMATH"
+
+
+def fastmath_requested() -> bool:
+    """True if ``JAMSHEAR_FASTMATH=1`` (any other value: the portable default)."""
+    return os.environ.get(FASTMATH_ENV, "") == "1"
 
 
 @dataclass(frozen=True)
@@ -121,20 +134,31 @@ class Simulation:
                 keep = nb.in_contact.astype(bool)
                 contacts = (nb.pairs[keep], nb.tangential_displacement[keep])
             self.rebuild(contacts)
-        self._cp = self._contact_array()
 
     # ------------------------------------------------------------------ internals
-    def _contact_array(self) -> np.ndarray:
+    def kernel_bundles(self) -> tuple[K.Particles, K.Verlet, K.Law, K.Stepping]:
+        """The simulation's arrays and settings as the kernel takes them (the arrays
+        themselves, not copies: :func:`jamshear.engine.integrator.advance` updates them)."""
         p = self.params
-        cp = np.zeros(K.CP_SIZE)
-        cp[K.CP_KN] = p.k_n
-        cp[K.CP_KT] = p.k_t
-        cp[K.CP_ETAN] = p.eta_n
-        cp[K.CP_ETAT] = p.eta_t
-        cp[K.CP_MU] = p.mu
-        cp[K.CP_DT] = self.dt
-        cp[K.CP_MAXDISP] = self.max_step_displacement
-        return cp
+        particles = K.Particles(
+            self.pos,
+            self.vel,
+            self.angvel,
+            self.diam,
+            self.mass,
+            self.inertia,
+            self.fprev,
+            self.tprev,
+            self.disp,
+        )
+        verlet = K.Verlet(self.start, self.nbr_j, self.kx, self.ky, self.delta, self.inc)
+        law = K.Law(
+            float(p.k_n), float(p.k_t), float(p.eta_n), float(p.eta_t), float(p.mu), p.history_code
+        )
+        stepping = K.Stepping(
+            self.dt, self.velocity_mode, self.max_step_displacement, fastmath_requested()
+        )
+        return particles, verlet, law, stepping
 
     @property
     def n(self) -> int:
@@ -184,7 +208,6 @@ class Simulation:
     def set_mu(self, mu: float) -> None:
         """Change the friction coefficient (keeps the tangential history)."""
         self.params = self.params.replace(mu=float(mu))
-        self._cp = self._contact_array()
 
     def reset_history(self) -> None:
         self.delta[:] = 0.0
@@ -221,39 +244,14 @@ class Simulation:
                 raise JamshearError("Oscillation.step0 and gamma_base must be set (use run())")
         else:
             on, g_base, g0, w, s0 = False, 0.0, 0.0, 0.0, 0
-        res = K.advance(
-            self.pos,
-            self.vel,
-            self.angvel,
-            self.diam,
-            self.mass,
-            self.inertia,
-            self.fprev,
-            self.tprev,
-            self.disp,
-            self.start,
-            self.nbr_j,
-            self.kx,
-            self.ky,
-            self.delta,
-            self.inc,
-            self.sc,
-            self._cp,
-            self.params.history_code,
-            self.velocity_mode,
-            self.step,
-            nsteps,
-            on,
-            float(g_base),
-            float(g0),
-            float(w),
-            int(s0),
-            int(relax_min_steps),
-            float(T_th),
-            bool(want_energy),
-            out,
-            status,
+        particles, verlet, law, stepping = self.kernel_bundles()
+        if stepping.fastmath:  # saved states say that their numbers depend on the CPU
+            self.attrs["kernel_fastmath"] = 1
+        drive = K.Drive(on, float(g_base), float(g0), float(w), int(s0))
+        control = K.Control(
+            self.step, int(nsteps), int(relax_min_steps), float(T_th), bool(want_energy)
         )
+        res = K.advance(particles, verlet, self.sc, law, stepping, drive, control, out, status)
         self.start, self.nbr_j, self.kx, self.ky, self.delta, self.inc = res
         done = int(status[K.ST_STEPS])
         self.step += done
