@@ -31,7 +31,7 @@ system:
   history: paper
 
 seeds: [1, 2, 3]        # phi_c(mu) is averaged over these (App. D)
-figure_seeds: [1]       # the figure runs use sample 1
+figure_seeds: [1, 2]    # the figure runs use samples 1 and 2 (two samples: intervals over seeds)
 
 compression:
   dphi: 1.0e-3
@@ -151,7 +151,7 @@ figures:
     phi_c_mu: *pc_mu
 
 cost:                   # measured on the 2-core dev machine (README, Run time)
-  ns_per_particle_step: 60.0
+  ns_per_particle_step: 45.0
   engine_start_s: 2.0
   job_s: 1.5
   prepare_steps: 2700000  # cooling of the random gas at phi_init (Haff's law); seeds

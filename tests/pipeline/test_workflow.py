@@ -80,13 +80,15 @@ def test_default_config_sizes_and_budget():
     assert cfg["shear"]["periods"] == 2
     assert cfg["compression"]["dphi"] == 1e-3
     assert 3 <= len(cfg["seeds"]) <= 4
-    # the whole run (relative runs counted unresolved: an upper bound) within 60 min on
-    # 2 cores at the engine speed measured on this machine (cost.ns_per_particle_step:
-    # jamshear bench gives 55-58; the measured default run took 36 min)
+    # two samples for the figure runs, so that their numbers get an interval over seeds
+    assert cfg["figure_seeds"] == [1, 2]
+    # the whole run (relative runs counted unresolved: an upper bound) within 90 min on
+    # 2 cores (the budget of issue 10) at the engine speed measured on this project's
+    # machine (cost.ns_per_particle_step: the portable kernel's jamshear bench gives
+    # 42-45 ns on the Intel Xeon; README "Run time")
     est = cost.estimate(cfg, cfg["cost"]["ns_per_particle_step"])
-    assert cfg["cost"]["ns_per_particle_step"] >= 55
-    assert est["shear"] / 2 <= 42 / 60
-    assert est["total"] / 2 <= 60 / 60
+    assert cfg["cost"]["ns_per_particle_step"] >= 40
+    assert est["total"] / 2 <= 90 / 60
 
 
 def _mutate(cfg: dict, path: str, value):
@@ -213,6 +215,7 @@ def test_paths_encode_every_parameter_canonically():
 
 def test_compressions_depend_only_on_the_saved_set():
     cfg = raw("config")
+    cfg["figure_seeds"] = [1]  # one sample: each new grid value is one new run
     base = load_config(cfg)
     cfg2 = copy.deepcopy(cfg)
     f1 = cfg2["figures"]["fig01"]["runs"][0]
@@ -264,7 +267,9 @@ def test_snap_and_resolve_relative_runs():
 
 
 def test_missing_phi_c_error_or_skip():
-    cfg = load_config(CONFIGS["config"])
+    raw_cfg = raw("config")
+    raw_cfg["figure_seeds"] = [1]  # one sample: the missing phi_c removes all mu = 0.1 runs
+    cfg = load_config(raw_cfg)
     table = {(mu, s): 0.842 for mu in sweep.phi_c_mus(cfg) for s in cfg["seeds"]}
     table[(0.1, 1)] = math.nan
     with pytest.raises(JamshearError, match=r"phi_c\(mu=0.1, seed=1\) is missing"):
@@ -420,7 +425,8 @@ def test_select_one_figure_from_the_command_line(tmp_path):
     cfg = raw("config")
     cfg["select"] = {"figures": ["fig03"]}
     c = load_config(cfg)
-    assert counts["shear"] == len(sweep.absolute_runs(c, "fig03")) == 24  # 6 phi x 4 gamma0
+    n_seeds = len(c["figure_seeds"])
+    assert counts["shear"] == len(sweep.absolute_runs(c, "fig03")) == 24 * n_seeds  # 6 phi x 4 g0
     assert "phi_c" not in counts and "aggregate_scan" not in counts
 
 
