@@ -1,0 +1,91 @@
+"""The ``jamshear`` command line.
+
+Engine:   prepare, compress, shear, run, moduli, bench       (:mod:`.engine_commands`)
+Pipeline: aggregate, phi-c, analyze, figures, captions, report, estimate, fingerprint
+          (:mod:`.pipeline_commands`); the parser in :mod:`.parser`, the argument
+          types and checks in :mod:`.args`
+
+Every subcommand validates its arguments before any work, writes outputs atomically,
+and reports a bad input as one line ``jamshear <cmd>: error: <message>`` with exit
+status 2 (a SIGTERM-interrupted shear run exits with 143 after writing its restart).
+Heavy modules (numba kernels, xarray, matplotlib) are imported lazily per subcommand.
+"""
+
+from __future__ import annotations
+
+import sys
+
+from jamshear.cli.args import EXIT_PREEMPTED, EXIT_USAGE
+from jamshear.cli.engine_commands import (
+    cmd_bench,
+    cmd_compress,
+    cmd_moduli,
+    cmd_prepare,
+    cmd_run,
+    cmd_shear,
+)
+from jamshear.cli.parser import build_parser
+from jamshear.cli.pipeline_commands import (
+    cmd_aggregate,
+    cmd_analyze,
+    cmd_captions,
+    cmd_estimate,
+    cmd_figures,
+    cmd_fingerprint,
+    cmd_phi_c,
+    cmd_report,
+)
+from jamshear.errors import JamshearError, Preempted
+
+__all__ = ["COMMANDS", "EXIT_PREEMPTED", "EXIT_USAGE", "build_parser", "main"]
+
+COMMANDS = {
+    "prepare": cmd_prepare,
+    "compress": cmd_compress,
+    "shear": cmd_shear,
+    "run": cmd_run,
+    "moduli": cmd_moduli,
+    "bench": cmd_bench,
+    "aggregate": cmd_aggregate,
+    "phi-c": cmd_phi_c,
+    "analyze": cmd_analyze,
+    "figures": cmd_figures,
+    "captions": cmd_captions,
+    "report": cmd_report,
+    "estimate": cmd_estimate,
+    "fingerprint": cmd_fingerprint,
+}
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = build_parser()
+    a = ap.parse_args(argv)
+
+    try:
+        COMMANDS[a.cmd](a)
+    except Preempted as exc:
+        print(f"jamshear {a.cmd}: {exc}", file=sys.stderr)
+        return EXIT_PREEMPTED
+    except JamshearError as exc:
+        print(f"jamshear {a.cmd}: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print(f"jamshear {a.cmd}: interrupted", file=sys.stderr)
+        return 130
+    except SystemError as exc:  # Ctrl-C during a numba kernel call arrives wrapped
+        if not _caused_by_interrupt(exc):
+            raise
+        print(f"jamshear {a.cmd}: interrupted", file=sys.stderr)
+        return 130
+    return 0
+
+
+def _caused_by_interrupt(exc: BaseException | None) -> bool:
+    """Whether a KeyboardInterrupt is in the chain of causes of ``exc``."""
+    for _ in range(32):  # chains are short; a bound guards against cycles
+        if exc is None:
+            return False
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        exc = exc.__cause__ or exc.__context__
+    return False

@@ -1,0 +1,262 @@
+"""Engine subcommands: prepare, compress, shear, run, moduli, bench.
+
+Heavy modules (numba kernels) are imported lazily inside each command.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+from jamshear import __version__
+from jamshear.cli.args import CONTACT_OPTIONS, as_options, check_out
+from jamshear.errors import JamshearError
+
+
+def cmd_prepare(a: argparse.Namespace) -> None:
+    from jamshear.engine import io
+    from jamshear.engine.params import ContactParams
+    from jamshear.engine.protocols import RelaxationError, prepare
+
+    out = check_out(a.out)
+    try:
+        with as_options("n", "seed", "dt", "T_th", *CONTACT_OPTIONS, phi_init="--phi"):
+            params = ContactParams(a.k_n, a.k_t, a.eta_n, a.eta_t, a.mu, a.history)
+            st, info = prepare(
+                a.n,
+                a.phi,
+                a.seed,
+                params,
+                dt=a.dt,
+                T_th=a.T_th,
+                relax_min_steps=a.relax_min_steps,
+                max_steps=a.max_steps,
+                quiet=a.quiet,
+            )
+    except RelaxationError as e:
+        raise JamshearError(
+            f"{e.label}: T = {e.T:.3g} still above --T-th {e.T_th:g} after {e.steps} steps; "
+            "raise --max-steps or --T-th"
+        ) from None
+    io.save_state(
+        out,
+        st,
+        attrs={
+            "T_th": a.T_th,
+            "relax_steps": int(info["relax_steps"]),
+            "T_final": info["T_final"],
+            "protocol": "prepare",
+        },
+    )
+
+
+def cmd_compress(a: argparse.Namespace) -> None:
+    from jamshear.engine import io
+    from jamshear.engine.protocols import compress, parse_save_range
+
+    out = check_out(a.out)
+    save = []
+    if a.save_phi:
+        try:
+            save += [float(x) for x in a.save_phi.split(",") if x.strip()]
+        except ValueError:
+            raise JamshearError(
+                f"--save-phi {a.save_phi!r} is not allowed: expected comma-separated numbers"
+            ) from None
+    with as_options("save_range", "mu", "phi_stop", "dphi", "T_th"):
+        if a.save_range:
+            save += parse_save_range(a.save_range)
+        st = io.load_state(a.inp)
+        compress(
+            st,
+            out,
+            a.mu,
+            a.phi_stop,
+            a.dphi,
+            a.T_th,
+            save,
+            a.relax_min_steps,
+            a.max_relax_steps,
+            attrs={"source": str(a.inp)},
+            quiet=a.quiet,
+        )
+
+
+def _load_for_run(a: argparse.Namespace):
+    from jamshear.engine import io
+
+    kind = io.file_kind(a.inp)
+    if kind == "compression" and a.phi is None:
+        saved = io.list_states(a.inp)
+        raise JamshearError(
+            f"--in {a.inp} is a compression file: give --phi (saved: "
+            f"{', '.join(str(x) for x in saved[:8])}{' ...' if len(saved) > 8 else ''})"
+        )
+    return io.load_state(a.inp, phi=a.phi)
+
+
+def cmd_shear(a: argparse.Namespace) -> None:
+    from jamshear.engine.protocols import install_sigterm_handler, shear
+    from jamshear.naming import canon
+
+    out = check_out(a.out)
+    st = _load_for_run(a)
+    if a.mu is not None and canon(a.mu) != canon(st.params.mu):
+        raise JamshearError(
+            f"--mu {a.mu:g} does not match the state's mu = {st.params.mu:g} "
+            f"({a.inp}); friction is set at compression"
+        )
+    if a.seed is not None and a.seed != st.seed:
+        raise JamshearError(f"--seed {a.seed} does not match the state's seed = {st.seed}")
+    if a.measure_period is not None and a.measure_period > a.periods:
+        raise JamshearError(
+            f"--measure-period {a.measure_period} is not allowed: must be in "
+            f"1..{a.periods} (--periods)"
+        )
+    restart_every = a.restart_every
+    if restart_every is None and not a.no_restart:
+        # about 10 minutes of work at ~60 ns per particle-step (README, Run time)
+        restart_every = max(1000, int(600.0 / (60e-9 * st.n)))
+    if a.no_restart:
+        restart_every = None
+    install_sigterm_handler()
+    shear_options = ("gamma0", "omega", "periods", "measure_period", "samples_per_period")
+    with as_options(*shear_options, "T_start"):
+        res = shear(
+            st,
+            out,
+            a.gamma0,
+            a.omega,
+            a.periods,
+            a.measure_period,
+            a.samples_per_period,
+            a.T_start,
+            T_start_max_steps=a.T_start_max_steps,
+            restart_every=restart_every,
+            attrs={"source": str(a.inp)},
+            quiet=a.quiet,
+        )
+    if not a.quiet:
+        print(
+            f"G_storage = {res['G_storage']:.6g} +- {res['G_storage_noise']:.2g}, "
+            f"G_loss = {res['G_loss']:.6g} +- {res['G_loss_noise']:.2g}",
+            file=sys.stderr,
+        )
+
+
+def cmd_run(a: argparse.Namespace) -> None:
+    from jamshear.engine import io
+    from jamshear.engine.protocols import run_steps
+
+    if (a.gamma0 is None) != (a.omega is None):
+        raise JamshearError("--gamma0 and --omega go together: give both or neither")
+    out = check_out(a.out)
+    st = _load_for_run(a)
+    with as_options("steps", "gamma0", "omega"):
+        new = run_steps(st, a.steps, a.gamma0, a.omega, quiet=a.quiet)
+    io.save_state(out, new, attrs={"source": str(a.inp), "protocol": "run"})
+
+
+def cmd_moduli(a: argparse.Namespace) -> None:
+    from jamshear.engine import io
+    from jamshear.provenance import atomic_path
+
+    run = io.read_run(a.inp)
+    mod = run["moduli"]
+    attrs = run["attrs"]
+    periods = [int(p) for p in mod["period"]]
+    if a.period is not None and a.period not in periods:
+        raise JamshearError(
+            f"--period {a.period} is not allowed: the run has periods 1..{len(periods)}"
+        )
+    rows = []
+    for i, p in enumerate(periods):
+        if a.period is not None and p != a.period:
+            continue
+        rows.append(
+            {
+                "period": p,
+                **{
+                    k: float(mod[k][i])
+                    for k in ("G_storage", "G_loss", "G_storage_noise", "G_loss_noise")
+                },
+            }
+        )
+    keys = (
+        "phi",
+        "mu",
+        "gamma0",
+        "omega",
+        "seed",
+        "n",
+        "measure_period",
+        "G_storage",
+        "G_loss",
+        "G_storage_noise",
+        "G_loss_noise",
+        "pressure",
+        "Z",
+        "n_slide_gain",
+    )
+    summary = {k: attrs[k] for k in keys if k in attrs}
+    doc = {"run": str(a.inp), **summary, "periods": rows}
+    if a.out is None:
+        print(f"{'period':>6} {'G_storage':>14} {'noise':>10} {'G_loss':>14} {'noise':>10}")
+        for r in rows:
+            print(
+                f"{r['period']:>6} {r['G_storage']:>14.6g} {r['G_storage_noise']:>10.2g} "
+                f"{r['G_loss']:>14.6g} {r['G_loss_noise']:>10.2g}"
+            )
+        return
+    out = check_out(a.out)
+    with atomic_path(out) as tmp:
+        if out.suffix == ".csv":
+            cols = ["period", "G_storage", "G_storage_noise", "G_loss", "G_loss_noise"]
+            lines = [",".join(cols)] + [",".join(repr(r[c]) for c in cols) for r in rows]
+            tmp.write_text("\n".join(lines) + "\n")
+        elif out.suffix == ".json":
+            tmp.write_text(
+                json.dumps(_finite(doc), indent=1, default=_json_default, allow_nan=False)
+            )
+        else:
+            raise JamshearError(f"--out {a.out}: unknown format, use .json or .csv")
+
+
+def _finite(o: object) -> object:
+    """NaN/inf -> None (JSON null), recursively: e.g. Z of a packing that is all rattlers."""
+    if isinstance(o, float) and not math.isfinite(o):
+        return None
+    if isinstance(o, dict):
+        return {k: _finite(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [_finite(v) for v in o]
+    return o
+
+
+def _json_default(o: object) -> object:
+    import numpy as np
+
+    if isinstance(o, np.integer):
+        return int(o)
+    if isinstance(o, np.floating):
+        return None if not np.isfinite(o) else float(o)
+    return str(o)
+
+
+def cmd_bench(a: argparse.Namespace) -> None:
+    from jamshear.engine.bench import run_benchmark
+
+    r = run_benchmark(a.n, a.phi, a.mu, a.steps, a.repeats)
+    if a.json:
+        print(json.dumps(r))
+        return
+    print(
+        f"jamshear {__version__} bench: {r['ns_per_particle_step']:.1f} ns/particle-step "
+        f"(N={r['n']}, phi={r['phi']}, mu={r['mu']}, {r['steps']} shear steps, stress every "
+        f"step, best of {a.repeats}, 1 thread, {r['machine']}; {r['pairs_in_list'] / r['n']:.2f} "
+        f"list pairs and {r['contacts'] / r['n']:.2f} contacts per particle)"
+    )
+    parts = ", ".join(f"{k} {v:.1f}" for k, v in r["passes_ns_per_particle"].items())
+    print(f"  per pass, ns/particle (timed separately): {parts}")

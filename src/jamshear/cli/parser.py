@@ -1,0 +1,198 @@
+"""The argument parser of the ``jamshear`` command (every subcommand and option)."""
+
+from __future__ import annotations
+
+import argparse
+
+from jamshear import __version__
+from jamshear.cli.args import (
+    NONNEG,
+    PHI,
+    POS,
+    Parser,
+    add_contact_args,
+    existing_dir,
+    existing_file,
+    float_type,
+    int_type,
+)
+
+#: the command's one-line description (``jamshear --help``)
+DESCRIPTION = "The ``jamshear`` command line."
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = Parser(prog="jamshear", description=DESCRIPTION)
+    ap.add_argument("--version", action="version", version=f"jamshear {__version__}")
+    sub = ap.add_subparsers(
+        dest="cmd",
+        required=True,
+        parser_class=Parser,
+        metavar="{prepare,compress,shear,run,moduli,bench,aggregate,phi-c,"
+        "analyze,figures,captions,report,estimate,fingerprint}",
+    )
+
+    p = sub.add_parser("prepare", help="random packing at phi_init, relaxed to T < T_th")
+    p.add_argument("--n", type=int_type("n", 2, even=True), required=True, help="even N >= 2")
+    p.add_argument("--phi", type=PHI, default=0.75, help="initial packing fraction (0.75)")
+    p.add_argument("--seed", type=int_type("seed", 0), required=True, help="integer seed >= 0")
+    p.add_argument("--dt", type=float_type("dt", 0.0, 1.0), default=0.05, help="time step (0.05)")
+    p.add_argument("--T-th", type=POS, default=1e-8, help="relaxation threshold (1e-8)")
+    p.add_argument("--relax-min-steps", type=int_type("steps", 1), default=100)
+    p.add_argument("--max-steps", type=int_type("steps", 1), default=20_000_000)
+    add_contact_args(p)
+    p.add_argument("--out", required=True, help="state file to write")
+    p.add_argument("--quiet", action="store_true")
+
+    p = sub.add_parser("compress", help="compress in steps of dphi, saving states")
+    p.add_argument("--in", dest="inp", type=existing_file, required=True, help="state file")
+    p.add_argument("--mu", type=NONNEG, required=True, help="friction coefficient mu >= 0")
+    p.add_argument("--phi-stop", type=PHI, required=True, help="final packing fraction")
+    p.add_argument("--dphi", type=POS, required=True, help="compression increment")
+    p.add_argument("--T-th", type=POS, default=1e-8, help="relaxation threshold (1e-8)")
+    p.add_argument("--save-phi", default="", help="comma-separated phi values to save")
+    p.add_argument("--save-range", default=None, help="START:STOP:STEP phi values to save")
+    p.add_argument("--relax-min-steps", type=int_type("steps", 1), default=100)
+    p.add_argument("--max-relax-steps", type=int_type("steps", 1), default=2_000_000)
+    p.add_argument("--out", required=True, help="compression file to write")
+    p.add_argument("--quiet", action="store_true")
+
+    p = sub.add_parser("shear", help="oscillatory shear gamma0 (1 - cos wt); writes a run file")
+    p.add_argument(
+        "--in",
+        dest="inp",
+        type=existing_file,
+        required=True,
+        help="compression file (with --phi) or state file",
+    )
+    p.add_argument("--phi", type=PHI, default=None, help="which saved state of a compression file")
+    p.add_argument("--gamma0", type=POS, required=True, help="strain amplitude > 0")
+    p.add_argument("--omega", type=POS, required=True, help="angular frequency > 0")
+    p.add_argument("--periods", type=int_type("periods", 1), default=2)
+    p.add_argument(
+        "--measure-period",
+        type=int_type("period", 1),
+        default=None,
+        help="which period is reported (default: the last)",
+    )
+    p.add_argument("--samples-per-period", type=int_type("samples", 4), default=500)
+    p.add_argument(
+        "--T-start",
+        type=POS,
+        default=None,
+        help="relax further to T < T_start before shearing (quieter start)",
+    )
+    p.add_argument(
+        "--T-start-max-steps",
+        type=int_type("steps", 1),
+        default=200_000,
+        help="at most this many relaxation steps for --T-start (200000)",
+    )
+    p.add_argument("--mu", type=NONNEG, default=None, help="must match the state's mu if given")
+    p.add_argument(
+        "--seed",
+        type=int_type("seed", 0),
+        default=None,
+        help="must match the state's seed if given",
+    )
+    p.add_argument(
+        "--restart-every",
+        type=int_type("steps", 1),
+        default=None,
+        help="write <out>.restart.h5 every K steps (default: ~10 min of work)",
+    )
+    p.add_argument("--no-restart", action="store_true", help="never write restart files")
+    p.add_argument("--out", required=True, help="run file to write")
+    p.add_argument("--quiet", action="store_true")
+
+    p = sub.add_parser("run", help="advance a state a fixed number of steps")
+    p.add_argument("--in", dest="inp", type=existing_file, required=True)
+    p.add_argument("--phi", type=PHI, default=None)
+    p.add_argument("--steps", type=int_type("steps", 1), required=True)
+    p.add_argument("--gamma0", type=POS, default=None)
+    p.add_argument("--omega", type=POS, default=None)
+    p.add_argument("--out", required=True)
+    p.add_argument("--quiet", action="store_true")
+
+    p = sub.add_parser("moduli", help="G and G'' per period of a run file")
+    p.add_argument("--in", dest="inp", type=existing_file, required=True)
+    p.add_argument("--period", type=int_type("period", 1), default=None)
+    p.add_argument("--out", default=None, help=".json or .csv (default: print)")
+
+    p = sub.add_parser("bench", help="ns per particle-step of the shear kernel")
+    p.add_argument("--n", type=int_type("n", 2, even=True), default=4000)
+    p.add_argument("--phi", type=PHI, default=0.87)
+    p.add_argument("--mu", type=NONNEG, default=0.01)
+    p.add_argument("--steps", type=int_type("steps", 10), default=2000)
+    p.add_argument("--repeats", type=int_type("repeats", 1), default=3)
+    p.add_argument("--json", action="store_true", help="print JSON")
+
+    p = sub.add_parser("aggregate", help="run files -> xarray dataset (h5netcdf)")
+    g = p.add_mutually_exclusive_group(required=True)
+    g.add_argument("--runs", nargs="+", type=existing_file)
+    g.add_argument("--runs-list", type=existing_file, help="file with one run path per line")
+    g.add_argument(
+        "--runs-of-config",
+        action="store_true",
+        help="the run files of --config's sweep (with --phi-c also the runs placed relative "
+        "to phi_c) and, for --loops-out, the loops its figures draw",
+    )
+    p.add_argument("--out", required=True)
+    p.add_argument("--loops-out", default=None)
+    p.add_argument("--loop-keys", default=None, help="file listing the runs whose loops to keep")
+    p.add_argument("--config", type=existing_file, default=None, help="pipeline config (stored)")
+    p.add_argument("--phi-c", type=existing_file, default=None)
+
+    p = sub.add_parser("phi-c", help="jamming points phi_c(mu, seed) from a scan dataset")
+    p.add_argument("--dataset", type=existing_file, required=True)
+    p.add_argument("--config", type=existing_file, required=True)
+    p.add_argument("--out", required=True)
+
+    p = sub.add_parser("analyze", help="fits and exponents (exponents.json)")
+    p.add_argument("--dataset", type=existing_file, required=True)
+    p.add_argument("--config", type=existing_file, required=True)
+    p.add_argument("--phi-c", type=existing_file, default=None)
+    p.add_argument("--out-dir", required=True)
+
+    p = sub.add_parser("figures", help="draw one figure of the paper")
+    p.add_argument("--dataset", type=existing_file, required=True)
+    p.add_argument("--loops", type=existing_file, default=None)
+    p.add_argument("--analysis-dir", required=True)
+    p.add_argument("--config", type=existing_file, required=True)
+    p.add_argument(
+        "--fig", type=int_type("fig", 1), required=True, choices=range(1, 18), metavar="1..17"
+    )
+    p.add_argument("--out", required=True, help="PNG path (a PDF is written beside it)")
+
+    p = sub.add_parser(
+        "captions", help="write the figure captions of `snakemake --report` (figNN.rst)"
+    )
+    p.add_argument("--out", required=True, help="directory, e.g. workflow/report")
+
+    p = sub.add_parser("report", help="the reproduction report (Markdown)")
+    p.add_argument("--dataset", type=existing_file, required=True)
+    p.add_argument("--analysis-dir", required=True)
+    p.add_argument("--config", type=existing_file, required=True)
+    p.add_argument("--figures-dir", default=None)
+    p.add_argument("--benchmarks-dir", default=None)
+    p.add_argument("--out", required=True)
+
+    p = sub.add_parser("estimate", help="job counts and core-hours of a config")
+    p.add_argument("--config", type=existing_file, required=True)
+    p.add_argument("--ns", type=POS, default=None, help="ns per particle-step (default: bench)")
+
+    p = sub.add_parser(
+        "fingerprint",
+        help="sha256 of a results folder's dataset, phi_c table and exponents; "
+        "compare with a reference",
+    )
+    p.add_argument("results", type=existing_dir, help="the results/ folder of a pipeline run")
+    p.add_argument("--against", type=existing_file, default=None, help="reference fingerprint JSON")
+    p.add_argument("--out", default=None, help="write this folder's fingerprint here")
+    p.add_argument(
+        "--rtol",
+        type=float,
+        default=None,
+        help="relative tolerance on the numbers of exponents.json (default 1e-6; 0: identical)",
+    )
+    return ap

@@ -1,0 +1,128 @@
+"""Pipeline subcommands: aggregate, phi-c, analyze, figures, captions, report, estimate,
+fingerprint.
+
+Heavy modules (xarray, matplotlib) are imported lazily inside each command.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+from jamshear.cli.args import check_out
+from jamshear.errors import JamshearError
+
+
+def cmd_aggregate(a: argparse.Namespace) -> None:
+    from jamshear.pipeline import sweep
+    from jamshear.pipeline.dataset import aggregate
+
+    loop_keys = a.loop_keys
+    if a.runs_of_config:
+        if a.config is None:
+            raise JamshearError("--runs-of-config needs --config (the pipeline config)")
+        if a.loop_keys is not None:
+            raise JamshearError("--loop-keys is not allowed with --runs-of-config")
+        cfg = _config(a.config)
+        runs = [sweep.run_path(cfg, k) for k in sweep.all_runs(cfg, a.phi_c)]
+        loop_keys = [k._asdict() for k in sweep.loop_runs(cfg)]
+    elif a.runs_list is not None:
+        runs = [ln.strip() for ln in Path(a.runs_list).read_text().splitlines() if ln.strip()]
+    else:
+        runs = [str(p) for p in a.runs]
+    config_text = Path(a.config).read_text() if a.config else None
+    aggregate(runs, a.out, a.loops_out, loop_keys, config_text, a.phi_c)
+    print(f"aggregated {len(runs)} runs into {a.out}")
+
+
+def _config(path: Path) -> dict:
+    from jamshear.pipeline.config import load_config
+
+    return load_config(path)
+
+
+def cmd_phi_c(a: argparse.Namespace) -> None:
+    import xarray as xr
+
+    from jamshear.analysis import analysis_settings, phi_c_table_from_settings, write_phi_c_csv
+
+    settings = analysis_settings(_config(a.config))
+    with xr.open_dataset(a.dataset, engine="h5netcdf") as ds:
+        ds.load()
+        df = phi_c_table_from_settings(ds, settings)
+    write_phi_c_csv(df, a.out)
+
+
+def cmd_analyze(a: argparse.Namespace) -> None:
+    import xarray as xr
+
+    from jamshear.analysis import run_analysis
+
+    cfg = _config(a.config)
+    with xr.open_dataset(a.dataset, engine="h5netcdf") as ds:
+        ds.load()
+        run_analysis(ds, cfg, a.out_dir, phi_c=a.phi_c)
+
+
+def cmd_figures(a: argparse.Namespace) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from jamshear.figures import make_figure
+
+    cfg = _config(a.config)
+    make_figure(a.fig, a.dataset, a.loops, a.analysis_dir, cfg, a.out)
+
+
+def cmd_captions(a: argparse.Namespace) -> None:
+    from jamshear.figures import write_rst
+
+    for path in write_rst(a.out):
+        print(path)
+
+
+def cmd_report(a: argparse.Namespace) -> None:
+    from jamshear.report import write_report
+
+    cfg = _config(a.config)
+    extra = {}
+    if a.benchmarks_dir:
+        extra["benchmarks_dir"] = a.benchmarks_dir
+    write_report(a.dataset, a.analysis_dir, cfg, a.out, figures_dir=a.figures_dir, extra=extra)
+
+
+def cmd_estimate(a: argparse.Namespace) -> None:
+    from jamshear.pipeline.cost import format_estimate
+
+    cfg = _config(a.config)
+    ns = a.ns
+    if ns is None:
+        from jamshear.engine.bench import run_benchmark
+
+        ns = run_benchmark(1000, 0.87, 0.01, 500, 2, passes=False)["ns_per_particle_step"]
+    print(format_estimate(cfg, ns))
+
+
+def cmd_fingerprint(a: argparse.Namespace) -> None:
+    from jamshear.pipeline import fingerprint as fp
+
+    mine = fp.fingerprint(a.results)
+    if a.out:
+        fp.write(mine, check_out(a.out))
+    if a.against is None:
+        if not a.out:
+            print(json.dumps(mine, indent=1, sort_keys=True))
+        return
+    rtol = fp.EXPONENTS_RTOL if a.rtol is None else a.rtol
+    if not (rtol >= 0.0 and math.isfinite(rtol)):
+        raise JamshearError(f"--rtol {a.rtol!r} is not allowed: must be >= 0")
+    diffs = fp.compare(mine, fp.read(a.against), rtol=rtol)
+    if not diffs:
+        n = len(mine["dataset"]) + 1 + len(mine["exponents"])
+        print(f"match: {n} arrays, tables and numbers identical to {a.against}")
+        return
+    for line in diffs:
+        print(f"differs: {line}")
+    raise JamshearError(f"{len(diffs)} difference(s) from {a.against}")
