@@ -10,7 +10,7 @@
 #   * 4 samples (seeds) for phi_c(mu) (the paper shows two of them in Fig. 16);
 #   * gamma0 grids with 1, 2, 5 per decade; the phi grid of Figs. 3-4;
 #   * the phi_c scan windows: phi_c(mu) decreases with mu (Fig. 17) and is known only
-#     after the scan, so each window (step 1e-4 = dphi, the paper's precision) is
+#     after the scan, so each window (coarse step 1e-3, refined to 1e-4 = dphi, the paper's precision) is
 #     centred on a guess. Re-centre them on the phi_c.csv of the default
 #     configuration (config/config.yaml, N = 1000) before a paper-scale run; a
 #     window that misses phi_c stops the pipeline (phi_c.on_missing: error);
@@ -65,16 +65,19 @@ phi_c:
   omega: null
   mu: []
   seeds: null
-  scan: {start: 0.837, stop: 0.847, step: 0.0001}   # mu = 0, 0.01
+  scan: {start: 0.837, stop: 0.847, step: 0.001}     # mu = 0, 0.01
   windows:
-    - {mu: [0.05], start: 0.832, stop: 0.842, step: 0.0001}
-    - {mu: [0.1], start: 0.829, stop: 0.839, step: 0.0001}
-    - {mu: [0.2], start: 0.824, stop: 0.834, step: 0.0001}
-    - {mu: [0.3], start: 0.82, stop: 0.83, step: 0.0001}
-    - {mu: [0.5], start: 0.815, stop: 0.825, step: 0.0001}
-    - {mu: [0.7], start: 0.812, stop: 0.822, step: 0.0001}
-    - {mu: [1.0], start: 0.81, stop: 0.82, step: 0.0001}
+    - {mu: [0.05], start: 0.832, stop: 0.842, step: 0.001}
+    - {mu: [0.1], start: 0.829, stop: 0.839, step: 0.001}
+    - {mu: [0.2], start: 0.824, stop: 0.834, step: 0.001}
+    - {mu: [0.3], start: 0.82, stop: 0.83, step: 0.001}
+    - {mu: [0.5], start: 0.815, stop: 0.825, step: 0.001}
+    - {mu: [0.7], start: 0.812, stop: 0.822, step: 0.001}
+    - {mu: [1.0], start: 0.81, stop: 0.82, step: 0.001}
   on_missing: error
+  # coarse-to-fine (App. D's 1e-4 at a tenth of the runs): the coarse scan (step 1e-3)
+  # brackets the jump per (mu, seed), then every saved 1e-4 state inside the bracket
+  refine: true
 
 analysis:
   G_th: 1.0e-3          # App. D

@@ -1,6 +1,6 @@
 # jamshear -- smoke configuration: the whole DAG (prepare ... 17 figures + report) on
 # a tiny system in a few minutes on 2 cores. The numbers mean nothing physically
-# (N = 64, omega = 0.1 > the omega-independent range of App. A, one period, coarse
+# (N = 64, omega = 0.1 > the omega-independent range of App. A, two periods, coarse
 # grids); they exist so that every rule runs and every figure has data. The largest
 # friction is mu = 0.1 (the paper's mu = 1 in Figs. 5-11, 17): at N = 64, mu = 1
 # does not relax below T_th = 1e-8 above phi ~ 0.83 within the engine's step limit
@@ -23,10 +23,13 @@ compression:
   dphi: 0.01
   save_range: {start: 0.78, stop: 0.9, step: 0.01}
   save_phi: []
+  # a finer step inside each phi_c mu's scan window (every state there saved): the
+  # coarse-to-fine phi_c search below runs on it (a real config uses 1e-4, App. D)
+  fine: {dphi: 0.005}
 
 shear:
   omega: 0.1
-  periods: 1
+  periods: 2          # period 1 is a transient: G of period 2 (phi_c is found)
   measure_period: null
   samples_per_period: 100
   T_start: null
@@ -40,6 +43,7 @@ phi_c:
   windows:
     - {mu: [0.1], start: 0.78, stop: 0.84, step: 0.02}
   on_missing: skip      # N = 64 may not jam inside the window: skip, do not fail
+  refine: true          # coarse scan (step 0.02) -> fine scan in the bracket (0.005)
 
 analysis:
   G_th: 1.0e-3

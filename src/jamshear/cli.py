@@ -169,6 +169,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--T-th", type=POS, default=1e-8, help="relaxation threshold (1e-8)")
     p.add_argument("--save-phi", default="", help="comma-separated phi values to save")
     p.add_argument("--save-range", default=None, help="START:STOP:STEP phi values to save")
+    p.add_argument(
+        "--fine",
+        default=None,
+        help="START:STOP:STEP: compress in steps of STEP inside START..STOP and save each state",
+    )
     p.add_argument("--relax-min-steps", type=_int("steps", 1), default=100)
     p.add_argument("--max-relax-steps", type=_int("steps", 1), default=2_000_000)
     p.add_argument("--out", required=True, help="compression file to write")
@@ -256,9 +261,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--loop-keys", default=None, help="file listing the runs whose loops to keep")
     p.add_argument("--config", type=_existing, default=None, help="pipeline config (stored)")
     p.add_argument("--phi-c", type=_existing, default=None)
+    p.add_argument(
+        "--fine-of",
+        type=_existing,
+        default=None,
+        help="with --runs-of-config: add the fine phi_c scan runs given this phi_c_coarse.csv",
+    )
 
     p = sub.add_parser("phi-c", help="jamming points phi_c(mu, seed) from a scan dataset")
     p.add_argument("--dataset", type=_existing, required=True)
+    p.add_argument(
+        "--fine-dataset",
+        type=_existing,
+        default=None,
+        help="the fine scan (phi_c.refine): phi_c by the coarse-to-fine search",
+    )
     p.add_argument("--config", type=_existing, required=True)
     p.add_argument("--out", required=True)
 
@@ -394,9 +411,14 @@ def cmd_compress(a: argparse.Namespace) -> None:
             raise JamshearError(
                 f"--save-phi {a.save_phi!r} is not allowed: expected comma-separated numbers"
             ) from None
-    with _as_options("save_range", "mu", "phi_stop", "dphi", "T_th"):
+    with _as_options("save_range", "mu", "phi_stop", "dphi", "T_th", "fine"):
         if a.save_range:
             save += parse_save_range(a.save_range)
+        fine = None
+        if a.fine:
+            pts = parse_save_range(a.fine)
+            fine = (pts[0], pts[-1], float(a.fine.split(":")[2]))
+            save += pts
         st = io.load_state(a.inp)
         compress(
             st,
@@ -410,6 +432,7 @@ def cmd_compress(a: argparse.Namespace) -> None:
             a.max_relax_steps,
             attrs={"source": str(a.inp)},
             quiet=a.quiet,
+            fine=fine,
         )
 
 
@@ -602,7 +625,12 @@ def cmd_aggregate(a: argparse.Namespace) -> None:
         if a.loop_keys is not None:
             raise JamshearError("--loop-keys is not allowed with --runs-of-config")
         cfg = _config(a.config)
-        runs = [sweep.run_path(cfg, k) for k in sweep.all_runs(cfg, a.phi_c)]
+        keys = sweep.all_runs(cfg, a.phi_c)
+        if a.fine_of is not None:
+            keys = sorted(
+                set(keys) | set(sweep.fine_scan_runs(cfg, a.fine_of)), key=sweep.RunKey.sort_key
+            )
+        runs = [sweep.run_path(cfg, k) for k in keys]
         loop_keys = [k._asdict() for k in sweep.loop_runs(cfg)]
     elif a.runs_list is not None:
         runs = [ln.strip() for ln in Path(a.runs_list).read_text().splitlines() if ln.strip()]
@@ -624,10 +652,27 @@ def cmd_phi_c(a: argparse.Namespace) -> None:
 
     from jamshear.analysis import analysis_settings, phi_c_table_from_settings, write_phi_c_csv
 
-    settings = analysis_settings(_config(a.config))
+    cfg = _config(a.config)
+    settings = analysis_settings(cfg)
     with xr.open_dataset(a.dataset, engine="h5netcdf") as ds:
         ds.load()
-        df = phi_c_table_from_settings(ds, settings)
+        if a.fine_dataset is None:
+            df = phi_c_table_from_settings(ds, settings)
+        else:
+            from jamshear.analysis.phi_c_search import refined_table
+            from jamshear.pipeline.sweep import fine_step
+
+            with xr.open_dataset(a.fine_dataset, engine="h5netcdf") as fine:
+                fine.load()
+                df = refined_table(
+                    ds,
+                    fine,
+                    fine_step(cfg),
+                    gamma0=settings["gamma0_phi_c"],
+                    G_th=settings["G_th"],
+                    noise_factor=settings["noise_factor"],
+                    persist=int(settings["persist"]),
+                )
     write_phi_c_csv(df, a.out)
 
 

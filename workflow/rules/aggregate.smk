@@ -44,12 +44,41 @@ rule aggregate_scan:
         " --out {output.dataset} > {log} 2>&1"
 
 
+if REFINE:
+
+    # the coarse and the fine scan runs (phi_c.refine): the phi_c checkpoint's input
+    rule aggregate_scan_fine:
+        input:
+            runs=fine_files("run"),
+            moduli=fine_files("moduli"),
+            coarse=P["phi_c_coarse"],
+            config=P["config_scan"],
+        output:
+            dataset=P["dataset_scan_fine"],
+        log:
+            side("logs", P["dataset_scan_fine"]),
+        benchmark:
+            side("benchmarks", P["dataset_scan_fine"])
+        localrule: True
+        conda:
+            "../envs/jamshear.yaml"
+        resources:
+            runtime=30,
+            mem_mb=4000,
+        shell:
+            "jamshear aggregate --runs-of-config --config {input.config}"
+            " --fine-of {input.coarse} --out {output.dataset} > {log} 2>&1"
+
+
 rule aggregate:
     input:
         runs=files(FIXED),
         relative=relative_files("run") if HAS_RELATIVE else [],
         moduli=files(FIXED, "moduli"),
         relative_moduli=relative_files("moduli") if HAS_RELATIVE else [],
+        fine=fine_files("run") if REFINE else [],
+        fine_moduli=fine_files("moduli") if REFINE else [],
+        coarse=[P["phi_c_coarse"]] if REFINE else [],
         phi_c=phi_c_csv(),
         config=P["config"],
     output:
@@ -66,7 +95,11 @@ rule aggregate:
         runtime=60,
         mem_mb=8000,
     params:
-        phi_c=lambda wildcards, input: (f"--phi-c {input.phi_c}" if input.phi_c else ""),
+        # --phi-c, and with phi_c.refine --fine-of (the fine scan runs)
+        phi_c=lambda wildcards, input: " ".join(
+            [f"--phi-c {input.phi_c}"] * bool(input.phi_c)
+            + [f"--fine-of {input.coarse}"] * bool(input.coarse)
+        ),
     shell:
         "jamshear aggregate --runs-of-config --config {input.config} {params.phi_c}"
         " --out {output.dataset} --loops-out {output.loops} > {log} 2>&1"

@@ -6,25 +6,72 @@
 # that same table (--phi-c), so phi_c is computed once.
 
 
-checkpoint phi_c:
-    input:
-        dataset=P["dataset_scan"],
-        config=P["config_scan"],
-    output:
-        csv=P["phi_c"],
-    log:
-        side("logs", P["phi_c"]),
-    benchmark:
-        side("benchmarks", P["phi_c"])
-    localrule: True
-    conda:
-        "../envs/jamshear.yaml"
-    resources:
-        runtime=30,
-        mem_mb=4000,
-    shell:
-        "jamshear phi-c --dataset {input.dataset} --config {input.config}"
-        " --out {output.csv} > {log} 2>&1"
+if not REFINE:
+
+    checkpoint phi_c:
+        input:
+            dataset=P["dataset_scan"],
+            config=P["config_scan"],
+        output:
+            csv=P["phi_c"],
+        log:
+            side("logs", P["phi_c"]),
+        benchmark:
+            side("benchmarks", P["phi_c"])
+        localrule: True
+        conda:
+            "../envs/jamshear.yaml"
+        resources:
+            runtime=30,
+            mem_mb=4000,
+        shell:
+            "jamshear phi-c --dataset {input.dataset} --config {input.config}"
+            " --out {output.csv} > {log} 2>&1"
+
+else:
+
+    # phi_c.refine: the coarse criterion brackets the jump (phi_c_coarse.csv); the fine
+    # scan inside each bracket (aggregate_scan_fine) resolves it to the fine step
+    checkpoint phi_c_coarse:
+        input:
+            dataset=P["dataset_scan"],
+            config=P["config_scan"],
+        output:
+            csv=P["phi_c_coarse"],
+        log:
+            side("logs", P["phi_c_coarse"]),
+        benchmark:
+            side("benchmarks", P["phi_c_coarse"])
+        localrule: True
+        conda:
+            "../envs/jamshear.yaml"
+        resources:
+            runtime=30,
+            mem_mb=4000,
+        shell:
+            "jamshear phi-c --dataset {input.dataset} --config {input.config}"
+            " --out {output.csv} > {log} 2>&1"
+
+    checkpoint phi_c:
+        input:
+            dataset=P["dataset_scan"],
+            fine=P["dataset_scan_fine"],
+            config=P["config_scan"],
+        output:
+            csv=P["phi_c"],
+        log:
+            side("logs", P["phi_c"]),
+        benchmark:
+            side("benchmarks", P["phi_c"])
+        localrule: True
+        conda:
+            "../envs/jamshear.yaml"
+        resources:
+            runtime=30,
+            mem_mb=4000,
+        shell:
+            "jamshear phi-c --dataset {input.dataset} --fine-dataset {input.fine}"
+            " --config {input.config} --out {output.csv} > {log} 2>&1"
 
 
 rule analyze:

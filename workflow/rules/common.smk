@@ -31,6 +31,9 @@ FIXED = sweep.fixed_runs(config)
 FIXED_SET = set(FIXED)
 HAS_SCAN = bool(SCAN)
 HAS_RELATIVE = bool(sweep.relative_runs(config))
+#: phi_c.refine: the coarse scan brackets the jump (checkpoint phi_c_coarse), the fine
+#: scan inside the bracket gives phi_c (checkpoint phi_c)
+REFINE = HAS_SCAN and bool(config["phi_c"]["refine"])
 #: the validated config with its defaults (results/config.yaml) and the part of it the
 #: phi_c scan depends on (results/config_scan.yaml: editing a figure leaves it alone);
 #: keys sorted, so the text (a rule param, watched for reruns) depends only on content
@@ -69,6 +72,27 @@ def relative_files(kind):
         return [sweep.run_path(config, k, kind) for k in keys if k not in FIXED_SET]
 
     return inner
+
+
+def fine_files(kind):
+    """Input function: the run (or moduli) files of the fine phi_c scan (phi_c.refine).
+
+    Reads phi_c_coarse.csv, the output of the phi_c_coarse checkpoint: the fine runs
+    lie inside each (mu, seed)'s coarse bracket (jamshear.analysis.phi_c_search).
+    """
+
+    def inner(wildcards):
+        csv = checkpoints.phi_c_coarse.get().output.csv
+        keys = resolved_fine(csv, os.stat(csv).st_mtime_ns)
+        return [sweep.run_path(config, k, kind) for k in keys]
+
+    return inner
+
+
+@functools.lru_cache(maxsize=4)
+def resolved_fine(csv, mtime_ns):
+    """The fine scan runs given phi_c_coarse.csv (once per version of the file)."""
+    return tuple(sweep.fine_scan_runs(config, csv))
 
 
 @functools.lru_cache(maxsize=4)
@@ -123,6 +147,8 @@ def compress_args(wildcards):
         args.append("--save-range " + ":".join(canon(x) for x in spec["save_range"]))
     if spec["save_phi"]:
         args.append("--save-phi " + ",".join(canon(x) for x in spec["save_phi"]))
+    if spec["fine"]:
+        args.append("--fine " + ":".join(canon(x) for x in spec["fine"]))
     return " ".join(args)
 
 

@@ -227,6 +227,25 @@ properties:
               type: array
               items: {$ref: "#/$defs/phi"}
               default: []
+      fine:
+        description: >
+          a finer compression near the transition (App. D: dphi = 1e-4): for every mu
+          that needs phi_c, the compression steps by fine.dphi from the start to the
+          stop of that mu's phi_c scan window (phi_c.scan or its phi_c.windows entry)
+          and saves every state there; elsewhere it steps by dphi. null = dphi
+          everywhere (the default)
+        oneOf:
+          - {type: "null"}
+          - type: object
+            additionalProperties: false
+            required: [dphi]
+            properties:
+              dphi:
+                description: compression increment inside the window; must divide dphi
+                type: number
+                exclusiveMinimum: 0
+                exclusiveMaximum: 1
+        default: null
 
   shear:
     description: oscillatory shear gamma(t) = gamma0 (1 - cos wt) (paper Sec. II)
@@ -320,6 +339,15 @@ properties:
           (the scan never jammed): stop with an error, or skip those runs
         enum: [error, skip]
         default: error
+      refine:
+        description: >
+          coarse-to-fine search (opt-in): the coarse scan brackets the jump per
+          (mu, seed) (checkpoint phi_c_coarse), then runs at every fine state inside
+          the bracket (the fine step is compression.fine.dphi, else compression.dphi;
+          each of those states must be saved) give phi_c to the fine step
+          (checkpoint phi_c). false = phi_c from the coarse scan alone
+        type: boolean
+        default: false
 
   analysis:
     description: >

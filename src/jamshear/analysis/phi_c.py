@@ -158,7 +158,8 @@ def phi_c_table_from_settings(ds: Any, settings: Mapping[str, Any]) -> pd.DataFr
 
 
 def write_phi_c_csv(df: pd.DataFrame, path: str | Path) -> Path:
-    """Write a :func:`phi_c_table` frame to ``path`` atomically (columns of section 6).
+    """Write a :func:`phi_c_table` frame to ``path`` atomically (columns of section 6,
+    then any further columns of the frame, e.g. those of the coarse-to-fine search).
 
     Floats are written with 12 significant digits (phi_c has a precision of 1e-4,
     App. D); NaN is written as an empty field.
@@ -166,7 +167,8 @@ def write_phi_c_csv(df: pd.DataFrame, path: str | Path) -> Path:
     missing = [c for c in PHI_C_COLUMNS if c not in df.columns]
     if missing:
         raise JamshearError(f"phi_c table lacks columns {missing}; expected {list(PHI_C_COLUMNS)}")
-    out = df.loc[:, list(PHI_C_COLUMNS)].copy()
+    extra = [c for c in df.columns if c not in PHI_C_COLUMNS]  # e.g. phi_c_search's columns
+    out = df.loc[:, list(PHI_C_COLUMNS) + extra].copy()
     out["seed"] = out["seed"].astype(str)
     path = Path(path)
     with atomic_path(path) as tmp:

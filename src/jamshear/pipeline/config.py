@@ -25,6 +25,7 @@ from jamshear.naming import canon_float as cf
 from jamshear.pipeline.sweep import (
     FIGURES,
     bad_config,
+    fine_step,
     grid,
     is_saved,
     phi_c_mus,
@@ -279,6 +280,20 @@ def _check_semantics(cfg: dict[str, Any]) -> None:
                     f"{p} is not on the compression grid phi_init + k dphi "
                     f"({p0} + k {comp['dphi']}, k >= 1)",
                 )
+    if comp["fine"]:
+        k = comp["dphi"] / comp["fine"]["dphi"]
+        if abs(k - round(k)) > 1e-6:
+            bad_config(
+                "compression.fine.dphi",
+                f"{comp['fine']['dphi']} does not divide compression.dphi = {comp['dphi']}",
+            )
+        for mu in phi_c_mus({**cfg, "select": {}}):
+            if not _on_compressiongrid(cfg, scan_phis(cfg, mu)[0]):
+                bad_config(
+                    window_where(cfg, mu),
+                    f"start {canon(scan_phis(cfg, mu)[0])} (the fine compression window of "
+                    f"mu={canon(mu)}) is not on the compression grid phi_init + k dphi",
+                )
     # phi_c block
     pc = cfg["phi_c"]
     if pc["seeds"] is not None:
@@ -299,6 +314,8 @@ def _check_semantics(cfg: dict[str, Any]) -> None:
                     f"phi {canon(phi)} (mu={canon(mu)}) is not a saved compression state "
                     f"({saved_desc(cfg, mu)})",
                 )
+    if pc["refine"]:
+        _check_refine(cfg)
     # figures
     sel = cfg["select"]
     for f in FIGURES:
@@ -346,6 +363,31 @@ def _check_semantics(cfg: dict[str, Any]) -> None:
     for i, v in enumerate(sel.get("mu", [])):
         if not any(close(v, m) for m in _all_config_mus(cfg)):
             bad_config(f"select.mu[{i}]", f"{v} is not a mu of any figure or of phi_c")
+
+
+def _check_refine(cfg: Mapping[str, Any]) -> None:
+    """phi_c.refine: each scan step a multiple of the fine step, every fine state saved."""
+    step = fine_step(cfg)
+    for mu in phi_c_mus(cfg):
+        where = window_where(cfg, mu)
+        phis = scan_phis(cfg, mu)
+        if len(phis) > 1:
+            k = (phis[1] - phis[0]) / step
+            if abs(k - round(k)) > 1e-6:
+                bad_config(
+                    f"{where}.step",
+                    f"{canon(phis[1] - phis[0])} is not a multiple of the fine step "
+                    f"{canon(step)} (phi_c.refine)",
+                )
+        saved = saved_phis(cfg, mu)
+        for phi in grid(phis[0], phis[-1], step, where):
+            if not is_saved(saved, phi):
+                bad_config(
+                    "phi_c.refine",
+                    f"fine state {canon(phi)} (mu={canon(mu)}, step {canon(step)}) is not a "
+                    f"saved compression state ({saved_desc(cfg, mu)}); set compression.fine "
+                    "or save every fine state of the scan window",
+                )
 
 
 def _all_config_mus(cfg: Mapping[str, Any]) -> list[float]:

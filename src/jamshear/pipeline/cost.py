@@ -30,7 +30,10 @@ from jamshear.pipeline.sweep import (
     all_runs,
     compression_spec,
     compressions,
+    fine_step,
     fixed_runs,
+    phi_c_mus,
+    phi_c_seeds,
     prepare_seeds,
     relative_runs,
     scan_runs,
@@ -50,6 +53,7 @@ __all__ = [
     "compress_steps",
     "cost",
     "estimate",
+    "fine_scan_bound",
     "format_estimate",
     "job_counts",
     "job_seconds",
@@ -89,10 +93,34 @@ def shear_steps(cfg: Mapping[str, Any], omega: float) -> int:
 
 
 def compress_steps(cfg: Mapping[str, Any], mu: float) -> int:
-    """Assumed integration steps of one compression (cost.relax_steps per dphi step)."""
+    """Assumed integration steps of one compression (cost.relax_steps per dphi step;
+    inside a ``compression.fine`` window, per fine step)."""
     spec = compression_spec(cfg, mu)
-    n = round((spec["phi_stop"] - cfg["system"]["phi_init"]) / cfg["compression"]["dphi"])
+    dphi = cfg["compression"]["dphi"]
+    n = round((spec["phi_stop"] - cfg["system"]["phi_init"]) / dphi)
+    if spec["fine"]:
+        a, b, step = spec["fine"]
+        width = min(b, spec["phi_stop"]) - a
+        n += round(width / step) - round(width / dphi)
     return int(n * cfg["cost"]["relax_steps"])
+
+
+def fine_scan_bound(cfg: Mapping[str, Any]) -> list[float]:
+    """Omegas of the fine phi_c scan runs (``phi_c.refine``), one per run: an upper bound
+    before phi_c_coarse.csv exists (per (mu, seed) coarse step / fine step - 1 states
+    inside the bracket plus ``analysis.persist`` above it)."""
+    if not cfg["phi_c"]["refine"] or not scan_runs(cfg):
+        return []
+    from jamshear.pipeline.sweep import scan_omega, scan_phis
+
+    step = fine_step(cfg)
+    persist = int(cfg["analysis"].get("persist", 1))
+    n = 0
+    for mu in phi_c_mus(cfg):
+        phis = scan_phis(cfg, mu)
+        coarse = (phis[1] - phis[0]) if len(phis) > 1 else step
+        n += (round(coarse / step) - 1 + persist) * len(phi_c_seeds(cfg))
+    return [scan_omega(cfg)] * n
 
 
 def _target_rules(cfg: Mapping[str, Any], target: str) -> dict[str, int]:
@@ -114,9 +142,11 @@ def job_counts(
     """Jobs per rule of a fresh run of ``target`` (rule names as in the Snakefile).
 
     ``pre_checkpoint=True``: exactly what ``snakemake -n`` lists before the phi_c
-    checkpoint has run (the relative runs are not known yet). Otherwise the relative
-    runs are resolved with ``phi_c`` if given, else counted as their distinct
-    unresolved keys (an upper bound: resolved keys may coincide with others).
+    checkpoint has run (the relative runs are not known yet; nor, with ``phi_c.refine``,
+    the fine scan runs). Otherwise the relative runs are
+    resolved with ``phi_c`` if given, else counted as their distinct unresolved keys
+    (an upper bound: resolved keys may coincide with others), and the fine scan runs
+    are counted by :func:`fine_scan_bound` (an upper bound).
     """
     n_runs = len(fixed_runs(cfg))
     if not pre_checkpoint:
@@ -124,6 +154,7 @@ def job_counts(
             n_runs = len(all_runs(cfg, phi_c))
         else:
             n_runs += len(relative_runs(cfg))
+        n_runs += len(fine_scan_bound(cfg))
     counts = {
         "prepare": len(prepare_seeds(cfg)),
         "compress": len(compressions(cfg)),
@@ -133,6 +164,9 @@ def job_counts(
     if scan_runs(cfg):
         counts["aggregate_scan"] = 1
         counts["phi_c"] = 1
+        if cfg["phi_c"]["refine"]:
+            counts["phi_c_coarse"] = 1
+            counts["aggregate_scan_fine"] = 1
     counts.update(_target_rules(cfg, target))
     return {k: v for k, v in counts.items() if v}
 
@@ -153,8 +187,10 @@ def cost(cfg: Mapping[str, Any], phi_c: Any = None) -> dict[str, dict[str, float
         runs = all_runs(cfg, phi_c)
     counts = job_counts(cfg, phi_c)
     out: dict[str, dict[str, float]] = {}
-    steps_shear = sum(shear_steps(cfg, k.omega) for k in runs) + sum(
-        shear_steps(cfg, k.omega) for k in rel
+    steps_shear = (
+        sum(shear_steps(cfg, k.omega) for k in runs)
+        + sum(shear_steps(cfg, k.omega) for k in rel)
+        + sum(shear_steps(cfg, w) for w in fine_scan_bound(cfg))
     )
     engine = {
         "prepare": len(prepare_seeds(cfg)) * c["prepare_steps"],
@@ -220,10 +256,13 @@ def format_estimate(cfg: Mapping[str, Any], ns: float | None = None, cores: int 
     """A table of jobs, particle-steps and core-hours per rule (and wall hours on ``cores``)."""
     est = estimate(cfg, ns)
     cst = cost(cfg)
-    lines = [f"{'rule':<16}{'jobs':>8}{'particle-steps':>16}{'core-h':>11}"]
+    w = max(16, 1 + max(len(r) for r in cst))
+    lines = [f"{'rule':<{w}}{'jobs':>8}{'particle-steps':>16}{'core-h':>11}"]
     for rule, c in cst.items():
-        lines.append(f"{rule:<16}{int(c['jobs']):>8}{c['particle_steps']:>16.3g}{est[rule]:>11.3f}")
-    lines.append(f"{'total':<16}{'':>8}{'':>16}{est['total']:>11.3f}")
+        lines.append(
+            f"{rule:<{w}}{int(c['jobs']):>8}{c['particle_steps']:>16.3g}{est[rule]:>11.3f}"
+        )
+    lines.append(f"{'total':<{w}}{'':>8}{'':>16}{est['total']:>11.3f}")
     lines.append(
         f"wall time on {cores} core(s), perfect packing: {est['total'] / cores:.3f} h "
         f"(shear alone {est.get('shear', 0.0) / cores:.3f} h); relative runs unresolved "

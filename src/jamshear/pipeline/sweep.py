@@ -8,9 +8,11 @@ imports nothing from Snakemake. The config is read and checked by
 * :class:`RunKey` (absolute: seed, mu, phi, gamma0, omega) and :class:`RelativeKey`
   (seed, mu, phi_offset, gamma0, omega) -- one shear run each.
 * :func:`compression_spec`, :func:`saved_phis`, :func:`scan_phis` -- the phi grids the
-  config declares (saved compression states, phi_c scan windows).
+  config declares (saved compression states, phi_c scan windows); :func:`fine_window`,
+  :func:`fine_step` -- the fine compression and fine scan step (App. D's 1e-4).
 * :func:`scan_runs`, :func:`absolute_runs`, :func:`relative_runs`,
-  :func:`resolve_relative` (given phi_c.csv), :func:`fixed_runs`, :func:`all_runs`,
+  :func:`resolve_relative` (given phi_c.csv), :func:`fine_scan_runs` (given
+  phi_c_coarse.csv, ``phi_c.refine``), :func:`fixed_runs`, :func:`all_runs`,
   :func:`loop_runs`, :func:`compressions`, :func:`prepare_seeds`.
 * :func:`paths` / :func:`run_path` -- the file layout under ``results/``.
 
@@ -41,6 +43,9 @@ __all__ = [
     "compression_spec",
     "compressions",
     "figure_blocks",
+    "fine_scan_runs",
+    "fine_step",
+    "fine_window",
     "fixed_runs",
     "grid",
     "is_saved",
@@ -133,7 +138,35 @@ def compression_spec(cfg: Mapping[str, Any], mu: float) -> dict[str, Any]:
     save_range = (cf(rng["start"]), cf(rng["stop"]), cf(rng["step"])) if rng else None
     save_phi = sorted(cf(p) for p in ent.get("save_phi", []))
     phis = saved_phis(cfg, mu)
-    return {"save_range": save_range, "save_phi": save_phi, "phi_stop": max(phis)}
+    return {
+        "save_range": save_range,
+        "save_phi": save_phi,
+        "phi_stop": max(phis),
+        "fine": fine_window(cfg, mu),
+    }
+
+
+def fine_window(cfg: Mapping[str, Any], mu: float) -> tuple[float, float, float] | None:
+    """(start, stop, step) of the fine compression of ``mu`` (``compression.fine``), or None.
+
+    The window is the mu's phi_c scan window; only mu that need phi_c (before
+    ``select``, so that selecting does not change a compression) get one.
+    """
+    fine = cfg["compression"].get("fine")
+    if not fine or not any(close(cf(mu), m) for m in _phi_c_mus_unselected(cfg)):
+        return None
+    w = _window(cfg, mu)
+    return (cf(w["start"]), cf(w["stop"]), cf(fine["dphi"]))
+
+
+def fine_step(cfg: Mapping[str, Any]) -> float:
+    """The step of the fine phi_c scan: ``compression.fine.dphi``, else ``compression.dphi``."""
+    fine = cfg["compression"].get("fine")
+    return cf(fine["dphi"] if fine else cfg["compression"]["dphi"])
+
+
+def _phi_c_mus_unselected(cfg: Mapping[str, Any]) -> list[float]:
+    return phi_c_mus({**cfg, "select": {}})
 
 
 def saved_phis(cfg: Mapping[str, Any], mu: float) -> list[float]:
@@ -144,6 +177,9 @@ def saved_phis(cfg: Mapping[str, Any], mu: float) -> list[float]:
     rng = ent.get("save_range")
     if rng:
         out.update(grid(rng["start"], rng["stop"], rng["step"], "compression.save_range"))
+    fw = fine_window(cfg, mu)
+    if fw:
+        out.update(grid(fw[0], fw[1], fw[2], "compression.fine (over the phi_c scan window)"))
     if not out:
         bad_config("compression", f"no saved states for mu={canon(mu)}")
     return sorted(out)
@@ -156,6 +192,8 @@ def saved_desc(cfg: Mapping[str, Any], mu: float) -> str:
         parts.append("save_range " + ":".join(canon(x) for x in spec["save_range"]))
     if spec["save_phi"]:
         parts.append("save_phi [" + ", ".join(canon(x) for x in spec["save_phi"]) + "]")
+    if spec["fine"]:
+        parts.append("fine " + ":".join(canon(x) for x in spec["fine"]))
     return "; ".join(parts)
 
 
@@ -252,6 +290,35 @@ def scan_runs(cfg: Mapping[str, Any]) -> list[RunKey]:
         for s in phi_c_seeds(cfg)
         for phi in scan_phis(cfg, mu)
     ]
+    return _dedup_sorted(keys)
+
+
+def fine_scan_runs(cfg: Mapping[str, Any], coarse: Any) -> list[RunKey]:
+    """The fine phi_c scan (``phi_c.refine``), given the coarse table phi_c_coarse.csv.
+
+    Per (mu, seed) whose coarse phi_c was found: gamma0 = phi_c.gamma0 at every fine
+    state of :func:`jamshear.analysis.phi_c_search.fine_phis` (inside the coarse bracket
+    and ``analysis.persist`` fine steps above it, within the scan window); the coarse
+    scan runs are left out (they exist). ``coarse``: a path, DataFrame or mapping as
+    for :func:`resolve_relative`.
+    """
+    from jamshear.analysis.phi_c_search import fine_phis
+
+    table = coarse if isinstance(coarse, Mapping) else phi_c_table(coarse)
+    g0 = cf(cfg["phi_c"]["gamma0"])
+    w = scan_omega(cfg)
+    step = fine_step(cfg)
+    persist = int(cfg["analysis"].get("persist", 1))
+    scan = set(scan_runs(cfg))
+    keys = []
+    for mu in phi_c_mus(cfg):
+        coarse_phis = scan_phis(cfg, mu)
+        for s in phi_c_seeds(cfg):
+            pc = table.get((mu, s), math.nan)
+            for phi in fine_phis(coarse_phis, pc, step, persist):
+                k = RunKey(s, mu, cf(phi), g0, w)
+                if k not in scan:
+                    keys.append(k)
     return _dedup_sorted(keys)
 
 
@@ -435,6 +502,8 @@ def paths(cfg: Mapping[str, Any]) -> dict[str, str]:
         "dataset": f"{RESULTS}/dataset.nc",
         "loops": f"{RESULTS}/loops.nc",
         "phi_c": f"{RESULTS}/analysis/phi_c.csv",
+        "phi_c_coarse": f"{RESULTS}/analysis/phi_c_coarse.csv",
+        "dataset_scan_fine": f"{RESULTS}/dataset_scan_fine.nc",
         "analysis_dir": f"{RESULTS}/analysis",
         "exponents": f"{RESULTS}/analysis/exponents.json",
         "figure_png": f"{RESULTS}/figures/{{fig}}.png",

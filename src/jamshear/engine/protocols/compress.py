@@ -21,11 +21,32 @@ from jamshear.naming import canon
 from jamshear.progress import Progress, log
 
 
-def compression_grid(phi_init: float, phi_stop: float, dphi: float) -> list[float]:
-    """phi_init + k dphi for k = 1.. up to phi_stop, rounded to 10 significant digits."""
+def compression_grid(
+    phi_init: float,
+    phi_stop: float,
+    dphi: float,
+    fine: tuple[float, float, float] | None = None,
+) -> list[float]:
+    """phi_init + k dphi for k = 1.. up to phi_stop, rounded to 10 significant digits.
+
+    ``fine = (start, stop, step)``: inside [start, stop] the steps are ``step`` instead
+    (start, start + step, ..., stop, App. D's dphi = 1e-4 near the transition); the
+    coarse points strictly inside the window are replaced, those outside are kept.
+    """
     check_positive(dphi, "dphi")
     k_max = int(math.floor((phi_stop - phi_init) / dphi + 1e-6))
-    return [float(canon(phi_init + k * dphi)) for k in range(1, k_max + 1)]
+    coarse = [float(canon(phi_init + k * dphi)) for k in range(1, k_max + 1)]
+    if fine is None:
+        return coarse
+    a, b, step = (float(x) for x in fine)
+    check_positive(step, "fine step")
+    if not (phi_init < a <= b):
+        raise ParameterError("fine", fine, f"need phi_init = {phi_init} < START <= STOP")
+    n = int(math.floor((min(b, phi_stop) - a) / step + 1e-6))
+    pts = {float(canon(a + j * step)) for j in range(n + 1) if a + j * step <= phi_stop + 1e-12}
+    tol = 1e-9 * max(1.0, abs(b))
+    pts.update(p for p in coarse if p < a - tol or p > b + tol)
+    return sorted(pts)
 
 
 def parse_save_range(spec: str) -> list[float]:
@@ -54,8 +75,10 @@ def compress(
     max_relax_steps: int = DEFAULT_RELAX_MAX_STEPS,
     attrs: dict | None = None,
     quiet: bool = False,
+    fine: tuple[float, float, float] | None = None,
 ) -> dict[str, np.ndarray]:
-    """Compress ``state`` to ``phi_stop`` in steps of ``dphi`` at friction ``mu``.
+    """Compress ``state`` to ``phi_stop`` in steps of ``dphi`` at friction ``mu``
+    (steps of ``fine[2]`` inside ``[fine[0], fine[1]]``, see :func:`compression_grid`).
 
     The initial state is first re-relaxed at its own phi with the new mu (its
     tangential history reset), so every mu starts from the same configuration.
@@ -67,7 +90,7 @@ def compress(
     phi0 = float(canon(state.phi))
     if phi_stop <= phi0:
         raise ParameterError("phi_stop", phi_stop, f"must exceed the input's phi = {phi0}")
-    grid = compression_grid(phi0, phi_stop, dphi)
+    grid = compression_grid(phi0, phi_stop, dphi, fine)
     if not grid:
         raise ParameterError("dphi", dphi, f"must not exceed phi_stop - phi = {phi_stop - phi0:g}")
     grid_set = {canon(p): p for p in grid}
@@ -77,7 +100,8 @@ def compress(
         if key not in grid_set:
             raise JamshearError(
                 f"save phi {p!r} is not on the compression grid {phi0} + k * {dphi:g} "
-                f"(up to {grid[-1]}): choose phi values on that grid"
+                + (f"(steps of {fine[2]:g} in {fine[0]}..{fine[1]}) " if fine else "")
+                + f"(up to {grid[-1]}): choose phi values on that grid"
             )
         wanted[key] = grid_set[key]
     sim = Simulation(state)
@@ -95,6 +119,8 @@ def compress(
         "phi_stop": float(phi_stop),
         "relax_min_steps": int(relax_min_steps),
     }
+    if fine is not None:
+        root["fine"] = np.asarray(fine, dtype=float)
     prog = Progress(f"compress mu={canon(mu)}", len(grid), quiet=quiet)
     unrelaxed = 0
     with io.CompressionWriter(out, root) as writer:
