@@ -144,6 +144,10 @@ BAD = [
 @pytest.mark.parametrize(("path", "value", "key", "words"), BAD, ids=[b[0] for b in BAD])
 def test_bad_config_is_rejected_with_one_clear_line(path, value, key, words):
     cfg = raw("smoke")
+    if path.startswith("phi_c.scan"):
+        # smoke's compression.fine saves every state of its scan windows, whatever they are
+        cfg["compression"]["fine"] = None
+        cfg["phi_c"]["refine"] = False
     _mutate(cfg, path, value)
     with pytest.raises(JamshearError) as exc:
         load_config(cfg)
@@ -376,12 +380,13 @@ def test_dry_run_counts_match_sweep(name, tmp_path):
 
 @pytest.mark.slow
 def test_dry_run_paper_lists_every_pre_checkpoint_job(tmp_path):
-    # ~35 s: Snakemake needs ~4 ms per job for the ~8500 jobs of the paper config
+    # ~15 s: Snakemake needs ~4 ms per job for the ~2000 pre-checkpoint jobs of the paper
+    # config (its phi_c scans are coarse, refined after the checkpoints: phi_c.refine)
     cfg = load_config(CONFIGS["paper"])
     counts = dry_run(CONFIGS["paper"], tmp_path)
     expected = cost.job_counts(cfg, pre_checkpoint=True)
     assert counts == expected
-    assert counts["shear"] == len(sweep.fixed_runs(cfg)) > 4000
+    assert counts["shear"] == len(sweep.fixed_runs(cfg)) > 900
     assert counts["compress"] == len(sweep.compressions(cfg))
 
 
