@@ -400,6 +400,7 @@ def cmd_prepare(a: argparse.Namespace) -> None:
 
 def cmd_compress(a: argparse.Namespace) -> None:
     from jamshear.engine import io
+    from jamshear.engine.params import ParameterError
     from jamshear.engine.protocols import compress, parse_save_range
 
     out = _check_out(a.out)
@@ -416,7 +417,13 @@ def cmd_compress(a: argparse.Namespace) -> None:
             save += parse_save_range(a.save_range)
         fine = None
         if a.fine:
-            pts = parse_save_range(a.fine)
+            try:
+                pts = parse_save_range(a.fine)
+            except ParameterError:
+                raise JamshearError(
+                    f"--fine {a.fine!r} is not allowed: expected START:STOP:STEP with STEP > 0 "
+                    "and STOP >= START, e.g. 0.834:0.848:0.0001"
+                ) from None
             fine = (pts[0], pts[-1], float(a.fine.split(":")[2]))
             save += pts
         st = io.load_state(a.inp)
