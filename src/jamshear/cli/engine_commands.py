@@ -54,6 +54,7 @@ def cmd_prepare(a: argparse.Namespace) -> None:
 
 def cmd_compress(a: argparse.Namespace) -> None:
     from jamshear.engine import io
+    from jamshear.engine.params import ParameterError
     from jamshear.engine.protocols import compress, parse_save_range
 
     out = check_out(a.out)
@@ -65,9 +66,20 @@ def cmd_compress(a: argparse.Namespace) -> None:
             raise JamshearError(
                 f"--save-phi {a.save_phi!r} is not allowed: expected comma-separated numbers"
             ) from None
-    with as_options("save_range", "mu", "phi_stop", "dphi", "T_th"):
+    with as_options("save_range", "mu", "phi_stop", "dphi", "T_th", "fine"):
         if a.save_range:
             save += parse_save_range(a.save_range)
+        fine = None
+        if a.fine:
+            try:
+                pts = parse_save_range(a.fine)
+            except ParameterError:
+                raise JamshearError(
+                    f"--fine {a.fine!r} is not allowed: expected START:STOP:STEP with STEP > 0 "
+                    "and STOP >= START, e.g. 0.834:0.848:0.0001"
+                ) from None
+            fine = (pts[0], pts[-1], float(a.fine.split(":")[2]))
+            save += pts
         st = io.load_state(a.inp)
         compress(
             st,
@@ -81,6 +93,7 @@ def cmd_compress(a: argparse.Namespace) -> None:
             a.max_relax_steps,
             attrs={"source": str(a.inp)},
             quiet=a.quiet,
+            fine=fine,
         )
 
 

@@ -52,6 +52,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--T-th", type=POS, default=1e-8, help="relaxation threshold (1e-8)")
     p.add_argument("--save-phi", default="", help="comma-separated phi values to save")
     p.add_argument("--save-range", default=None, help="START:STOP:STEP phi values to save")
+    p.add_argument(
+        "--fine",
+        default=None,
+        help="START:STOP:STEP: compress in steps of STEP inside START..STOP and save each state",
+    )
     p.add_argument("--relax-min-steps", type=int_type("steps", 1), default=100)
     p.add_argument("--max-relax-steps", type=int_type("steps", 1), default=2_000_000)
     p.add_argument("--out", required=True, help="compression file to write")
@@ -142,9 +147,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--loop-keys", default=None, help="file listing the runs whose loops to keep")
     p.add_argument("--config", type=existing_file, default=None, help="pipeline config (stored)")
     p.add_argument("--phi-c", type=existing_file, default=None)
+    p.add_argument(
+        "--fine-of",
+        type=existing_file,
+        default=None,
+        help="with --runs-of-config: add the fine phi_c scan runs given this phi_c_coarse.csv",
+    )
 
     p = sub.add_parser("phi-c", help="jamming points phi_c(mu, seed) from a scan dataset")
     p.add_argument("--dataset", type=existing_file, required=True)
+    p.add_argument(
+        "--fine-dataset",
+        type=existing_file,
+        default=None,
+        help="the fine scan (phi_c.refine): phi_c by the coarse-to-fine search",
+    )
     p.add_argument("--config", type=existing_file, required=True)
     p.add_argument("--out", required=True)
 

@@ -26,7 +26,12 @@ def cmd_aggregate(a: argparse.Namespace) -> None:
         if a.loop_keys is not None:
             raise JamshearError("--loop-keys is not allowed with --runs-of-config")
         cfg = _config(a.config)
-        runs = [sweep.run_path(cfg, k) for k in sweep.all_runs(cfg, a.phi_c)]
+        keys = sweep.all_runs(cfg, a.phi_c)
+        if a.fine_of is not None:
+            keys = sorted(
+                set(keys) | set(sweep.fine_scan_runs(cfg, a.fine_of)), key=sweep.RunKey.sort_key
+            )
+        runs = [sweep.run_path(cfg, k) for k in keys]
         loop_keys = [k._asdict() for k in sweep.loop_runs(cfg)]
     elif a.runs_list is not None:
         runs = [ln.strip() for ln in Path(a.runs_list).read_text().splitlines() if ln.strip()]
@@ -48,10 +53,27 @@ def cmd_phi_c(a: argparse.Namespace) -> None:
 
     from jamshear.analysis import analysis_settings, phi_c_table_from_settings, write_phi_c_csv
 
-    settings = analysis_settings(_config(a.config))
+    cfg = _config(a.config)
+    settings = analysis_settings(cfg)
     with xr.open_dataset(a.dataset, engine="h5netcdf") as ds:
         ds.load()
-        df = phi_c_table_from_settings(ds, settings)
+        if a.fine_dataset is None:
+            df = phi_c_table_from_settings(ds, settings)
+        else:
+            from jamshear.analysis.phi_c_search import refined_table
+            from jamshear.pipeline.sweep import fine_step
+
+            with xr.open_dataset(a.fine_dataset, engine="h5netcdf") as fine:
+                fine.load()
+                df = refined_table(
+                    ds,
+                    fine,
+                    fine_step(cfg),
+                    gamma0=settings["gamma0_phi_c"],
+                    G_th=settings["G_th"],
+                    noise_factor=settings["noise_factor"],
+                    persist=int(settings["persist"]),
+                )
     write_phi_c_csv(df, a.out)
 
 
