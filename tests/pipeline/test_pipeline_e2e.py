@@ -6,7 +6,9 @@
 then: every documented output exists, the dataset opens with xarray and has the
 documented variables and coordinates, the figures are non-empty PNGs (and PDFs), a
 second dry run has nothing to do, changing one sweep value reruns only the jobs it
-affects, and Snakemake's HTML report builds.
+affects, Snakemake's HTML report builds, and the results reproduce the committed
+fingerprint ``docs/smoke_fingerprint.json`` bit for bit (the promise of the README's
+"Same seed, same numbers on every CPU").
 """
 
 from __future__ import annotations
@@ -20,13 +22,14 @@ import pytest
 import xarray as xr
 import yaml
 
-from jamshear.pipeline import dataset, sweep
+from jamshear.pipeline import dataset, fingerprint, sweep
 from jamshear.pipeline.config import load_config
 
 REPO = Path(__file__).resolve().parents[2]
 SNAKEFILE = REPO / "workflow" / "Snakefile"
 SMOKE = REPO / "config" / "smoke.yaml"
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+FINGERPRINT = REPO / "docs" / "smoke_fingerprint.json"
 
 VARS = {
     "G_storage",
@@ -176,3 +179,15 @@ def test_snakemake_html_report(smoke_run):
     proc = snakemake(["--report", "report.html", "--configfile", str(SMOKE)], smoke_run)
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert (smoke_run / "report.html").stat().st_size > 10_000
+
+
+@pytest.mark.slow
+def test_smoke_results_reproduce_the_committed_fingerprint(smoke_run):
+    """Every array of dataset.nc and phi_c.csv identical to the committed run's, the
+    numbers of exponents.json within fingerprint.EXPONENTS_RTOL (made on this project's
+    Intel Xeon; the engine's arithmetic does not depend on the CPU). After a change that
+    is meant to change the results: ``jamshear fingerprint results --out
+    docs/smoke_fingerprint.json`` on a fresh smoke run, and say why in the commit."""
+    mine = fingerprint.fingerprint(smoke_run / "results")
+    diffs = fingerprint.compare(mine, fingerprint.read(FINGERPRINT))
+    assert not diffs, "\n".join(diffs)

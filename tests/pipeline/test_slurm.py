@@ -305,6 +305,7 @@ TRIVIAL_SNAKEFILE = textwrap.dedent(
 
 
 @pytest.mark.slurm
+@pytest.mark.slow
 def test_profile_runs_trivial_workflow(local_slurm, tmp_path):
     """The profile submits through the real SLURM, polls sacct, groups, retries, keeps
     local rules local."""
