@@ -1,6 +1,6 @@
 """Refresh docs/ from a finished default run: the command that made the committed copies.
 
-    python3 tools/refresh_docs.py results/ [DOCS]   # after `snakemake --cores 2 reproduce-paper`
+    python3 docs/refresh_docs.py results/ [DOCS]   # after `snakemake --cores 2 reproduce-paper`
 
 Copies results/report.md -> docs/default_report.md, results/analysis/phi_c.csv ->
 docs/default_phi_c.csv, writes 640-pixel-wide copies of the 17 figures to docs/gallery/,
@@ -20,7 +20,7 @@ from PIL import Image
 
 from jamshear.pipeline import fingerprint
 
-DOCS = Path(__file__).resolve().parents[1] / "docs"
+DOCS = Path(__file__).resolve().parent
 
 
 def rule_of(path: Path, root: Path) -> str:
