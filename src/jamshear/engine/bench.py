@@ -104,7 +104,8 @@ def pass_breakdown(sim: Simulation, repeats: int = 200) -> dict[str, float]:
     the kick is timed on zeroed forces so that repeating it does not blow up.
     """
     from jamshear.engine import integrator as K
-    from jamshear.engine import passes as P
+    from jamshear.engine import pair_passes as PP
+    from jamshear.engine import particle_passes as QP
 
     n = sim.n
     box = float(sim.sc[K.SC_BOX])
@@ -117,13 +118,13 @@ def pass_breakdown(sim: Simulation, repeats: int = 200) -> dict[str, float]:
     delta = verlet.delta
     shift = float(sim.strain) * box
     cases = {
-        "gather": lambda: P.gather_pairs(work.pk, pairs, shift, box),
-        "geometry": lambda: P.geometry_pass(pairs),
-        "contact_law": lambda: P.contact_pass(pairs, delta, law, dt, 1e-8, 1e-8, False),
-        "scatter": lambda: (work.fk.fill(0.0), P.scatter_pairs(pairs, work.fk)),
-        "kick_drift": lambda: P.kick_drift(kick, dt, 1e-8, 1e-9),
-        "kinetic": lambda: P.kinetic_pass(kick, 0.0, 0.0),
-        "post_kick": lambda: P.post_kick(kick, dt),
+        "gather": lambda: PP.gather_pairs(work.pk, pairs, shift, box),
+        "geometry": lambda: PP.geometry_pass(pairs),
+        "contact_law": lambda: PP.contact_pass(pairs, delta, law, dt, 1e-8, 1e-8, False),
+        "scatter": lambda: (work.fk.fill(0.0), PP.scatter_pairs(pairs, work.fk)),
+        "kick_drift": lambda: QP.kick_drift(kick, dt, 1e-8, 1e-9),
+        "kinetic": lambda: QP.kinetic_pass(kick, 0.0, 0.0),
+        "post_kick": lambda: QP.post_kick(kick, dt),
     }
     out: dict[str, float] = {}
     for name, fn in cases.items():

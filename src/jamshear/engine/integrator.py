@@ -28,7 +28,8 @@ Arguments come in named tuples (numba passes them as structs): :class:`Particles
 :class:`Stepping`, :class:`Drive` (the strain), :class:`Control` (steps, stop rule).
 
 Layout of a step (chosen by measurement, see README "Run time"; the passes are in
-:mod:`jamshear.engine.passes`): the half Verlet list is flattened into pair arrays
+:mod:`jamshear.engine.pair_passes`, :mod:`jamshear.engine.particle_passes`): the half
+Verlet list is flattened into pair arrays
 (i, j, image offsets, d_ij) at every rebuild, then
 
 * ``gather_pairs`` (scalar gathers of packed 64-byte particle rows) writes the
@@ -46,7 +47,7 @@ Layout of a step (chosen by measurement, see README "Run time"; the passes are i
 Arithmetic is strict IEEE everywhere (no fast-math flags: no re-association, no FMA
 contraction), so vectorised elementwise code gives the same bits for every vector
 width; the sums (stress, virial, energies, the temperature of the stop rule) are
-taken in a fixed lane order (:func:`jamshear.engine.passes.lane_sum`) and the strain
+taken in a fixed lane order (:func:`jamshear.engine.lanes.lane_sum`) and the strain
 uses :mod:`jamshear.engine.trig`. Results are bit-identical on every x86-64 CPU
 (tests/engine/test_determinism.py), and runs, restarts and runs cut into calls are
 bit-identical to each other.
@@ -62,19 +63,21 @@ from numba import njit
 
 from jamshear.engine import trig
 from jamshear.engine.neighbours import build_list, carry_history, wrap_positions
-from jamshear.engine.passes import (
+from jamshear.engine.pair_passes import (
     contact_pass,
     contact_pass_fast,
     gather_pairs,
     geometry_pass,
+    make_pairs,
+    scatter_pairs,
+)
+from jamshear.engine.particle_passes import (
     kick_drift,
     kick_drift_fast,
     kinetic_energies,
     kinetic_pass,
-    make_pairs,
     make_work,
     post_kick,
-    scatter_pairs,
 )
 
 # indices into the scalar array ``sc`` (the box scalars that a call changes)

@@ -23,7 +23,7 @@ from :mod:`jamshear.engine.trig` (not numpy's SIMD variants, nor the C library's
 whose FMA and SSE2 builds differ in the last bit),
 the small least-squares problems solved through the normal equations with a Cholesky
 factorisation written out here (not LAPACK, whose kernels depend on the CPU), sums in
-fixed lanes (:func:`jamshear.engine.passes.lane_sum`). The columns are orthogonal on
+fixed lanes (:func:`jamshear.engine.lanes.lane_sum`). The columns are orthogonal on
 a full period, so the normal equations are well conditioned (condition number ~2).
 """
 
@@ -35,7 +35,7 @@ import numpy as np
 from numba import njit
 
 from jamshear.engine import trig
-from jamshear.engine.passes import LANES, lane_sum
+from jamshear.engine.lanes import LANES, lane_sum
 
 
 def period_bounds(n_steps: int, omega: float, dt: float) -> list[tuple[int, int]]:
