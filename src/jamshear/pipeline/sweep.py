@@ -14,7 +14,8 @@ imports nothing from Snakemake. The config is read and checked by
   :func:`resolve_relative` (given phi_c.csv), :func:`fine_scan_runs` (given
   phi_c_coarse.csv, ``phi_c.refine``), :func:`fixed_runs`, :func:`all_runs`,
   :func:`loop_runs`, :func:`compressions`, :func:`prepare_seeds`.
-* :func:`paths` / :func:`run_path` -- the file layout under ``results/``.
+* :func:`paths` / :func:`run_path` -- the file layout under ``results/`` (defined in
+  :mod:`jamshear.pipeline.paths`, importable from here).
 
 All floats of run keys are canonical (:func:`jamshear.naming.canon_float`) so that keys
 from different figures deduplicate exactly and map one-to-one onto file names.
@@ -31,11 +32,22 @@ from typing import Any, NamedTuple, NoReturn
 from jamshear.errors import JamshearError
 from jamshear.naming import REL_TOL, canon, close
 from jamshear.naming import canon_float as cf
+from jamshear.pipeline.paths import (  # the file layout, re-exported for the rules
+    RESULTS,
+    compress_path,
+    initial_path,
+    paths,
+    run_path,
+    system_tag,
+)
 
 __all__ = [
     "FIGURES",
     "RESULTS",
     "RelativeKey",
+    "compress_path",
+    "initial_path",
+    "system_tag",
     "RunKey",
     "absolute_runs",
     "all_runs",
@@ -69,8 +81,6 @@ __all__ = [
 
 #: the figure keys of the configuration, one Snakemake rule / target each
 FIGURES: tuple[str, ...] = tuple(f"fig{k:02d}" for k in range(1, 18))
-#: root of every pipeline output (relative to the Snakemake working directory)
-RESULTS = "results"
 
 
 class RunKey(NamedTuple):
@@ -469,72 +479,6 @@ def compressions(cfg: Mapping[str, Any]) -> list[tuple[int, float]]:
 def prepare_seeds(cfg: Mapping[str, Any]) -> list[int]:
     """Seeds of the initial states needed."""
     return sorted({s for s, _ in compressions(cfg)})
-
-
-# ----------------------------------------------------------------------------- paths
-
-
-def system_tag(cfg: Mapping[str, Any]) -> str:
-    """Directory of everything that depends on the initial states: N, T_th, history."""
-    s = cfg["system"]
-    return f"N{s['N']}_Tth{canon(s['T_th'])}_{s['history']}"
-
-
-def paths(cfg: Mapping[str, Any]) -> dict[str, str]:
-    """File patterns (Snakemake wildcards in braces) of every pipeline output.
-
-    The particle system (N, T_th, history) and dphi are literal directory names, the
-    sweep parameters are wildcards: a changed value gives new paths, so only the jobs
-    it affects run. Other numerics (dt, phi_init, contact constants, periods, ...) are
-    rule params, which Snakemake's params rerun trigger watches.
-    """
-    sim = f"{RESULTS}/sim/{system_tag(cfg)}"
-    cmp_ = f"{sim}/dphi{canon(cfg['compression']['dphi'])}"
-    run = "seed{seed}/mu{mu}/phi{phi}/g{gamma0}_w{omega}"
-    return {
-        "initial": f"{sim}/initial/seed{{seed}}.h5",
-        "compress": f"{cmp_}/compress/seed{{seed}}/mu{{mu}}.h5",
-        "run": f"{cmp_}/runs/{run}.h5",
-        "moduli": f"{cmp_}/moduli/{run}.json",
-        "config": f"{RESULTS}/config.yaml",
-        "config_scan": f"{RESULTS}/config_scan.yaml",
-        "dataset_scan": f"{RESULTS}/dataset_scan.nc",
-        "dataset": f"{RESULTS}/dataset.nc",
-        "loops": f"{RESULTS}/loops.nc",
-        "phi_c": f"{RESULTS}/analysis/phi_c.csv",
-        "phi_c_coarse": f"{RESULTS}/analysis/phi_c_coarse.csv",
-        "dataset_scan_fine": f"{RESULTS}/dataset_scan_fine.nc",
-        "analysis_dir": f"{RESULTS}/analysis",
-        "exponents": f"{RESULTS}/analysis/exponents.json",
-        "figure_png": f"{RESULTS}/figures/{{fig}}.png",
-        "figure_pdf": f"{RESULTS}/figures/{{fig}}.pdf",
-        "report": f"{RESULTS}/report.md",
-        "logs": f"{RESULTS}/logs",
-        "benchmarks": f"{RESULTS}/benchmarks",
-    }
-
-
-def _wc(key: RunKey) -> dict[str, str]:
-    return {
-        "seed": str(key.seed),
-        "mu": canon(key.mu),
-        "phi": canon(key.phi),
-        "gamma0": canon(key.gamma0),
-        "omega": canon(key.omega),
-    }
-
-
-def run_path(cfg: Mapping[str, Any], key: RunKey, kind: str = "run") -> str:
-    """The file of one run (``kind`` "run" or "moduli")."""
-    return paths(cfg)[kind].format(**_wc(key))
-
-
-def compress_path(cfg: Mapping[str, Any], seed: int, mu: float) -> str:
-    return paths(cfg)["compress"].format(seed=seed, mu=canon(mu))
-
-
-def initial_path(cfg: Mapping[str, Any], seed: int) -> str:
-    return paths(cfg)["initial"].format(seed=seed)
 
 
 if __name__ == "__main__":  # pragma: no cover
