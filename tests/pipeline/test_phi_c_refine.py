@@ -97,8 +97,13 @@ def test_cost_counts_fine_compression_and_fine_runs():
 # --------------------------------------------------------- the search vs brute force
 
 N, MU, SEED = 64, 0.01, 1
-WINDOW = (0.84, 0.86)  # the jump of this packing lies inside (a scan at 0.01 saw it)
+# the jump of this packing lies inside: a scan every 0.005 at omega = 0.01 gives
+# G(gamma0 = 1e-7) = -0.04 +- 0.03 at phi = 0.84 and 0.42 +- 0.01 at 0.845 (below 0.84
+# the unjammed states give G within a few noise levels of 0)
+WINDOW = (0.835, 0.855)
 COARSE_STEP, FINE_STEP = 2e-3, 1e-4
+#: 2 periods at omega = 0.01 (at omega = 0.1 the N = 64 moduli are noise, G ~ +-1)
+OMEGA = 0.01
 
 
 def _ds(rows: list[tuple[float, dict]]) -> xr.Dataset:
@@ -113,7 +118,7 @@ def _ds(rows: list[tuple[float, dict]]) -> xr.Dataset:
             "seed": ("run", np.full(n, SEED)),
             "phi": ("run", np.array([p for p, _ in rows])),
             "gamma0": ("run", np.full(n, 1e-7)),
-            "omega": ("run", np.full(n, 0.1)),
+            "omega": ("run", np.full(n, OMEGA)),
         },
     )
 
@@ -131,7 +136,9 @@ def test_search_finds_the_brute_force_phi_c(tmp_path):
     compress(st, comp, MU, b, 0.01, save_phis=fine, fine=(a, b, FINE_STEP), quiet=True)
     G = {}
     for p in fine:
-        r = shear(io.load_state(comp, phi=p), tmp_path / "run.h5", 1e-7, 0.1, periods=2, quiet=True)
+        r = shear(
+            io.load_state(comp, phi=p), tmp_path / "run.h5", 1e-7, OMEGA, periods=2, quiet=True
+        )
         G[p] = r
     brute = find_phi_c(
         fine, [G[p]["G_storage"] for p in fine], [G[p]["G_storage_noise"] for p in fine]
@@ -142,7 +149,7 @@ def test_search_finds_the_brute_force_phi_c(tmp_path):
         coarse, [G[p]["G_storage"] for p in coarse], [G[p]["G_storage_noise"] for p in coarse]
     )
     sub = fine_phis(coarse, pc_coarse, FINE_STEP)
-    assert len(sub) == round(COARSE_STEP / FINE_STEP)  # 19 inside + 1 above: 31 of 201 runs
+    assert len(sub) == round(COARSE_STEP / FINE_STEP)  # 19 inside + 1 above
     df = refined_table(_ds([(p, G[p]) for p in coarse]), _ds([(p, G[p]) for p in sub]), FINE_STEP)
     row = df[df["seed"] == str(SEED)].iloc[0]
     assert row["phi_c"] == brute
