@@ -93,6 +93,33 @@ def find_phi_c(
     return float("nan")
 
 
+def empty_phi_c_frame(columns: Sequence[str]) -> pd.DataFrame:
+    """A phi_c table without rows (``seed`` as strings, every other column float)."""
+    return pd.DataFrame({c: pd.Series(dtype=object if c == "seed" else float) for c in columns})
+
+
+def scan_frame(ds: Any, gamma0: float) -> pd.DataFrame:
+    """The runs of a scan dataset at ``gamma0`` with finite mu and phi, one row each
+    (:func:`jamshear.analysis.frame.runs_frame`); empty for None or a dataset without
+    runs or without a gamma0 coordinate."""
+    if ds is None or int(ds.sizes.get("run", 0)) == 0 or "gamma0" not in ds.coords:
+        return pd.DataFrame(columns=["mu", "seed", "phi", "G_storage", "G_storage_noise"])
+    df = runs_frame(select(ds, gamma0=gamma0))
+    return df[np.isfinite(df["mu"]) & np.isfinite(df["phi"])]
+
+
+def mean_row(mu: float, phi_cs: Sequence[float]) -> dict[str, Any]:
+    """The ``seed = "mean"`` row of a phi_c table: the mean of the seeds' phi_c that were
+    found and its standard error std/sqrt(n) (ddof = 1; NaN if n < 2)."""
+    v = np.asarray(phi_cs, dtype=float)
+    return {
+        "mu": float(mu),
+        "seed": "mean",
+        "phi_c": float(v.mean()) if v.size else np.nan,
+        "phi_c_err": float(v.std(ddof=1) / np.sqrt(v.size)) if v.size >= 2 else np.nan,
+    }
+
+
 def phi_c_table(
     ds: Any,
     gamma0: float = 1e-7,
@@ -110,15 +137,9 @@ def phi_c_table(
     over the seeds whose phi_c was found and its standard error std/sqrt(n)
     (ddof = 1; NaN if n < 2). ``seed`` is stored as a string.
     """
-    empty = pd.DataFrame(
-        {c: pd.Series(dtype=object if c == "seed" else float) for c in PHI_C_COLUMNS}
-    )
-    if int(ds.sizes.get("run", 0)) == 0 or "gamma0" not in ds.coords:
-        return empty
-    df = runs_frame(select(ds, gamma0=gamma0))
-    df = df[np.isfinite(df["mu"]) & np.isfinite(df["phi"])]
+    df = scan_frame(ds, gamma0)
     if df.empty:
-        return empty
+        return empty_phi_c_frame(PHI_C_COLUMNS)
     df = reduce_runs(df, ["mu", "seed", "phi"])
     rows: list[dict[str, Any]] = []
     means: list[dict[str, Any]] = []
@@ -136,10 +157,7 @@ def phi_c_table(
             rows.append({"mu": float(mu), "seed": str(int(seed)), "phi_c": pc, "phi_c_err": np.nan})
             if np.isfinite(pc):
                 vals.append(pc)
-        v = np.asarray(vals, dtype=float)
-        mean = float(v.mean()) if v.size else np.nan
-        err = float(v.std(ddof=1) / np.sqrt(v.size)) if v.size >= 2 else np.nan
-        means.append({"mu": float(mu), "seed": "mean", "phi_c": mean, "phi_c_err": err})
+        means.append(mean_row(mu, vals))
     out = pd.DataFrame(rows + means, columns=list(PHI_C_COLUMNS))
     out["seed"] = out["seed"].astype(str)
     return out

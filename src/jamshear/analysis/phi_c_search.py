@@ -36,10 +36,16 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from jamshear.analysis.frame import reduce_runs, runs_frame
-from jamshear.analysis.phi_c import PHI_C_COLUMNS, find_phi_c
+from jamshear.analysis.frame import reduce_runs
+from jamshear.analysis.phi_c import (
+    PHI_C_COLUMNS,
+    empty_phi_c_frame,
+    find_phi_c,
+    mean_row,
+    scan_frame,
+)
 from jamshear.errors import JamshearError
-from jamshear.naming import canon_float, select
+from jamshear.naming import canon_float, close
 
 __all__ = [
     "SEARCH_COLUMNS",
@@ -177,13 +183,6 @@ def refine_one(
     return out
 
 
-def _scan_frame(ds: Any, gamma0: float) -> pd.DataFrame:
-    if ds is None or int(ds.sizes.get("run", 0)) == 0:
-        return pd.DataFrame(columns=["mu", "seed", "phi", "G_storage", "G_storage_noise"])
-    df = runs_frame(select(ds, gamma0=gamma0))
-    return df[np.isfinite(df["mu"]) & np.isfinite(df["phi"])]
-
-
 def refined_table(
     coarse_ds: Any,
     fine_ds: Any,
@@ -203,17 +202,17 @@ def refined_table(
     summed and ``ambiguous`` = the number of ambiguous seeds. Columns: PHI_C_COLUMNS,
     then SEARCH_COLUMNS.
     """
-    cdf = _scan_frame(coarse_ds, gamma0)
-    fdf = _scan_frame(fine_ds, gamma0) if fine_ds is not None else cdf.iloc[0:0]
+    cdf = scan_frame(coarse_ds, gamma0)
+    fdf = scan_frame(fine_ds, gamma0) if fine_ds is not None else cdf.iloc[0:0]
     cols = list(PHI_C_COLUMNS) + list(SEARCH_COLUMNS)
     if cdf.empty:
-        return pd.DataFrame({c: pd.Series(dtype=object if c == "seed" else float) for c in cols})
+        return empty_phi_c_frame(cols)
     rows: list[dict[str, Any]] = []
     means: list[dict[str, Any]] = []
     for mu, cmu in reduce_runs(cdf, ["mu", "seed", "phi"]).groupby("mu", sort=True):
         vals, n_amb, n_cross = [], 0, 0
         for seed, cc in cmu.groupby("seed", sort=True):
-            ff = fdf[(np.abs(fdf["mu"] - mu) <= _TOL * max(1.0, mu)) & (fdf["seed"] == seed)]
+            ff = fdf[close(fdf["mu"].to_numpy(dtype=float), mu) & (fdf["seed"] == seed)]
             parts = [cc, ff] if len(ff) else [cc]  # (an empty frame has no numeric dtypes)
             both = reduce_runs(pd.concat(parts, ignore_index=True), ["mu", "seed", "phi"])
             r = refine_one(
@@ -232,13 +231,9 @@ def refined_table(
                 vals.append(r["phi_c"])
             n_amb += int(r["ambiguous"])
             n_cross += r["n_crossings"]
-        v = np.asarray(vals, dtype=float)
         means.append(
             {
-                "mu": float(mu),
-                "seed": "mean",
-                "phi_c": float(v.mean()) if v.size else np.nan,
-                "phi_c_err": float(v.std(ddof=1) / np.sqrt(v.size)) if v.size >= 2 else np.nan,
+                **mean_row(mu, vals),
                 "phi_c_coarse": np.nan,
                 "phi_lo": np.nan,
                 "n_fine": np.nan,
