@@ -39,7 +39,7 @@ from __future__ import annotations
 from jamshear.analysis.exponents import analysis_runs, run_analysis, write_exponents_json
 from jamshear.analysis.frame import runs_frame
 from jamshear.analysis.g0 import fit_glin_law, fit_power_law, g0_from_glin
-from jamshear.analysis.g_lin import g_lin, g_lin_table, g_lin_table_from_settings
+from jamshear.analysis.g_lin import g_lin, g_lin_rule, g_lin_table, g_lin_table_from_settings
 from jamshear.analysis.phi_c import (
     PHI_C_COLUMNS,
     find_phi_c,
@@ -83,6 +83,7 @@ __all__ = [
     "g_lin",
     "g_lin_table",
     "g_lin_table_from_settings",
+    "g_lin_rule",
     "half_crossing",
     "interval_block",
     "jackknife_interval",

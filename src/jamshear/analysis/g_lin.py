@@ -170,11 +170,15 @@ def g_lin_table_from_settings(
     Reads ``glin_max_gamma0``, ``noise_factor``, ``glin_rtol`` and ``glin_method``: the
     one place where the settings are mapped onto the G_lin rule.
     """
-    return g_lin_table(
-        ds,
-        phi_c,
-        max_gamma0=settings["glin_max_gamma0"],
-        noise_factor=settings["noise_factor"],
-        rtol=settings["glin_rtol"],
-        method=str(settings["glin_method"]),
-    )
+    return g_lin_table(ds, phi_c, **g_lin_rule(settings))
+
+
+def g_lin_rule(settings: Mapping[str, Any]) -> dict[str, Any]:
+    """The keyword arguments of :func:`g_lin` (and :func:`g_lin_table`) from an
+    ``analysis_settings`` dict: the one mapping of the settings onto the G_lin rule."""
+    return {
+        "max_gamma0": settings["glin_max_gamma0"],
+        "noise_factor": settings["noise_factor"],
+        "rtol": settings["glin_rtol"],
+        "method": str(settings["glin_method"]),
+    }

@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 
 from jamshear.analysis.frame import reliable
-from jamshear.analysis.g_lin import g_lin
+from jamshear.analysis.g_lin import g_lin, g_lin_rule
 from jamshear.analysis.scaling_free import half_crossing
 from jamshear.analysis.uncertainty import LEVEL, interval_block, samples_interval
 from jamshear.errors import JamshearError
@@ -202,15 +202,7 @@ def q_window(
     """
     w = st.get("Q_window")
     if w is not None:
-        gl, _ = g_lin(
-            gamma0,
-            G,
-            G_noise,
-            noise_factor=st["noise_factor"],
-            rtol=st["glin_rtol"],
-            max_gamma0=st["glin_max_gamma0"],
-            method=str(st["glin_method"]),
-        )
+        gl, _ = g_lin(gamma0, G, G_noise, **g_lin_rule(st))
         if math.isfinite(gl) and gl > 0:
             gc = half_crossing(gamma0, np.asarray(G, dtype=float) / gl)
             if math.isfinite(gc):

@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from jamshear.analysis import Q_curve, g_lin_table
+from jamshear.analysis import Q_curve, g_lin_rule, g_lin_table
 from jamshear.naming import canon, close, row_dim
 
 from .inputs import AnalysisData, settings
@@ -70,13 +70,7 @@ def glin_lookup(ds: Any, analysis: AnalysisData, cfg: dict) -> dict[tuple[str, s
     if key in analysis.glin_cache:
         return analysis.glin_cache[key]
     out: dict[tuple[str, str, int], tuple] = {}
-    tab = g_lin_table(
-        ds,
-        analysis.phi_c_df,
-        max_gamma0=st["glin_max_gamma0"],
-        noise_factor=st["noise_factor"],
-        rtol=st["glin_rtol"],
-    )
+    tab = g_lin_table(ds, analysis.phi_c_df, **g_lin_rule(st))
     for r in tab.itertuples(index=False):
         out[(canon(r.mu), canon(r.phi), int(r.seed))] = (
             float(r.G_lin),

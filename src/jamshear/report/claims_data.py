@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from jamshear.analysis import fit_power_law, g_lin
+from jamshear.analysis import fit_power_law, g_lin, g_lin_rule
 from jamshear.figures.derived import offsets
 from jamshear.figures.inputs import AnalysisData, cfg_omega, figure_config, settings
 from jamshear.figures.plot import NOISE_FACTOR
@@ -71,14 +71,7 @@ def g_lin_curve(sub: Any, st: dict) -> tuple[float, float]:
     s = aggregate(sub, "gamma0")
     if s.x.size == 0:
         return math.nan, math.nan
-    return g_lin(
-        s.x,
-        s.y,
-        s.noise,
-        noise_factor=st["noise_factor"],
-        rtol=st["glin_rtol"],
-        max_gamma0=st["glin_max_gamma0"],
-    )
+    return g_lin(s.x, s.y, s.noise, **g_lin_rule(st))
 
 
 def seeds_of(sub: Any) -> list[int]:
