@@ -245,13 +245,18 @@ def test_failed_command_leaves_an_existing_output_untouched(
     assert temp_files(tmp_path) == []
 
 
+@pytest.mark.parametrize("wait", [0.4, 1.0, 1.7])
 def test_interrupted_compress_leaves_nothing_behind(
-    packing: SimpleNamespace, tmp_path: Path
+    packing: SimpleNamespace, tmp_path: Path, wait: float
 ) -> None:
     """Ctrl-C (SIGINT) in the middle of a compression, i.e. during a kernel call: no output,
-    no temporary file, and one 'interrupted' line with exit status 130 (no traceback)."""
+    no temporary file, and one 'interrupted' line with exit status 130 (no traceback).
+
+    Three moments, because before jamshear.engine.interrupt a SIGINT that reached the
+    process while numba boxed a kernel's results crashed it (SIGSEGV, temporary file left
+    behind) in about 3 of 10 tries at random moments; one try caught that one time in 3."""
     # 6000 compression steps: ~6 s (600 took ~1.2 s with the current kernel, too close
-    # to the 1 s wait below), of which about one is run
+    # to the waits below), of which at most two are run
     argv = "compress --mu 0.01 --phi-stop 0.87 --dphi 0.00002 --out out.h5 --quiet".split()
     argv += ["--in", str(packing.init)]
     proc = subprocess.Popen(
@@ -281,8 +286,7 @@ def test_interrupted_compress_leaves_nothing_behind(
     assert not (tmp_path / "out.h5").exists(), f"exit {proc.returncode}: {err}"
     assert temp_files(tmp_path) == []
     assert "Traceback" not in err, err
-    # 130, or death by SIGINT (what Python does after an unhandled KeyboardInterrupt)
-    assert proc.returncode in (130, -signal.SIGINT), err
+    assert proc.returncode == 130, err
     assert err.splitlines() == ["jamshear compress: interrupted"], err
 
 

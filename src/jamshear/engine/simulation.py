@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from jamshear.engine import integrator as K
+from jamshear.engine.interrupt import deferred_sigint
 from jamshear.engine.neighbours import (
     build_list,
     csr_from_pairs,
@@ -251,7 +252,8 @@ class Simulation:
         control = K.Control(
             self.step, int(nsteps), int(relax_min_steps), float(T_th), bool(want_energy)
         )
-        res = K.advance(particles, verlet, self.sc, law, stepping, drive, control, out, status)
+        with deferred_sigint():  # Ctrl-C inside numba's dispatcher would crash the process
+            res = K.advance(particles, verlet, self.sc, law, stepping, drive, control, out, status)
         self.start, self.nbr_j, self.kx, self.ky, self.delta, self.inc = res
         done = int(status[K.ST_STEPS])
         self.step += done
