@@ -39,11 +39,20 @@ compression:
   # recompression (the set depends only on this block)
   save_range: {start: 0.78, stop: 0.9, step: 0.001}
   save_phi: []
+  # App. D's 1e-4 inside every phi_c scan window (all states there saved): the
+  # bisection of the coarse bracket runs on them, and the runs at phi_c + 5e-4 of the
+  # Eq. 17 set start from them
+  fine: {dphi: 1.0e-4}
 
 shear:
   omega: 2.0e-3        # App. A: G is flat in omega below 1e-2 (see the header)
-  periods: 2            # the first loading differs from the steady loop
-  measure_period: null  # null = the last period
+  periods: 3            # period 1 (the loading transient) is dropped; G, G'' are the
+                        # means of periods 2-3, their error the larger of the block and
+                        # period-to-period estimates (docs/periods.md)
+  measure_period: null  # null = from period 2 on
+  same_averaging_time: true  # omega > 2e-3: more periods, the same measured time
+  yield_gamma0: 1.0e-2  # gamma0 >= 1e-2 (yielding, +-30 % period to period): 5 periods
+  yield_periods: 5
   samples_per_period: 500
   T_start: null
 
@@ -52,11 +61,13 @@ phi_c:
   omega: null           # = shear.omega
   mu: []                # the figures below ask for the mu they need
   seeds: null           # = all seeds
-  scan: {start: 0.834, stop: 0.848, step: 0.002}     # mu <= 0.01 (phi_c ~ 0.84)
-  windows:              # phi_c decreases with mu (Fig. 17); guesses to be tuned
-    - {mu: [0.05, 0.1], start: 0.826, stop: 0.842, step: 0.002}
+  scan: {start: 0.836, stop: 0.85, step: 0.002}      # mu = 0.01 (phi_c ~ 0.843)
+  windows:              # phi_c decreases with mu (Fig. 17); from the last default run
+    - {mu: [0.0, 0.001], start: 0.84, stop: 0.856, step: 0.002}  # mu = 0 seed 1 > 0.848
+    - {mu: [0.05, 0.1], start: 0.826, stop: 0.84, step: 0.002}
     - {mu: [0.3, 1.0], start: 0.795, stop: 0.83, step: 0.005}
   on_missing: error
+  refine: true          # coarse scan -> bisection of its bracket on the 1e-4 states
 
 analysis:
   G_th: 1.0e-3
@@ -64,6 +75,7 @@ analysis:
   persist: 1
   glin_max_gamma0: 1.0e-6
   Q_phis: [0.845, 0.87]
+  scaling_mu: [0.001, 0.01, 0.1]   # Eq. 17 fits on the set designed for them (fig05)
 
 figures:
   fig01:
@@ -76,25 +88,32 @@ figures:
     description: stress-strain loops at gamma0 = 1e-6, phi = 0.87
     loops: true
     runs:
-      - {mu: [1.0e-4, 1.0e-5, 1.0e-6, 0.0], phi: [0.87], gamma0: [1.0e-6]}
+      - {mu: [1.0e-4, 1.0e-5, 1.0e-6, 0.0], phi: [0.87], gamma0: [1.0e-6], seeds: [1]}
   fig03:
-    description: G vs phi at mu = 1e-2
+    description: "G vs phi at mu = 1e-2 (display, sample 1; the claims use the scan)"
     runs:
-      - mu: [0.01]
+      - seeds: [1]
+        mu: [0.01]
         phi: &phi_grid [0.836, 0.84, 0.844, 0.85, 0.86, 0.87]
         gamma0: [1.0e-6, 1.0e-5, 1.0e-4, 1.0e-3]
   fig04:
-    description: G vs phi at mu = 1e-5
+    description: "G vs phi at mu = 1e-5 (display, sample 1)"
     runs:
-      - mu: [1.0e-5]
+      - seeds: [1]
+        mu: [1.0e-5]
         phi: *phi_grid
         gamma0: [1.0e-7, 1.0e-5, 1.0e-4, 1.0e-2]
   fig05:
-    description: scaling collapse of Eq. 17
+    description: scaling collapse of Eq. 17 (a run set laid out around the crossover)
     runs:
-      - mu: [0.01, 0.1, 1.0]
-        phi_offset: [0.002, 0.01, 0.03]
-        gamma0: [1.0e-6, 1.0e-5, 1.0e-4, 1.0e-3]
+      # per sample, phi - phi_c from 5e-4 to 3e-2; gamma0 on a 1-2-5 grid, kept where
+      # x = gamma0 / (mu dphi) (nominal b1 = b2 = 1) is in [0.1, 30]; below the
+      # yielding bound 1e-2; G_lin from the gamma0 = 1e-7 anchors of fig09
+      - mu: &mu_scaling [0.001, 0.01, 0.1]
+        phi_offset: &off_scaling [5.0e-4, 2.0e-3, 1.0e-2, 3.0e-2]
+        gamma0: [5.0e-8, 1.0e-7, 2.0e-7, 5.0e-7, 1.0e-6, 2.0e-6, 5.0e-6, 1.0e-5, 2.0e-5,
+                 5.0e-5, 1.0e-4, 2.0e-4, 5.0e-4, 1.0e-3, 2.0e-3, 5.0e-3]
+        x_window: {min: 0.1, max: 30.0}
   fig06:
     description: G0(mu) from the phi_c scan (mu = 0 is the open circle)
     phi_c_mu: &pc_mu [0.0, 0.01, 0.1, 1.0]
@@ -107,8 +126,8 @@ figures:
   fig09:
     description: G_lin - G0 vs phi - phi_c (plus the scan points above phi_c)
     runs:
-      - mu: [0.01, 0.1, 1.0]
-        phi_offset: [0.001, 0.003, 0.01, 0.03]
+      - mu: [0.001, 0.01, 0.1, 1.0]
+        phi_offset: *off_scaling
         gamma0: [1.0e-7]
   fig10:
     description: G vs omega, mu = 1, gamma0 = 1e-7
@@ -123,25 +142,36 @@ figures:
     runs:
       - *omega_sweep
   fig12:
-    description: G vs gamma0 at phi = 0.845
+    description: "G vs gamma0 at phi = 0.845 (display, sample 1; Q uses figs 13-14)"
     runs:
-      - mu: [0.007, 0.004, 0.001, 1.0e-4, 1.0e-5, 0.0]
+      - seeds: [1]
+        mu: [0.007, 0.004, 0.001, 1.0e-4, 1.0e-5, 0.0]
         phi: [0.845]
         gamma0: &g_q [1.0e-6, 1.0e-5, 3.0e-5, 1.0e-4, 3.0e-4, 1.0e-3, 1.0e-2]
   fig13:
-    description: Q vs gamma0 at phi = 0.845 (runs of fig12)
+    description: Q vs gamma0 at phi = 0.845 (4 points a decade around gamma_c ~ mu)
     runs:
-      - {mu: [0.001, 0.007], phi: [0.845], gamma0: *g_q}
+      # gamma_c (G/G_lin = 1/2) ~ mu (phi - phi_c): gamma0 / mu in [1e-4, 3e-2] at
+      # phi = 0.845 (phi - phi_c ~ 2e-3), in [1e-3, 0.3] at 0.87 (~ 3e-2)
+      - &q_845
+        mu: [0.001, 0.007]
+        phi: [0.845]
+        gamma0: &g_dense [1.0e-7, 1.8e-7, 3.2e-7, 5.6e-7, 1.0e-6, 1.8e-6, 3.2e-6, 5.6e-6,
+                          1.0e-5, 1.8e-5, 3.2e-5, 5.6e-5, 1.0e-4, 1.8e-4, 3.2e-4, 5.6e-4,
+                          1.0e-3, 1.8e-3, 3.2e-3, 5.6e-3]
+        x_window: {min: 1.0e-4, max: 3.0e-2, b2: 0.0}
   fig14:
-    description: Q_peak(mu) at phi = 0.845 and 0.870
+    description: Q_peak(mu) at phi = 0.845 and 0.870 (4 points a decade around gamma_c)
     runs:
-      - {mu: [0.001, 0.004, 0.01], phi: [0.845, 0.87], gamma0: *g_q}
+      - {<<: *q_845, mu: [0.001, 0.004, 0.01]}
+      - {mu: [0.001, 0.004, 0.01], phi: [0.87], gamma0: *g_dense,
+         x_window: {min: 1.0e-3, max: 0.3, b2: 0.0}}
   fig15:
     description: loops at mu = 1e-6, phi = 0.87 (dotted line mu = 0, gamma0 = 3e-6)
     loops: true
     runs:
-      - {mu: [1.0e-6], phi: [0.87], gamma0: [3.0e-6, 1.0e-6, 1.0e-7]}
-      - {mu: [0.0], phi: [0.87], gamma0: [3.0e-6]}
+      - {mu: [1.0e-6], phi: [0.87], gamma0: [3.0e-6, 1.0e-6, 1.0e-7], seeds: [1]}
+      - {mu: [0.0], phi: [0.87], gamma0: [3.0e-6], seeds: [1]}
   fig16:
     description: G vs phi for two samples at mu = 0.01, gamma0 = 1e-7 (the scan)
     phi_c_mu: [0.01]

@@ -57,6 +57,8 @@ shear:
   omega: 1.0e-4
   periods: 2
   measure_period: null
+  same_averaging_time: false   # the paper's protocol: the same periods at every omega
+  yield_gamma0: null           # and at every gamma0 (see config/paper-fast.yaml)
   samples_per_period: 1000
   T_start: null
 

@@ -31,6 +31,9 @@ shear:
   omega: 0.1
   periods: 2          # period 1 is a transient: G of period 2 (phi_c is found)
   measure_period: null
+  same_averaging_time: true
+  yield_gamma0: 1.0e-2   # gamma0 >= 1e-2: 5 periods (4 measured)
+  yield_periods: 5
   samples_per_period: 100
   T_start: null
 

@@ -18,11 +18,9 @@ from jamshear.analysis.phi_c import PHI_C_COLUMNS, find_phi_c
 from jamshear.analysis.phi_c_search import (
     SEARCH_COLUMNS,
     coarse_bracket,
-    fine_phis,
     refine_one,
     refined_table,
 )
-from jamshear.errors import JamshearError
 from jamshear.naming import canon_float
 
 PHI_C = 0.84237  # true jump; first fine state above it: 0.8424
@@ -45,26 +43,29 @@ def search(fine_all: np.ndarray, G_all: np.ndarray, coarse: np.ndarray) -> dict:
     lookup = dict(zip(fine_all.tolist(), G_all.tolist(), strict=True))
     Gc = np.array([lookup[p] for p in coarse])
     pc_coarse = find_phi_c(coarse, Gc, np.full(coarse.size, NOISE))
-    phis = sorted(set(coarse.tolist()) | set(fine_phis(coarse, pc_coarse, FINE)))
+    phis = sorted(set(coarse.tolist()) | set(scan_of_bracket(coarse, pc_coarse)))
     G = np.array([lookup[p] for p in phis])
     return refine_one(phis, G, np.full(len(phis), NOISE), coarse, FINE)
 
 
-def test_bracket_and_fine_states():
+def scan_of_bracket(coarse: np.ndarray, pc_coarse: float, persist: int = 1) -> list[float]:
+    """Every fine state inside the coarse bracket and ``persist`` above it: the largest
+    subset a bisection can run (refine_one must handle any subset)."""
+    lo, hi = coarse_bracket(coarse, pc_coarse)
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        return []
+    k = round((hi - lo) / FINE)
+    pts = [lo + j * FINE for j in range(1, k)] + [hi + j * FINE for j in range(1, persist + 1)]
+    return [canon_float(p) for p in pts if p <= coarse.max() + 1e-12]
+
+
+def test_bracket():
     coarse = grid(0.83, 0.85, COARSE)
     assert coarse_bracket(coarse, 0.844) == (0.842, 0.844)
-    pts = fine_phis(coarse, 0.844, FINE, persist=1)
-    # 19 states strictly inside (0.842, 0.844), then one fine step above phi_hi
-    assert pts == [canon_float(0.842 + j * FINE) for j in range(1, 20)] + [0.8441]
-    assert fine_phis(coarse, 0.844, FINE, persist=2)[-2:] == [0.8441, 0.8442]
-    # at the top of the window nothing is saved above it
-    assert fine_phis(coarse, 0.85, FINE)[-1] == 0.8499
+    assert len(scan_of_bracket(coarse, 0.844)) == 20
     # open bracket (jump at the first scan point) and no jump: nothing to refine
     assert math.isnan(coarse_bracket(coarse, 0.83)[0])
-    assert fine_phis(coarse, 0.83, FINE) == []
-    assert fine_phis(coarse, math.nan, FINE) == []
-    with pytest.raises(JamshearError, match="multiple of the fine step"):
-        fine_phis(coarse, 0.844, 3e-4)
+    assert all(math.isnan(x) for x in coarse_bracket(coarse, math.nan))
 
 
 def test_search_equals_brute_force_on_tanh_step():
@@ -132,7 +133,7 @@ def test_refined_table_columns_and_mean_rows():
         G_all = dict(zip(fine_all.tolist(), step_G(fine_all, rng, pc).tolist(), strict=True))
         pc_coarse = find_phi_c(coarse, [G_all[p] for p in coarse], np.full(coarse.size, NOISE))
         crow += [(0.01, seed, p, G_all[p]) for p in coarse]
-        frow += [(0.01, seed, p, G_all[p]) for p in fine_phis(coarse, pc_coarse, FINE)]
+        frow += [(0.01, seed, p, G_all[p]) for p in scan_of_bracket(coarse, pc_coarse)]
     df = refined_table(_dataset(crow), _dataset(frow), FINE)
     assert list(df.columns) == list(PHI_C_COLUMNS) + list(SEARCH_COLUMNS)
     per = df[df["seed"] != "mean"].set_index("seed")

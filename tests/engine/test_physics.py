@@ -12,7 +12,7 @@ import pytest
 
 from jamshear.engine import io
 from jamshear.engine.contact import HISTORY_PAPER, HISTORY_TRUNCATE, contact_force
-from jamshear.engine.moduli import moduli_per_period
+from jamshear.engine.moduli import moduli_per_period, run_moduli
 from jamshear.engine.params import ContactParams
 from jamshear.engine.protocols import compress, prepare, shear
 from jamshear.engine.simulation import Oscillation, Simulation
@@ -360,6 +360,50 @@ def test_moduli_of_kelvin_voigt_signal():
     # the constant s0 / gamma0 = 3e4 must not leak (least-squares Fourier coefficient)
     np.testing.assert_allclose(m["G_storage"], 0.27, rtol=1e-6)
     np.testing.assert_allclose(m["G_loss"], 1.5 * omega, rtol=1e-6)
+
+
+def test_moduli_ignore_a_linear_stress_drift():
+    """A slow relaxation s t on top of the Kelvin-Voigt stress leaves G and G'' unchanged:
+    the drift column of the fit takes it (without it G'' would be off by -2 s / (w gamma0),
+    here -2e-9 / (2e-2 * 1e-7) = -1, 33 times G'' = 0.03)."""
+    dt, omega, gamma0, s = 0.05, 2e-2, 1e-7, 1e-9
+    n = int(math.ceil(3 * 2 * math.pi / (omega * dt)))
+    t = np.arange(n) * dt
+    sigma = (
+        3e-3
+        + 0.27 * gamma0 * (1 - np.cos(omega * t))
+        + 1.5 * gamma0 * omega * np.sin(omega * t)
+        + s * t
+    )
+    m = moduli_per_period(sigma, gamma0, omega, dt)
+    np.testing.assert_allclose(m["G_storage"], 0.27, rtol=1e-6)
+    np.testing.assert_allclose(m["G_loss"], 1.5 * omega, rtol=1e-6)
+    # and the residual is ~0, so the block noise estimate says so
+    assert np.all(m["G_storage_noise"] < 1e-6 * 0.27)
+
+
+def test_run_moduli_mean_and_the_larger_of_block_and_spread():
+    """The run's G is the mean over the measured periods; its noise the larger of the
+    block estimate sqrt(sum n_p^2) / M and the standard error std(G_p) / sqrt(M)."""
+    mod = {
+        "period": np.arange(1, 6),
+        "G_storage": np.array([9.0, 1.0, 1.2, 0.8, 1.0]),  # period 1: the transient
+        "G_loss": np.array([5.0, 0.1, 0.1, 0.1, 0.1]),
+        "G_storage_noise": np.full(5, 0.01),
+        "G_loss_noise": np.full(5, 0.04),
+    }
+    r = run_moduli(mod, 2)
+    assert r["n_measured_periods"] == 4
+    assert r["G_storage"] == pytest.approx(1.0, rel=1e-15)
+    assert r["G_storage_noise_block"] == pytest.approx(0.01 * 2 / 4)
+    spread = np.std([1.0, 1.2, 0.8, 1.0], ddof=1) / 2
+    assert r["G_storage_spread"] == pytest.approx(spread)
+    assert r["G_storage_noise"] == pytest.approx(spread)  # the periods scatter more
+    # G'' is the same in every period: the block estimate (0.02) is the larger one
+    assert r["G_loss_spread"] == 0.0
+    assert r["G_loss_noise"] == pytest.approx(0.04 * 2 / 4)
+    one = run_moduli(mod, 5)  # one measured period: no spread, the block estimate
+    assert math.isnan(one["G_storage_spread"]) and one["G_storage_noise"] == 0.01
 
 
 @pytest.fixture(scope="module")

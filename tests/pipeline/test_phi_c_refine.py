@@ -1,5 +1,5 @@
-"""The opt-in coarse-to-fine phi_c search of the pipeline (``phi_c.refine``,
-``compression.fine``): the fine compression grid, the fine scan runs, the config checks,
+"""The coarse-to-fine phi_c search of the pipeline (``phi_c.refine``,
+``compression.fine``): the fine compression grid, the bisection jobs, the config checks,
 the cost model, and one (mu, seed) where the search must find what a brute-force scan
 at dphi = 1e-4 finds (the engine run at N = 64)."""
 
@@ -14,7 +14,8 @@ import pytest
 import xarray as xr
 
 from jamshear.analysis.phi_c import find_phi_c
-from jamshear.analysis.phi_c_search import fine_phis, refined_table
+from jamshear.analysis.phi_c_bisect import bisect, fine_grid, grid_index
+from jamshear.analysis.phi_c_search import coarse_bracket, passes, refined_table
 from jamshear.engine import io
 from jamshear.engine.params import ContactParams
 from jamshear.engine.protocols import compress, compression_grid, prepare, shear
@@ -36,16 +37,17 @@ def test_fine_compression_grid():
     assert compression_grid(0.75, 0.9, 0.01) == compression_grid(0.75, 0.9, 0.01, None)
 
 
-def test_default_config_is_unrefined():
+def test_default_config_is_refined():
     cfg = load_config(DEFAULT)
-    assert cfg["phi_c"]["refine"] is False and cfg["compression"]["fine"] is None
+    assert cfg["phi_c"]["refine"] is True and cfg["compression"]["fine"] == {"dphi": 1e-4}
     for mu in sweep.phi_c_mus(cfg):
-        assert sweep.compression_spec(cfg, mu)["fine"] is None
+        assert sweep.compression_spec(cfg, mu)["fine"][2] == 1e-4
     counts = cost.job_counts(cfg, pre_checkpoint=True)
-    assert "phi_c_coarse" not in counts and "aggregate_scan_fine" not in counts
+    n = len(sweep.phi_c_mus(cfg)) * len(sweep.phi_c_seeds(cfg))
+    assert counts["phi_c_bisect"] == n and counts["aggregate_scan_fine"] == 1
 
 
-def test_smoke_fine_window_and_fine_runs():
+def test_smoke_fine_window():
     cfg = load_config(SMOKE)
     assert cfg["phi_c"]["refine"] is True
     spec = sweep.compression_spec(cfg, 0.01)
@@ -54,16 +56,6 @@ def test_smoke_fine_window_and_fine_runs():
     assert {0.825, 0.845, 0.875} <= set(saved) and 0.885 not in saved
     # a mu without phi_c keeps the coarse compression
     assert sweep.compression_spec(cfg, 0.004)["fine"] is None
-    # coarse phi_c 0.86 (seed 1) -> bracket (0.84, 0.86]: 0.845, 0.85, 0.855, and 0.865
-    table = {(0.01, 1): 0.86, (0.01, 2): math.nan, (0.1, 1): 0.78, (0.1, 2): 0.82}
-    keys = sweep.fine_scan_runs(cfg, table)
-    got = sorted((k.mu, k.seed, k.phi) for k in keys)
-    assert [p for mu, s, p in got if (mu, s) == (0.01, 1)] == [0.845, 0.85, 0.855, 0.865]
-    assert not [k for k in keys if (k.mu, k.seed) == (0.01, 2)]  # never jammed
-    assert not [k for k in keys if (k.mu, k.seed) == (0.1, 1)]  # open bracket
-    assert [p for mu, s, p in got if (mu, s) == (0.1, 2)] == [0.805, 0.81, 0.815, 0.825]
-    assert all(k.gamma0 == 1e-7 and k.omega == 0.1 for k in keys)
-    assert not set(keys) & set(sweep.scan_runs(cfg))
 
 
 def test_refine_config_checks():
@@ -80,18 +72,21 @@ def test_refine_config_checks():
     assert sweep.fine_step(load_config(raw)) == 0.01
 
 
-def test_cost_counts_fine_compression_and_fine_runs():
+def test_cost_counts_fine_compression_and_bisections():
     cfg = load_config(SMOKE)
     # mu = 0.01: 0.75 -> 0.9 is 15 coarse steps, the window 0.82..0.88 has 12 fine
     # steps instead of 6 coarse ones
     assert cost.compress_steps(cfg, 0.01) == (15 - 6 + 12) * cfg["cost"]["relax_steps"]
     assert cost.compress_steps(cfg, 0.004) == 15 * cfg["cost"]["relax_steps"]
-    # upper bound: per (mu, seed) 0.02 / 0.005 - 1 states in the bracket + persist (1)
-    assert len(cost.fine_scan_bound(cfg)) == 2 * 2 * 4
+    # per (mu, seed) a bracket of 0.02 / 0.005 = 4 fine steps: ceil(log2 4) + persist 1
+    assert cost.bisect_runs_bound(cfg) == 3
+    one = cost.shear_steps(cfg, 0.1, 1e-7)
+    assert cost.bisect_steps(cfg) == 3 * one
     pre = cost.job_counts(cfg, pre_checkpoint=True)
-    full = cost.job_counts(cfg)
-    assert pre["phi_c_coarse"] == pre["aggregate_scan_fine"] == pre["phi_c"] == 1
-    assert full["shear"] - pre["shear"] >= 16
+    assert pre["phi_c_bisect"] == 2 * 2  # two phi_c mus, two seeds
+    assert pre["aggregate_scan_fine"] == pre["phi_c"] == 1
+    per_rule = cost.cost(cfg)
+    assert per_rule["phi_c_bisect"]["particle_steps"] == 4 * 3 * one * cfg["system"]["N"]
 
 
 # --------------------------------------------------------- the search vs brute force
@@ -148,8 +143,22 @@ def test_search_finds_the_brute_force_phi_c(tmp_path):
     pc_coarse = find_phi_c(
         coarse, [G[p]["G_storage"] for p in coarse], [G[p]["G_storage_noise"] for p in coarse]
     )
-    sub = fine_phis(coarse, pc_coarse, FINE_STEP)
-    assert len(sub) == round(COARSE_STEP / FINE_STEP)  # 19 inside + 1 above
+    # the bisection on the same (deterministic) runs, as phi-c-bisect does it
+    lo, hi = coarse_bracket(coarse, pc_coarse)
+    grid = fine_grid(lo, FINE_STEP, b)
+    cG = [G[p]["G_storage"] for p in coarse]
+    cN = [G[p]["G_storage_noise"] for p in coarse]
+    known = {
+        grid_index(grid, p): bool(ok)
+        for p, ok in zip(coarse, passes(coarse, cG, cN, 1e-3, 3.0), strict=True)
+        if p >= lo
+    }
+
+    def run(p: float) -> bool:
+        return bool(passes([p], [G[p]["G_storage"]], [G[p]["G_storage_noise"]], 1e-3, 3.0)[0])
+
+    sub, _ = bisect(grid, known, grid_index(grid, lo), grid_index(grid, hi), run)
+    assert len(sub) <= 6  # against 20 for a scan of the bracket
     df = refined_table(_ds([(p, G[p]) for p in coarse]), _ds([(p, G[p]) for p in sub]), FINE_STEP)
     row = df[df["seed"] == str(SEED)].iloc[0]
     assert row["phi_c"] == brute

@@ -77,7 +77,8 @@ def test_default_config_sizes_and_budget():
     cfg = load_config(CONFIGS["config"])
     assert cfg["system"]["N"] == 1000
     assert cfg["shear"]["omega"] == 2e-3  # App. A allows it; 1e-3 does not fit 60 min
-    assert cfg["shear"]["periods"] == 2
+    # period 1 dropped, two measured (their spread checks the noise estimate)
+    assert cfg["shear"]["periods"] == 3 and cfg["shear"]["measure_period"] is None
     assert cfg["compression"]["dphi"] == 1e-3
     assert 3 <= len(cfg["seeds"]) <= 4
     # two samples for the figure runs, so that their numbers get an interval over seeds
@@ -189,9 +190,9 @@ def test_runs_are_canonical_deduplicated_and_sorted():
     for k in runs:
         for x in (k.mu, k.phi, k.gamma0, k.omega):
             assert float(canon(x)) == x
-    # fig13 repeats fig12 runs; fig11 repeats fig10: no extra runs
-    f12 = set(sweep.absolute_runs(cfg, "fig12"))
-    assert set(sweep.absolute_runs(cfg, "fig13")) <= f12
+    # fig13's runs at mu = 1e-3 are fig14's; fig11 repeats fig10: no extra runs
+    f14 = set(sweep.absolute_runs(cfg, "fig14"))
+    assert {k for k in sweep.absolute_runs(cfg, "fig13") if k.mu == 0.001} <= f14
     assert sweep.relative_runs(cfg, "fig11") == sweep.relative_runs(cfg, "fig10")
     # the scan covers every phi_c mu at every seed
     scan = sweep.scan_runs(cfg)
@@ -248,26 +249,29 @@ def test_compression_overrides_per_mu():
 
 
 def test_snap_and_resolve_relative_runs():
-    cfg = load_config(CONFIGS["config"])  # saved grid 0.78 ... 0.9 step 0.001
+    # saved grid 0.78 ... 0.9 step 0.001, and every 1e-4 in the phi_c scan window of
+    # mu = 0.01 (0.836 ... 0.85, compression.fine)
+    cfg = load_config(CONFIGS["config"])
     assert sweep.snap_phi(cfg, 0.01, 0.842, 0.01) == 0.852
-    assert sweep.snap_phi(cfg, 0.01, 0.842, 0.0004) == 0.843  # never at or below phi_c
-    assert sweep.snap_phi(cfg, 0.01, 0.842, 0.0016) == 0.844
+    assert sweep.snap_phi(cfg, 0.01, 0.842, 0.0004) == 0.8424  # a fine state
+    assert sweep.snap_phi(cfg, 0.01, 0.842, 0.00004) == 0.8421  # never at or below phi_c
+    assert sweep.snap_phi(cfg, 0.01, 0.849, 0.0016) == 0.851  # above the window: 1e-3
     with pytest.raises(JamshearError, match="beyond the last saved state"):
         sweep.snap_phi(cfg, 0.01, 0.89, 0.03)
     table = {(mu, s): 0.842 for mu in sweep.phi_c_mus(cfg) for s in cfg["seeds"]}
     table[(1.0, 1)] = 0.8
     runs = sweep.resolve_relative(cfg, table)
     assert runs and all(k.phi in sweep.saved_phis(cfg, k.mu) for k in runs)
-    # fig09 at the default omega: phi_c + 0.001, 0.003, 0.01, 0.03
+    # fig09 at the default omega: phi_c + 5e-4 (a fine state), 2e-3, 0.01, 0.03
     mu1 = {k.phi for k in runs if k.mu == 1.0 and k.gamma0 == 1e-7 and k.omega == 2e-3}
-    assert {0.801, 0.803, 0.81, 0.83} <= mu1
+    assert {0.8005, 0.802, 0.81, 0.83} <= mu1
     # the omega sweep of figs. 10-11 (omega = 1e-3 among others): phi_c + 0.003, 0.03
     sweep_w = {k.phi for k in runs if k.mu == 1.0 and k.gamma0 == 1e-7 and k.omega == 1e-3}
     assert {0.803, 0.83} <= sweep_w
     n_all = len(sweep.all_runs(cfg, table))
     assert n_all <= len(sweep.fixed_runs(cfg)) + len(sweep.relative_runs(cfg))
     counts = cost.job_counts(cfg, table)
-    assert counts["shear"] == counts["moduli"] == n_all
+    assert counts["shear"] == n_all
 
 
 def test_missing_phi_c_error_or_skip():
@@ -315,7 +319,9 @@ def test_estimate_and_cost():
     assert est["total"] == pytest.approx(sum(v for k, v in est.items() if k != "total"))
     assert est["shear"] > 100  # paper scale: hundreds of core-hours
     assert cost.estimate(cfg, 80.0)["shear"] > 1.9 * est["shear"] * 0.99
-    one = cost.shear_steps(load_config(CONFIGS["config"]), 1e-3)
+    default = load_config(CONFIGS["config"])
+    one = cost.shear_steps(default, 1e-3, 1e-4)  # below the base omega: shear.periods
+    # half the base omega: one measured period lasts as long as the two at the base
     assert one == math.ceil(2 * 2 * math.pi / (1e-3 * 0.05))
     assert "core-h" in cost.format_estimate(cfg, 40.0)
 
@@ -430,8 +436,8 @@ def test_select_one_figure_from_the_command_line(tmp_path):
     cfg = raw("config")
     cfg["select"] = {"figures": ["fig03"]}
     c = load_config(cfg)
-    n_seeds = len(c["figure_seeds"])
-    assert counts["shear"] == len(sweep.absolute_runs(c, "fig03")) == 24 * n_seeds  # 6 phi x 4 g0
+    # sample 1 (a display figure): 6 phi x 4 gamma0
+    assert counts["shear"] == len(sweep.absolute_runs(c, "fig03")) == 24
     assert "phi_c" not in counts and "aggregate_scan" not in counts
 
 

@@ -46,12 +46,10 @@ rule aggregate_scan:
 
 if REFINE:
 
-    # the coarse and the fine scan runs (phi_c.refine): the phi_c checkpoint's input
+    # the runs of the phi_c bisections (phi_c.refine): the phi_c checkpoint's input
     rule aggregate_scan_fine:
         input:
-            runs=fine_files("run"),
-            moduli=fine_files("moduli"),
-            coarse=P["phi_c_coarse"],
+            dirs=BISECT_DIRS,
             config=P["config_scan"],
         output:
             dataset=P["dataset_scan_fine"],
@@ -66,8 +64,8 @@ if REFINE:
             runtime=30,
             mem_mb=4000,
         shell:
-            "jamshear aggregate --runs-of-config --config {input.config}"
-            " --fine-of {input.coarse} --out {output.dataset} > {log} 2>&1"
+            "jamshear aggregate --config {input.config} --fine-dirs {input.dirs}"
+            " --out {output.dataset} > {log} 2>&1"
 
 
 rule aggregate:
@@ -76,9 +74,7 @@ rule aggregate:
         relative=relative_files("run") if HAS_RELATIVE else [],
         moduli=files(FIXED, "moduli"),
         relative_moduli=relative_files("moduli") if HAS_RELATIVE else [],
-        fine=fine_files("run") if REFINE else [],
-        fine_moduli=fine_files("moduli") if REFINE else [],
-        coarse=[P["phi_c_coarse"]] if REFINE else [],
+        fine=BISECT_DIRS if REFINE else [],
         phi_c=phi_c_csv(),
         config=P["config"],
     output:
@@ -95,10 +91,10 @@ rule aggregate:
         runtime=60,
         mem_mb=8000,
     params:
-        # --phi-c, and with phi_c.refine --fine-of (the fine scan runs)
+        # --phi-c, and with phi_c.refine --fine-dirs (the bisection runs)
         phi_c=lambda wildcards, input: " ".join(
             [f"--phi-c {input.phi_c}"] * bool(input.phi_c)
-            + [f"--fine-of {input.coarse}"] * bool(input.coarse)
+            + ([f"--fine-dirs {' '.join(input.fine)}"] if input.fine else [])
         ),
     shell:
         "jamshear aggregate --runs-of-config --config {input.config} {params.phi_c}"

@@ -30,27 +30,30 @@ if not REFINE:
 
 else:
 
-    # phi_c.refine: the coarse criterion brackets the jump (phi_c_coarse.csv); the fine
-    # scan inside each bracket (aggregate_scan_fine) resolves it to the fine step
-    checkpoint phi_c_coarse:
+    # phi_c.refine: per (mu, seed) a bisection of the coarse bracket on the fine
+    # compression states (phi_c_bisect, aggregate_scan_fine); the one criterion on the
+    # coarse and fine points together gives phi_c to the fine step
+    rule phi_c_bisect:
         input:
+            comp=P["compress"],
             dataset=P["dataset_scan"],
             config=P["config_scan"],
         output:
-            csv=P["phi_c_coarse"],
+            directory(P["bisect"]),
         log:
-            side("logs", P["phi_c_coarse"]),
+            side("logs", f"{P['bisect']}.h5"),
         benchmark:
-            side("benchmarks", P["phi_c_coarse"])
-        localrule: True
+            side("benchmarks", f"{P['bisect']}.h5")
         conda:
             "../envs/jamshear.yaml"
+        threads: 1
         resources:
-            runtime=30,
-            mem_mb=4000,
+            runtime=bisect_runtime,
+            mem_mb=bisect_mem_mb,
         shell:
-            "jamshear phi-c --dataset {input.dataset} --config {input.config}"
-            " --out {output.csv} > {log} 2>&1"
+            f"{ENV1} jamshear phi-c-bisect --in {{input.comp}} --mu {{wildcards.mu}}"
+            " --seed {wildcards.seed} --dataset {input.dataset} --config {input.config}"
+            " --out-dir {output} > {log} 2>&1"
 
     checkpoint phi_c:
         input:

@@ -13,6 +13,7 @@ import yaml
 from jamshear.naming import CANON_FLOAT_RE, canon
 from jamshear.pipeline import cost, sweep
 from jamshear.pipeline.config import scan_config
+from jamshear.pipeline.periods import run_periods
 
 
 wildcard_constraints:
@@ -31,9 +32,18 @@ FIXED = sweep.fixed_runs(config)
 FIXED_SET = set(FIXED)
 HAS_SCAN = bool(SCAN)
 HAS_RELATIVE = bool(sweep.relative_runs(config))
-#: phi_c.refine: the coarse scan brackets the jump (checkpoint phi_c_coarse), the fine
-#: scan inside the bracket gives phi_c (checkpoint phi_c)
+#: phi_c.refine: the coarse scan brackets the jump, a bisection per (mu, seed) on the
+#: fine states inside the bracket (rule phi_c_bisect) gives phi_c (checkpoint phi_c)
 REFINE = HAS_SCAN and bool(config["phi_c"]["refine"])
+BISECT_DIRS = (
+    [
+        P["bisect"].format(seed=s, mu=canon(mu))
+        for mu in sweep.phi_c_mus(config)
+        for s in sweep.phi_c_seeds(config)
+    ]
+    if REFINE
+    else []
+)
 #: the validated config with its defaults (results/config.yaml) and the part of it the
 #: phi_c scan depends on (results/config_scan.yaml: editing a figure leaves it alone);
 #: keys sorted, so the text (a rule param, watched for reruns) depends only on content
@@ -74,27 +84,6 @@ def relative_files(kind):
     return inner
 
 
-def fine_files(kind):
-    """Input function: the run (or moduli) files of the fine phi_c scan (phi_c.refine).
-
-    Reads phi_c_coarse.csv, the output of the phi_c_coarse checkpoint: the fine runs
-    lie inside each (mu, seed)'s coarse bracket (jamshear.analysis.phi_c_search).
-    """
-
-    def inner(wildcards):
-        csv = checkpoints.phi_c_coarse.get().output.csv
-        keys = resolved_fine(csv, os.stat(csv).st_mtime_ns)
-        return [sweep.run_path(config, k, kind) for k in keys]
-
-    return inner
-
-
-@functools.lru_cache(maxsize=4)
-def resolved_fine(csv, mtime_ns):
-    """The fine scan runs given phi_c_coarse.csv (once per version of the file)."""
-    return tuple(sweep.fine_scan_runs(config, csv))
-
-
 @functools.lru_cache(maxsize=4)
 def resolved_relative(csv, mtime_ns):
     """The phi_offset runs resolved with phi_c.csv (once per version of the file)."""
@@ -113,12 +102,26 @@ def engine_runtime(rule, steps):
 
 def shear_runtime(wildcards, attempt):
     """runtime (minutes) of one shear job from its own size (N x steps)."""
-    steps = cost.shear_steps(config, float(wildcards.omega))
+    steps = cost.shear_steps(config, float(wildcards.omega), float(wildcards.gamma0))
     return cost.runtime_minutes(config, "shear", steps, attempt)
 
 
+def bisect_runtime(wildcards, attempt):
+    """runtime (minutes) of one phi_c bisection: its bound of runs (cost model)."""
+    steps = cost.bisect_steps(config)
+    return cost.runtime_minutes(config, "shear", steps, attempt)
+
+
+def bisect_mem_mb(wildcards, attempt):
+    return cost.shear_mem_mb(
+        config, sweep.scan_omega(config), config["phi_c"]["gamma0"], attempt
+    )
+
+
 def shear_mem_mb(wildcards, attempt):
-    return cost.shear_mem_mb(config, float(wildcards.omega), attempt)
+    return cost.shear_mem_mb(
+        config, float(wildcards.omega), float(wildcards.gamma0), attempt
+    )
 
 
 def compress_runtime(wildcards, attempt):
@@ -132,12 +135,8 @@ def compress_mem_mb(wildcards, attempt):
 
 
 def small_mem_mb(wildcards, attempt):
-    """memory (MB) of a prepare or moduli job."""
+    """memory (MB) of a prepare job."""
     return cost.SMALL_JOB_MEM_MB * attempt
-
-
-def moduli_runtime(wildcards, attempt):
-    return cost.MODULI_RUNTIME_MIN * attempt
 
 
 def compress_args(wildcards):

@@ -97,6 +97,21 @@ $defs:
       seeds:
         description: samples to run; default `figure_seeds`
         $ref: "#/$defs/seed_list"
+      x_window:
+        description: >
+          keep only the (mu, phi_offset, gamma0) whose scaling variable x = gamma0 /
+          (mu^b1 phi_offset^b2) (Eq. 17, nominal exponents) lies in [min, max], so that
+          one gamma0 list serves every (mu, phi_offset) of a scaling set without runs
+          far outside the crossover; with absolute phi b2 must be 0 (x = gamma0 / mu^b1:
+          a gamma0 window that follows gamma_c ~ mu)
+        type: object
+        additionalProperties: false
+        required: [min, max]
+        properties:
+          min: {type: number, exclusiveMinimum: 0}
+          max: {type: number, exclusiveMinimum: 0}
+          b1: {type: number, exclusiveMinimum: 0, default: 1.0}
+          b2: {type: number, minimum: 0, default: 1.0}
   figure:
     description: >
       What one figure needs. `runs` lists run blocks; `phi_c_mu` lists the friction
@@ -260,15 +275,40 @@ properties:
         unit: 1/tau
         $ref: "#/$defs/positive"
       periods:
-        description: number of periods per run
+        description: >
+          number of periods of a run at the base omega (more at a higher omega and at
+          a yielding gamma0: same_averaging_time, yield_gamma0)
         type: integer
         minimum: 1
-        default: 2
+        default: 3
       measure_period:
-        description: the period (1-based) whose G, G'' and loop are reported; null = last
+        description: >
+          the first measured period (1-based): G, G'' are the means over it and the
+          later periods, their noise the larger of the block and period-to-period
+          estimates; null = 2 (the first period is the loading transient), 1 if periods = 1
         type: [integer, "null"]
         minimum: 1
         default: null
+      same_averaging_time:
+        description: >
+          give a run at an omega other than shear.omega as many measured periods as keep
+          its measured time at least that of a run at shear.omega (more above it, fewer,
+          at least one, below it: comparable noise at the same cost)
+        type: boolean
+        default: true
+      yield_gamma0:
+        description: >
+          at gamma0 >= this (yielding: G jumps by +-30 % from period to period) a run
+          gets at least yield_periods periods; null = never
+        unit: "1"
+        type: [number, "null"]
+        exclusiveMinimum: 0
+        default: 1.0e-2
+      yield_periods:
+        description: number of periods (transient included) of a run at gamma0 >= yield_gamma0
+        type: integer
+        minimum: 1
+        default: 5
       samples_per_period:
         description: time-series samples per period
         type: integer

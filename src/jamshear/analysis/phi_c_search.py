@@ -1,23 +1,22 @@
 """Coarse-to-fine search for the jamming point phi_c(mu, seed) (App. D, to the fine step).
 
 App. D resolves phi_c to dphi = 1e-4; running G(gamma0 = 1e-7) on every 1e-4 state of
-a wide window costs one shear run per state. The search does it in two passes, each a
-Snakemake checkpoint of the pipeline (``phi_c.refine``, docs/pipeline.md):
+a wide window costs one shear run per state. The search does it in two passes of the
+pipeline (``phi_c.refine``, docs/pipeline.md):
 
 1. **coarse**: the criterion of :func:`jamshear.analysis.phi_c.find_phi_c` (G above
    G_th and above its noise, ``persist`` following points too) on the coarse scan
    gives ``phi_hi``; the coarse point below it, ``phi_lo``, failed the test. The jump
    lies in the bracket (phi_lo, phi_hi] (:func:`coarse_bracket`).
-2. **fine**: runs at every fine state strictly inside the bracket and at ``persist``
-   fine steps above phi_hi (:func:`fine_phis`, so that the persistence test sees fine
-   neighbours, as a brute-force 1e-4 scan would); the same criterion on the union of
-   the coarse and fine points gives phi_c resolved to the fine step
-   (:func:`refine_one`).
+2. **fine**: a bisection of the bracket on the fine states, one job per (mu, seed)
+   (:mod:`jamshear.analysis.phi_c_bisect`, run by ``jamshear phi-c-bisect``); the
+   same criterion on the union of the coarse and the fine points gives phi_c resolved
+   to the fine step (:func:`refine_one`).
 
-This equals a brute-force scan at the fine step whenever no fine state below phi_lo
-passes persistently while the coarse states there fail, i.e. whenever G is monotonic
-in phi outside the bracket. How often that assumption is strained is reported: the
-number of upward threshold crossings ``n_crossings`` in the refined region (1 for a
+This equals a brute-force scan at the fine step whenever G is monotonic in phi outside
+the bracket and the bisection's persistence checks find no dip inside it (a dip it finds
+is followed; one it never runs cannot be seen). How often that assumption is strained is
+reported: the number of upward threshold crossings ``n_crossings`` in the refined region (1 for a
 clean step) and a flag ``ambiguous`` (n_crossings != 1, or an open bracket: the coarse
 phi_c is the first scan point, so the jump may lie below the window).
 
@@ -44,13 +43,11 @@ from jamshear.analysis.phi_c import (
     mean_row,
     scan_frame,
 )
-from jamshear.errors import JamshearError
-from jamshear.naming import canon_float, close
+from jamshear.naming import close
 
 __all__ = [
     "SEARCH_COLUMNS",
     "coarse_bracket",
-    "fine_phis",
     "passes",
     "refine_one",
     "refined_table",
@@ -73,32 +70,6 @@ def coarse_bracket(coarse_phis: Sequence[float], phi_c_coarse: float) -> tuple[f
         return (math.nan, math.nan)
     below = [p for p in coarse_phis if p < phi_c_coarse - _TOL]
     return (max(below) if below else math.nan, float(phi_c_coarse))
-
-
-def fine_phis(
-    coarse_phis: Sequence[float], phi_c_coarse: float, step: float, persist: int = 1
-) -> list[float]:
-    """The fine states to run: strictly inside the bracket, and ``persist`` steps above.
-
-    Inside (phi_lo, phi_hi) every ``step``; then phi_hi + j step for j = 1..persist, so
-    that the persistence test of each candidate sees its fine neighbours. Points beyond
-    the last coarse scan phi are left out (no fine state is saved there). Canonical
-    floats, sorted; empty if the coarse scan never jammed or the bracket is open.
-    """
-    if not step > 0:
-        raise JamshearError(f"fine_phis: step={step} must be > 0")
-    lo, hi = coarse_bracket(coarse_phis, phi_c_coarse)
-    if not math.isfinite(hi) or not math.isfinite(lo):
-        return []
-    n = (hi - lo) / step
-    k = round(n)
-    if abs(n - k) > 1e-6:
-        raise JamshearError(
-            f"fine_phis: the bracket ({lo}, {hi}] is not a multiple of the fine step {step}"
-        )
-    top = max(coarse_phis) + _TOL
-    pts = [lo + j * step for j in range(1, k)] + [hi + j * step for j in range(1, persist + 1)]
-    return sorted({canon_float(p) for p in pts if p <= top})
 
 
 def passes(
@@ -137,7 +108,8 @@ def refine_one(
     ``coarse_phis``: the phis of the coarse scan (a subset of ``phi``). Returns
     ``phi_c`` (the criterion of :func:`find_phi_c` on all points), ``phi_c_coarse`` (on
     the coarse points only), ``phi_lo`` (the bracket's lower end), ``n_fine`` (points
-    inside the refined region (phi_lo, phi_hi + persist step]), ``n_crossings`` (upward
+    inside the refined region (phi_lo, max(phi_hi + persist step, the last fine
+    point)]), ``n_crossings`` (upward
     threshold crossings along that region, the point phi_lo counted as failing) and
     ``ambiguous`` (n_crossings != 1 or an open bracket or no coarse phi_c).
     """
@@ -166,7 +138,11 @@ def refine_one(
     if not math.isfinite(hi):
         return out
     start = lo if math.isfinite(lo) else -math.inf
-    region = (phi > start + _TOL) & (phi <= hi + persist * step + _TOL)
+    # the refined region: the bracket, persist fine steps above it and any fine point
+    # beyond (a bisection that went on above a failing neighbour)
+    fine_top = float(np.max(phi[~coarse])) if np.any(~coarse) else -math.inf
+    stop = max(hi + persist * step, fine_top)
+    region = (phi > start + _TOL) & (phi <= stop + _TOL)
     order = np.argsort(phi[region], kind="stable")
     ok = passes(
         phi[region][order],

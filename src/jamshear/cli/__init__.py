@@ -33,6 +33,7 @@ from jamshear.cli.pipeline_commands import (
     cmd_figures,
     cmd_fingerprint,
     cmd_phi_c,
+    cmd_phi_c_bisect,
     cmd_report,
 )
 from jamshear.errors import JamshearError, Preempted
@@ -48,6 +49,7 @@ COMMANDS = {
     "bench": cmd_bench,
     "aggregate": cmd_aggregate,
     "phi-c": cmd_phi_c,
+    "phi-c-bisect": cmd_phi_c_bisect,
     "analyze": cmd_analyze,
     "figures": cmd_figures,
     "captions": cmd_captions,

@@ -9,6 +9,7 @@ import argparse
 import json
 import math
 import sys
+from pathlib import Path
 
 from jamshear import __version__
 from jamshear.cli.args import CONTACT_OPTIONS, as_options, check_out
@@ -115,6 +116,13 @@ def cmd_shear(a: argparse.Namespace) -> None:
     from jamshear.naming import canon
 
     out = check_out(a.out)
+    moduli_out = None
+    if a.moduli_out is not None:
+        moduli_out = check_out(a.moduli_out)
+        if moduli_out.suffix not in (".json", ".csv"):
+            raise JamshearError(
+                f"--moduli-out {a.moduli_out}: unknown format, use .json or .csv"
+            )
     st = _load_for_run(a)
     if a.mu is not None and canon(a.mu) != canon(st.params.mu):
         raise JamshearError(
@@ -151,6 +159,8 @@ def cmd_shear(a: argparse.Namespace) -> None:
             attrs={"source": str(a.inp)},
             quiet=a.quiet,
         )
+    if a.moduli_out is not None:
+        write_moduli(moduli_document(out), moduli_out, "--moduli-out")
     if not a.quiet:
         print(
             f"G_storage = {res['G_storage']:.6g} +- {res['G_storage_noise']:.2g}, "
@@ -172,69 +182,87 @@ def cmd_run(a: argparse.Namespace) -> None:
     io.save_state(out, new, attrs={"source": str(a.inp), "protocol": "run"})
 
 
-def cmd_moduli(a: argparse.Namespace) -> None:
-    from jamshear.engine import io
-    from jamshear.provenance import atomic_path
+_SUMMARY_KEYS = (
+    "phi",
+    "mu",
+    "gamma0",
+    "omega",
+    "seed",
+    "n",
+    "periods",
+    "measure_period",
+    "n_measured_periods",
+    "G_storage",
+    "G_loss",
+    "G_storage_noise",
+    "G_loss_noise",
+    "G_storage_noise_block",
+    "G_loss_noise_block",
+    "G_storage_spread",
+    "G_loss_spread",
+    "pressure",
+    "Z",
+    "n_slide_gain",
+)
 
-    run = io.read_run(a.inp)
+
+def moduli_document(run_path: Path, period: int | None = None) -> dict:
+    """The moduli summary of a run file: the run's attributes (:data:`_SUMMARY_KEYS`)
+    and G, G'' with their noise for every period (or only ``period``)."""
+    from jamshear.engine import io
+
+    run = io.read_run(run_path)
     mod = run["moduli"]
     attrs = run["attrs"]
     periods = [int(p) for p in mod["period"]]
-    if a.period is not None and a.period not in periods:
+    if period is not None and period not in periods:
         raise JamshearError(
-            f"--period {a.period} is not allowed: the run has periods 1..{len(periods)}"
+            f"--period {period} is not allowed: the run has periods 1..{len(periods)}"
         )
-    rows = []
-    for i, p in enumerate(periods):
-        if a.period is not None and p != a.period:
-            continue
-        rows.append(
-            {
-                "period": p,
-                **{
-                    k: float(mod[k][i])
-                    for k in ("G_storage", "G_loss", "G_storage_noise", "G_loss_noise")
-                },
-            }
-        )
-    keys = (
-        "phi",
-        "mu",
-        "gamma0",
-        "omega",
-        "seed",
-        "n",
-        "measure_period",
-        "G_storage",
-        "G_loss",
-        "G_storage_noise",
-        "G_loss_noise",
-        "pressure",
-        "Z",
-        "n_slide_gain",
-    )
-    summary = {k: attrs[k] for k in keys if k in attrs}
-    doc = {"run": str(a.inp), **summary, "periods": rows}
+    rows = [
+        {
+            "period": p,
+            **{
+                k: float(mod[k][i])
+                for k in ("G_storage", "G_loss", "G_storage_noise", "G_loss_noise")
+            },
+        }
+        for i, p in enumerate(periods)
+        if period is None or p == period
+    ]
+    summary = {k: attrs[k] for k in _SUMMARY_KEYS if k in attrs}
+    return {"run": str(run_path), **summary, "periods": rows}
+
+
+def write_moduli(doc: dict, out: Path, option: str = "--out") -> None:
+    """Write a :func:`moduli_document` atomically as .json or .csv (by suffix)."""
+    from jamshear.provenance import atomic_path
+
+    if out.suffix not in (".json", ".csv"):
+        raise JamshearError(f"{option} {out}: unknown format, use .json or .csv")
+    with atomic_path(out) as tmp:
+        if out.suffix == ".csv":
+            cols = ["period", "G_storage", "G_storage_noise", "G_loss", "G_loss_noise"]
+            rows = doc["periods"]
+            lines = [",".join(cols)] + [",".join(repr(r[c]) for c in cols) for r in rows]
+            tmp.write_text("\n".join(lines) + "\n")
+        else:
+            tmp.write_text(
+                json.dumps(_finite(doc), indent=1, default=_json_default, allow_nan=False)
+            )
+
+
+def cmd_moduli(a: argparse.Namespace) -> None:
+    doc = moduli_document(a.inp, a.period)
     if a.out is None:
         print(f"{'period':>6} {'G_storage':>14} {'noise':>10} {'G_loss':>14} {'noise':>10}")
-        for r in rows:
+        for r in doc["periods"]:
             print(
                 f"{r['period']:>6} {r['G_storage']:>14.6g} {r['G_storage_noise']:>10.2g} "
                 f"{r['G_loss']:>14.6g} {r['G_loss_noise']:>10.2g}"
             )
         return
-    out = check_out(a.out)
-    with atomic_path(out) as tmp:
-        if out.suffix == ".csv":
-            cols = ["period", "G_storage", "G_storage_noise", "G_loss", "G_loss_noise"]
-            lines = [",".join(cols)] + [",".join(repr(r[c]) for c in cols) for r in rows]
-            tmp.write_text("\n".join(lines) + "\n")
-        elif out.suffix == ".json":
-            tmp.write_text(
-                json.dumps(_finite(doc), indent=1, default=_json_default, allow_nan=False)
-            )
-        else:
-            raise JamshearError(f"--out {a.out}: unknown format, use .json or .csv")
+    write_moduli(doc, check_out(a.out))
 
 
 def _finite(o: object) -> object:

@@ -78,9 +78,16 @@ def build_parser() -> argparse.ArgumentParser:
         "--measure-period",
         type=int_type("period", 1),
         default=None,
-        help="which period is reported (default: the last)",
+        help="first measured period: G, G'' are the means from it to the last, their noise "
+        "the larger of the block and period-to-period errors (default: 2, i.e. the first "
+        "period, the loading transient, is dropped; 1 with --periods 1)",
     )
     p.add_argument("--samples-per-period", type=int_type("samples", 4), default=500)
+    p.add_argument(
+        "--moduli-out",
+        default=None,
+        help="also write the moduli summary (as jamshear moduli --out: .json or .csv)",
+    )
     p.add_argument(
         "--T-start",
         type=POS,
@@ -133,7 +140,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print JSON")
 
     p = sub.add_parser("aggregate", help="run files -> xarray dataset (h5netcdf)")
-    g = p.add_mutually_exclusive_group(required=True)
+    g = p.add_mutually_exclusive_group()
     g.add_argument("--runs", nargs="+", type=existing_file)
     g.add_argument("--runs-list", type=existing_file, help="file with one run path per line")
     g.add_argument(
@@ -148,11 +155,24 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--config", type=existing_file, default=None, help="pipeline config (stored)")
     p.add_argument("--phi-c", type=existing_file, default=None)
     p.add_argument(
-        "--fine-of",
-        type=existing_file,
+        "--fine-dirs",
+        nargs="+",
+        type=existing_dir,
         default=None,
-        help="with --runs-of-config: add the fine phi_c scan runs given this phi_c_coarse.csv",
+        help="add the runs of these phi_c bisection folders (jamshear phi-c-bisect)",
     )
+
+    p = sub.add_parser(
+        "phi-c-bisect",
+        help="the fine phi_c pass of one (mu, seed): bisection of the coarse bracket",
+    )
+    p.add_argument("--in", dest="inp", type=existing_file, required=True, help="compression file")
+    p.add_argument("--dataset", type=existing_file, required=True, help="the coarse scan")
+    p.add_argument("--config", type=existing_file, required=True, help="pipeline config")
+    p.add_argument("--mu", type=NONNEG, required=True)
+    p.add_argument("--seed", type=int_type("seed", 0), required=True)
+    p.add_argument("--out-dir", required=True, help="folder of the runs and bisection.json")
+    p.add_argument("--quiet", action="store_true")
 
     p = sub.add_parser("phi-c", help="jamming points phi_c(mu, seed) from a scan dataset")
     p.add_argument("--dataset", type=existing_file, required=True)

@@ -20,6 +20,10 @@ def cmd_aggregate(a: argparse.Namespace) -> None:
     from jamshear.pipeline.dataset import aggregate
 
     loop_keys = a.loop_keys
+    keys: list = []
+    if not (a.runs or a.runs_list or a.runs_of_config or a.fine_dirs):
+        raise JamshearError("give the runs: --runs, --runs-list, --runs-of-config or --fine-dirs")
+    runs: list[str] = []
     if a.runs_of_config:
         if a.config is None:
             raise JamshearError("--runs-of-config needs --config (the pipeline config)")
@@ -27,16 +31,19 @@ def cmd_aggregate(a: argparse.Namespace) -> None:
             raise JamshearError("--loop-keys is not allowed with --runs-of-config")
         cfg = _config(a.config)
         keys = sweep.all_runs(cfg, a.phi_c)
-        if a.fine_of is not None:
-            keys = sorted(
-                set(keys) | set(sweep.fine_scan_runs(cfg, a.fine_of)), key=sweep.RunKey.sort_key
-            )
         runs = [sweep.run_path(cfg, k) for k in keys]
         loop_keys = [k._asdict() for k in sweep.loop_runs(cfg)]
     elif a.runs_list is not None:
         runs = [ln.strip() for ln in Path(a.runs_list).read_text().splitlines() if ln.strip()]
-    else:
+    elif a.runs:
         runs = [str(p) for p in a.runs]
+    if a.fine_dirs:
+        from jamshear.pipeline.bisect import bisection_runs
+
+        # a fine state that is also a run of the sweep (same key, same protocol, so the
+        # same numbers) is taken once, from the sweep
+        have = set(keys) if a.runs_of_config else set()
+        runs = runs + [p for p, k in bisection_runs(a.fine_dirs) if k not in have]
     config_text = Path(a.config).read_text() if a.config else None
     aggregate(runs, a.out, a.loops_out, loop_keys, config_text, a.phi_c)
     print(f"aggregated {len(runs)} runs into {a.out}")
@@ -75,6 +82,24 @@ def cmd_phi_c(a: argparse.Namespace) -> None:
                     persist=int(settings["persist"]),
                 )
     write_phi_c_csv(df, a.out)
+
+
+def cmd_phi_c_bisect(a: argparse.Namespace) -> None:
+    import xarray as xr
+
+    from jamshear.pipeline.bisect import run_bisection
+
+    cfg = _config(a.config)
+    if not cfg["phi_c"]["refine"]:
+        raise JamshearError(f"{a.config}: phi_c.refine is off: there is no fine pass to run")
+    with xr.open_dataset(a.dataset, engine="h5netcdf") as ds:
+        ds.load()
+    summary = run_bisection(cfg, ds, a.inp, a.mu, a.seed, a.out_dir, quiet=a.quiet)
+    print(
+        f"phi-c-bisect mu={a.mu:g} seed={a.seed}: {len(summary['runs'])} runs"
+        + (", ambiguous" if summary["ambiguous"] else "")
+        + (f" ({summary['note']})" if summary["note"] else "")
+    )
 
 
 def cmd_analyze(a: argparse.Namespace) -> None:

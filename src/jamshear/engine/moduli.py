@@ -73,7 +73,9 @@ def moduli_of_period(
     ``step_index`` are the steps since the start of the shear (t = step * dt).
 
     The integrals of Eqs. 14/A1 are evaluated as the discrete least-squares Fourier
-    coefficients of sigma on {1, cos kwt, sin kwt (k <= n_harmonics)} over the period.
+    coefficients of sigma on {1, cos kwt, sin kwt (k <= n_harmonics), t} over the period
+    (the linear drift t soaks up a slow relaxation of the stress, which would otherwise
+    leak into G'': a drift s gives G'' a bias of -2 s / (w gamma0)).
     On a full period these functions are orthogonal, so the coefficients equal the
     integrals; unlike a plain sum they do not leak the (large) constant stress sigma_0
     through the fractional step at the window's ends, which at gamma0 = 1e-7 would
@@ -109,6 +111,49 @@ def moduli_per_period(
         res["G_loss_noise"][p] = ngl
     res["period"] = np.arange(1, len(bounds) + 1, dtype=np.int64)
     return res
+
+
+def default_measure_period(periods: int) -> int:
+    """The first measured period when none is given: 2 (the first period is the loading
+    transient: G of period 1 differs from periods 2-8 by up to 100 %, issue 10 item 7),
+    or 1 for a one-period run."""
+    return 2 if periods >= 2 else 1
+
+
+def run_moduli(mod: dict[str, np.ndarray], first: int) -> dict[str, float]:
+    """The run's G and G'' from its per-period moduli (:func:`moduli_per_period`):
+    the mean over periods ``first`` .. last, with a noise that is the larger of two
+    estimates of its standard error:
+
+    * ``*_noise_block``: the within-period block estimate, sqrt(sum_p n_p^2) / M;
+    * ``*_spread``: the period-to-period standard error, std(G_p, ddof=1) / sqrt(M)
+      (NaN for M = 1). It sees what the block estimate cannot: slow relaxation and
+      plastic events (at gamma0 = 0.1 G jumps by +-30 % from period to period), whose
+      residual is not white within a period.
+
+    Sums are ``math.fsum`` (correctly rounded: the same on every CPU).
+    """
+    p = np.asarray(mod["period"])
+    sel = p >= first
+    m = int(sel.sum())
+    if m < 1:
+        raise ValueError(f"no period >= {first} among {p.tolist()}")
+    out: dict[str, float] = {"n_measured_periods": m}
+    for name in ("G_storage", "G_loss"):
+        vals = [float(v) for v in np.asarray(mod[name])[sel]]
+        noise = [float(v) for v in np.asarray(mod[f"{name}_noise"])[sel]]
+        mean = math.fsum(vals) / m
+        block = math.sqrt(math.fsum(v * v for v in noise)) / m
+        if m >= 2:
+            var = math.fsum((v - mean) ** 2 for v in vals) / (m - 1)
+            spread = math.sqrt(var / m)
+        else:
+            spread = float("nan")
+        out[name] = mean
+        out[f"{name}_noise_block"] = block
+        out[f"{name}_spread"] = spread
+        out[f"{name}_noise"] = block if not math.isfinite(spread) else max(block, spread)
+    return out
 
 
 @njit(cache=True, error_model="numpy")
@@ -194,7 +239,8 @@ def _fit(sigma, steps, omega, dt, n_harmonics, edges):
         y[i] = sigma[i] - mean
     basis_d, _ = _basis(steps, omega, dt, n_harmonics, True)
     k = basis_d.shape[1]
-    coef = _least_squares(basis_d, y, k - 1)  # without the drift column
+    # with the drift column: on a period a drift s t is orthogonal to cos wt but not to
+    # sin wt, and without it a slow relaxation would bias G'' by -2 s / (w gamma0)
     coef_d = _least_squares(basis_d, y, k)
     cb2 = 0.0
     sb2 = 0.0
@@ -210,4 +256,4 @@ def _fit(sigma, steps, omega, dt, n_harmonics, edges):
             sb += resid * basis_d[i, 2]
         cb2 += cb * cb
         sb2 += sb * sb
-    return coef[1], coef[2], cb2, sb2
+    return coef_d[1], coef_d[2], cb2, sb2

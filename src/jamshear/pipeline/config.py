@@ -338,6 +338,21 @@ def _check_semantics(cfg: dict[str, Any]) -> None:
                         f"{where}.seeds[{i}]",
                         f"seed {s} has no phi_c scan (phi_c seeds {pcs}); phi_offset needs one",
                     )
+            if "x_window" in block:
+                win = block["x_window"]
+                if has_phi and win.get("b2", 0.0) != 0.0:
+                    bad_config(
+                        f"{where}.x_window.b2",
+                        f"{win['b2']} is not allowed with absolute phi: x = gamma0 / mu^b1 "
+                        "there (give b2: 0)",
+                    )
+                if not win["min"] < win["max"]:
+                    bad_config(
+                        f"{where}.x_window",
+                        f"min = {win['min']} must be < max = {win['max']}",
+                    )
+                if any(mu <= 0 for mu in block["mu"]):
+                    bad_config(f"{where}.mu", "x_window needs mu > 0 (x = gamma0 / mu^b1 ...)")
             if has_phi:
                 for mu in block["mu"]:
                     saved = saved_phis(cfg, mu)

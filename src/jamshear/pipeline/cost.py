@@ -25,8 +25,10 @@ from typing import Any
 from jamshear.errors import JamshearError
 from jamshear.naming import canon
 from jamshear.pipeline.config import load_config
+from jamshear.pipeline.periods import run_periods
 from jamshear.pipeline.sweep import (
     FIGURES,
+    absolute_runs,
     all_runs,
     compression_spec,
     compressions,
@@ -45,7 +47,6 @@ __all__ = [
     "COMPRESS_BASE_MEM_MB",
     "COMPRESS_MB_PER_PARTICLE",
     "MIN_RUNTIME_MIN",
-    "MODULI_RUNTIME_MIN",
     "SERIES_BYTES_PER_STEP",
     "SHEAR_MB_PER_PARTICLE",
     "SMALL_JOB_MEM_MB",
@@ -53,7 +54,10 @@ __all__ = [
     "compress_steps",
     "cost",
     "estimate",
-    "fine_scan_bound",
+    "figure_budget",
+    "format_figure_budget",
+    "bisect_runs_bound",
+    "bisect_steps",
     "format_estimate",
     "job_counts",
     "job_seconds",
@@ -64,8 +68,6 @@ __all__ = [
 
 #: shortest runtime resource (minutes) asked for: schedulers round small requests up
 MIN_RUNTIME_MIN = 5
-#: runtime (minutes) of one moduli job (reads one run file; seconds in practice)
-MODULI_RUNTIME_MIN = 5
 #: memory (MB) of a Python interpreter with numpy, h5py and the numba-compiled engine
 BASE_MEM_MB = 500
 #: bytes a step of a shear run holds: the per-step stress series (8-byte floats), twice
@@ -77,19 +79,20 @@ SHEAR_MB_PER_PARTICLE = 1e-3
 COMPRESS_BASE_MEM_MB = 600
 #: MB a particle of a compression holds (states are streamed to the file one by one)
 COMPRESS_MB_PER_PARTICLE = 2e-3
-#: memory (MB) of a prepare or moduli job (one small state or one run file)
+#: memory (MB) of a prepare job (one small state)
 SMALL_JOB_MEM_MB = 1000
 
 #: the rules that run the engine (cost N x steps); the others cost cost.job_s a job
-ENGINE_RULES = ("prepare", "compress", "shear")
+ENGINE_RULES = ("prepare", "compress", "shear", "phi_c_bisect")
 #: the rules that only collect inputs or write the config: no cost
 FREE_RULES = ("reproduce-paper", "resolved_config")
 
 
-def shear_steps(cfg: Mapping[str, Any], omega: float) -> int:
-    """Integration steps of one shear run: periods x 2 pi / (omega dt)."""
+def shear_steps(cfg: Mapping[str, Any], omega: float, gamma0: float) -> int:
+    """Integration steps of one shear run: periods x 2 pi / (omega dt), with the run's
+    periods from :func:`jamshear.pipeline.periods.run_periods`."""
     per = 2.0 * math.pi / (float(omega) * cfg["system"]["dt"])
-    return int(math.ceil(cfg["shear"]["periods"] * per))
+    return int(math.ceil(run_periods(cfg, float(gamma0), float(omega)) * per))
 
 
 def compress_steps(cfg: Mapping[str, Any], mu: float) -> int:
@@ -105,22 +108,31 @@ def compress_steps(cfg: Mapping[str, Any], mu: float) -> int:
     return int(n * cfg["cost"]["relax_steps"])
 
 
-def fine_scan_bound(cfg: Mapping[str, Any]) -> list[float]:
-    """Omegas of the fine phi_c scan runs (``phi_c.refine``), one per run: an upper bound
-    before phi_c_coarse.csv exists (per (mu, seed) coarse step / fine step - 1 states
-    inside the bracket plus ``analysis.persist`` above it)."""
+def bisect_runs_bound(cfg: Mapping[str, Any]) -> int:
+    """Runs of one phi_c bisection (``phi_c.refine``), an upper bound for a clean
+    bracket: ceil(log2(coarse step / fine step)) + ``analysis.persist``
+    (:func:`jamshear.analysis.phi_c_bisect.max_evaluations`); the widest coarse step
+    of the phi_c mus."""
     if not cfg["phi_c"]["refine"] or not scan_runs(cfg):
-        return []
-    from jamshear.pipeline.sweep import scan_omega, scan_phis
+        return 0
+    from jamshear.analysis.phi_c_bisect import max_evaluations
+    from jamshear.pipeline.sweep import scan_phis
 
     step = fine_step(cfg)
     persist = int(cfg["analysis"].get("persist", 1))
-    n = 0
+    widest = 1
     for mu in phi_c_mus(cfg):
         phis = scan_phis(cfg, mu)
         coarse = (phis[1] - phis[0]) if len(phis) > 1 else step
-        n += (round(coarse / step) - 1 + persist) * len(phi_c_seeds(cfg))
-    return [scan_omega(cfg)] * n
+        widest = max(widest, round(coarse / step))
+    return max_evaluations(widest, persist)
+
+
+def bisect_steps(cfg: Mapping[str, Any]) -> int:
+    """Integration steps of one phi_c bisection job (its bound of runs)."""
+    from jamshear.pipeline.sweep import scan_omega
+
+    return bisect_runs_bound(cfg) * shear_steps(cfg, scan_omega(cfg), cfg["phi_c"]["gamma0"])
 
 
 def _target_rules(cfg: Mapping[str, Any], target: str) -> dict[str, int]:
@@ -145,8 +157,8 @@ def job_counts(
     checkpoint has run (the relative runs are not known yet; nor, with ``phi_c.refine``,
     the fine scan runs). Otherwise the relative runs are
     resolved with ``phi_c`` if given, else counted as their distinct unresolved keys
-    (an upper bound: resolved keys may coincide with others), and the fine scan runs
-    are counted by :func:`fine_scan_bound` (an upper bound).
+    (an upper bound: resolved keys may coincide with others). The phi_c bisections
+    (``phi_c.refine``) are one job per (mu, seed) of the phi_c scan.
     """
     n_runs = len(fixed_runs(cfg))
     if not pre_checkpoint:
@@ -154,18 +166,16 @@ def job_counts(
             n_runs = len(all_runs(cfg, phi_c))
         else:
             n_runs += len(relative_runs(cfg))
-        n_runs += len(fine_scan_bound(cfg))
     counts = {
         "prepare": len(prepare_seeds(cfg)),
         "compress": len(compressions(cfg)),
         "shear": n_runs,
-        "moduli": n_runs,
     }
     if scan_runs(cfg):
         counts["aggregate_scan"] = 1
         counts["phi_c"] = 1
         if cfg["phi_c"]["refine"]:
-            counts["phi_c_coarse"] = 1
+            counts["phi_c_bisect"] = len(phi_c_mus(cfg)) * len(phi_c_seeds(cfg))
             counts["aggregate_scan_fine"] = 1
     counts.update(_target_rules(cfg, target))
     return {k: v for k, v in counts.items() if v}
@@ -188,14 +198,14 @@ def cost(cfg: Mapping[str, Any], phi_c: Any = None) -> dict[str, dict[str, float
     counts = job_counts(cfg, phi_c)
     out: dict[str, dict[str, float]] = {}
     steps_shear = (
-        sum(shear_steps(cfg, k.omega) for k in runs)
-        + sum(shear_steps(cfg, k.omega) for k in rel)
-        + sum(shear_steps(cfg, w) for w in fine_scan_bound(cfg))
+        sum(shear_steps(cfg, k.omega, k.gamma0) for k in runs)
+        + sum(shear_steps(cfg, k.omega, k.gamma0) for k in rel)
     )
     engine = {
         "prepare": len(prepare_seeds(cfg)) * c["prepare_steps"],
         "compress": sum(compress_steps(cfg, mu) for _, mu in compressions(cfg)),
         "shear": steps_shear,
+        "phi_c_bisect": counts.get("phi_c_bisect", 0) * bisect_steps(cfg),
     }
     for rule, jobs in counts.items():
         if rule in engine:
@@ -279,10 +289,10 @@ def runtime_minutes(cfg: Mapping[str, Any], rule: str, steps: int = 0, attempt: 
     return max(MIN_RUNTIME_MIN, int(s * cfg["cost"]["runtime_factor"] / 60.0) + 1) * attempt
 
 
-def shear_mem_mb(cfg: Mapping[str, Any], omega: float, attempt: int = 1) -> int:
-    """The ``mem_mb`` resource of one shear run at ``omega``: interpreter + engine, the
-    per-step stress series of :func:`shear_steps` steps and the particles' state."""
-    steps = shear_steps(cfg, omega)
+def shear_mem_mb(cfg: Mapping[str, Any], omega: float, gamma0: float, attempt: int = 1) -> int:
+    """The ``mem_mb`` resource of one shear run at (omega, gamma0): interpreter + engine,
+    the per-step stress series of :func:`shear_steps` steps and the particles' state."""
+    steps = shear_steps(cfg, omega, gamma0)
     mb = (
         BASE_MEM_MB
         + SERIES_BYTES_PER_STEP * steps / 2**20
@@ -294,6 +304,63 @@ def shear_mem_mb(cfg: Mapping[str, Any], omega: float, attempt: int = 1) -> int:
 def compress_mem_mb(cfg: Mapping[str, Any], attempt: int = 1) -> int:
     """The ``mem_mb`` resource of one compression (independent of its saved set)."""
     return int((COMPRESS_BASE_MEM_MB + COMPRESS_MB_PER_PARTICLE * cfg["system"]["N"]) * attempt)
+
+
+def figure_budget(cfg: Mapping[str, Any], ns: float | None = None) -> list[dict[str, Any]]:
+    """Per selected figure: its runs (absolute + relative, unresolved) and their core-hours,
+    all and new (not run for the phi_c scan or an earlier figure), the scan itself as
+    ``phi_c scan``. Where cost forces a choice, this is where a run's price shows."""
+    c = cfg["cost"]
+    ns = c["ns_per_particle_step"] if ns is None else ns
+    n = cfg["system"]["N"]
+
+    def core_h(keys: list[Any]) -> float:
+        steps = sum(shear_steps(cfg, k.omega, k.gamma0) for k in keys)
+        return (n * steps * ns * 1e-9 + len(keys) * (c["engine_start_s"] + c["job_s"])) / 3600
+
+    seen: set[Any] = set(scan_runs(cfg))
+    scan = list(seen)
+    rows = [
+        {
+            "figure": "phi_c scan",
+            "runs": len(scan) + counts_bisect(cfg),
+            "core_h": core_h(scan) + _bisect_core_h(cfg, ns),
+            "new_core_h": core_h(scan) + _bisect_core_h(cfg, ns),
+        }
+    ]
+    for f in selected_figures(cfg):
+        keys = list(absolute_runs(cfg, f)) + list(relative_runs(cfg, f))
+        new = [k for k in keys if k not in seen]
+        seen.update(keys)
+        rows.append(
+            {"figure": f, "runs": len(keys), "core_h": core_h(keys), "new_core_h": core_h(new)}
+        )
+    return rows
+
+
+def counts_bisect(cfg: Mapping[str, Any]) -> int:
+    """Runs of all phi_c bisections (upper bound)."""
+    if not cfg["phi_c"]["refine"] or not scan_runs(cfg):
+        return 0
+    return len(phi_c_mus(cfg)) * len(phi_c_seeds(cfg)) * bisect_runs_bound(cfg)
+
+
+def _bisect_core_h(cfg: Mapping[str, Any], ns: float) -> float:
+    if not counts_bisect(cfg):
+        return 0.0
+    jobs = len(phi_c_mus(cfg)) * len(phi_c_seeds(cfg))
+    steps = jobs * bisect_steps(cfg)
+    return (cfg["system"]["N"] * steps * ns * 1e-9 + jobs * cfg["cost"]["engine_start_s"]) / 3600
+
+
+def format_figure_budget(cfg: Mapping[str, Any], ns: float | None = None) -> str:
+    """The table of :func:`figure_budget` (shear runs only; compressions are shared)."""
+    lines = [f"{'figure':<12} {'runs':>6} {'core-h':>8} {'new core-h':>11}"]
+    for r in figure_budget(cfg, ns):
+        lines.append(
+            f"{r['figure']:<12} {r['runs']:>6} {r['core_h']:>8.3f} {r['new_core_h']:>11.3f}"
+        )
+    return "\n".join(lines)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -322,6 +389,9 @@ def main(argv: list[str] | None = None) -> int:
             )
         return 0
     print(format_estimate(cfg, args.ns_per_particle_step, args.cores))
+    print()
+    print("budget per figure (shear runs; 'new' = not run for the scan or an earlier figure):")
+    print(format_figure_budget(cfg, args.ns_per_particle_step))
     return 0
 
 

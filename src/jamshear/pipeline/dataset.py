@@ -57,25 +57,39 @@ COORDS: dict[str, tuple[str, str]] = {
 
 #: data variable name -> (dims, units, long_name)
 VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
-    "G_storage": (("run",), "k_n", "storage modulus G (Eq. 14), measured period"),
-    "G_loss": (("run",), "k_n", "loss modulus G'' (Eq. A1), measured period"),
-    "G_storage_noise": (("run",), "k_n", "noise estimate of G, measured period"),
-    "G_loss_noise": (("run",), "k_n", "noise estimate of G'', measured period"),
+    "G_storage": (("run",), "k_n", "storage modulus G (Eq. 14), mean of the measured periods"),
+    "G_loss": (("run",), "k_n", "loss modulus G'' (Eq. A1), mean of the measured periods"),
+    "G_storage_noise": (
+        ("run",),
+        "k_n",
+        "standard error of G: the larger of the block and period-to-period estimates",
+    ),
+    "G_loss_noise": (("run",), "k_n", "standard error of G'' (as G_storage_noise)"),
+    "G_storage_spread": (
+        ("run",),
+        "k_n",
+        "period-to-period standard error of G (NaN with one measured period)",
+    ),
+    "G_loss_spread": (("run",), "k_n", "period-to-period standard error of G''"),
     "G_storage_period": (("run", "period"), "k_n", "storage modulus G per period"),
     "G_loss_period": (("run", "period"), "k_n", "loss modulus G'' per period"),
     "pressure": (("run",), "k_n / d0", "mean pressure over the measured period"),
     "Z": (("run",), "1", "mean coordination number (rattlers removed)"),
     "n_slide_gain": (("run",), "1", "count of positive-work sliding events"),
     "periods": (("run",), "1", "number of periods of the run"),
-    "measure_period": (("run",), "1", "the measured period (1-based)"),
+    "measure_period": (
+        ("run",),
+        "1",
+        "the first measured period (1-based; the mean runs to the last)",
+    ),
     "run_file": (("run",), "1", "run file the entry was read from"),
 }
 
 #: loops.nc variables: name -> (units, long_name)
 LOOP_VARIABLES: dict[str, tuple[str, str]] = {
-    "gamma": ("1", "shear strain gamma(t) = gamma0 (1 - cos wt), measured period"),
-    "sigma": ("k_n / d0", "shear stress sigma(t) (Eq. 15), measured period"),
-    "time": ("tau", "time since the start of the measured period"),
+    "gamma": ("1", "shear strain gamma(t) = gamma0 (1 - cos wt), last period"),
+    "sigma": ("k_n / d0", "shear stress sigma(t) (Eq. 15), last period"),
+    "time": ("tau", "time since the start of the last period"),
     "n_samples": ("1", "number of valid samples of the loop"),
 }
 
@@ -142,12 +156,13 @@ def _key_str(k: Sequence[Any]) -> str:
 
 
 def _measured_slice(run: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(time since period start, gamma, sigma) of the measured period of one run."""
+    """(time since period start, gamma, sigma) of the last period of one run (the loop:
+    the steady one, of the measured periods the latest)."""
     a = run["attrs"]
     ts = run["timeseries"]
     t = np.asarray(ts["time"], dtype=float)
     period = 2.0 * math.pi / float(a["omega"])
-    m = int(a["measure_period"])
+    m = int(a["periods"])
     t0, t1 = (m - 1) * period, m * period
     eps = 1e-6 * period
     sel = (t >= t0 - eps) & (t < t1 - eps)
@@ -239,6 +254,8 @@ def aggregate(
         "G_loss": col("G_loss"),
         "G_storage_noise": col("G_storage_noise"),
         "G_loss_noise": col("G_loss_noise"),
+        "G_storage_spread": col("G_storage_spread"),
+        "G_loss_spread": col("G_loss_spread"),
         "G_storage_period": per["G_storage_period"],
         "G_loss_period": per["G_loss_period"],
         "pressure": col("pressure"),

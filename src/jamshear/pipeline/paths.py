@@ -46,7 +46,7 @@ def paths(cfg: Mapping[str, Any]) -> dict[str, str]:
         "dataset": f"{RESULTS}/dataset.nc",
         "loops": f"{RESULTS}/loops.nc",
         "phi_c": f"{RESULTS}/analysis/phi_c.csv",
-        "phi_c_coarse": f"{RESULTS}/analysis/phi_c_coarse.csv",
+        "bisect": f"{cmp_}/phi_c_fine/seed{{seed}}/mu{{mu}}",
         "dataset_scan_fine": f"{RESULTS}/dataset_scan_fine.nc",
         "analysis_dir": f"{RESULTS}/analysis",
         "exponents": f"{RESULTS}/analysis/exponents.json",

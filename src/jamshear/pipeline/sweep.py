@@ -11,8 +11,7 @@ imports nothing from Snakemake. The config is read and checked by
   config declares (saved compression states, phi_c scan windows); :func:`fine_window`,
   :func:`fine_step` -- the fine compression and fine scan step (App. D's 1e-4).
 * :func:`scan_runs`, :func:`absolute_runs`, :func:`relative_runs`,
-  :func:`resolve_relative` (given phi_c.csv), :func:`fine_scan_runs` (given
-  phi_c_coarse.csv, ``phi_c.refine``), :func:`fixed_runs`, :func:`all_runs`,
+  :func:`resolve_relative` (given phi_c.csv), :func:`fixed_runs`, :func:`all_runs`,
   :func:`loop_runs`, :func:`compressions`, :func:`prepare_seeds`.
 * :func:`paths` / :func:`run_path` -- the file layout under ``results/`` (defined in
   :mod:`jamshear.pipeline.paths`, importable from here).
@@ -55,11 +54,11 @@ __all__ = [
     "compression_spec",
     "compressions",
     "figure_blocks",
-    "fine_scan_runs",
     "fine_step",
     "fine_window",
     "fixed_runs",
     "grid",
+    "in_x_window",
     "is_saved",
     "loop_runs",
     "paths",
@@ -303,35 +302,6 @@ def scan_runs(cfg: Mapping[str, Any]) -> list[RunKey]:
     return _dedup_sorted(keys)
 
 
-def fine_scan_runs(cfg: Mapping[str, Any], coarse: Any) -> list[RunKey]:
-    """The fine phi_c scan (``phi_c.refine``), given the coarse table phi_c_coarse.csv.
-
-    Per (mu, seed) whose coarse phi_c was found: gamma0 = phi_c.gamma0 at every fine
-    state of :func:`jamshear.analysis.phi_c_search.fine_phis` (inside the coarse bracket
-    and ``analysis.persist`` fine steps above it, within the scan window); the coarse
-    scan runs are left out (they exist). ``coarse``: a path, DataFrame or mapping as
-    for :func:`resolve_relative`.
-    """
-    from jamshear.analysis.phi_c_search import fine_phis
-
-    table = coarse if isinstance(coarse, Mapping) else phi_c_table(coarse)
-    g0 = cf(cfg["phi_c"]["gamma0"])
-    w = scan_omega(cfg)
-    step = fine_step(cfg)
-    persist = int(cfg["analysis"].get("persist", 1))
-    scan = set(scan_runs(cfg))
-    keys = []
-    for mu in phi_c_mus(cfg):
-        coarse_phis = scan_phis(cfg, mu)
-        for s in phi_c_seeds(cfg):
-            pc = table.get((mu, s), math.nan)
-            for phi in fine_phis(coarse_phis, pc, step, persist):
-                k = RunKey(s, mu, cf(phi), g0, w)
-                if k not in scan:
-                    keys.append(k)
-    return _dedup_sorted(keys)
-
-
 def absolute_runs(cfg: Mapping[str, Any], figure: str | None = None) -> list[RunKey]:
     """Runs of the figures' blocks with absolute phi (all selected figures or one)."""
     keys = []
@@ -344,6 +314,8 @@ def absolute_runs(cfg: Mapping[str, Any], figure: str | None = None) -> list[Run
             for s in _block_seeds(cfg, block):
                 for phi in block["phi"]:
                     for g0 in block["gamma0"]:
+                        if not in_x_window(block, mu, None, g0):
+                            continue
                         for w in _omegas(cfg, block):
                             keys.append(RunKey(s, cf(mu), cf(phi), cf(g0), w))
     return _dedup_sorted(keys)
@@ -361,9 +333,29 @@ def relative_runs(cfg: Mapping[str, Any], figure: str | None = None) -> list[Rel
             for s in _block_seeds(cfg, block):
                 for off in block["phi_offset"]:
                     for g0 in block["gamma0"]:
+                        if not in_x_window(block, mu, off, g0):
+                            continue
                         for w in _omegas(cfg, block):
                             keys.add(RelativeKey(s, cf(mu), cf(off), cf(g0), w))
     return sorted(keys, key=lambda k: (k.mu, k.phi_offset, k.gamma0, k.omega, k.seed))
+
+
+def in_x_window(
+    block: Mapping[str, Any], mu: float, offset: float | None, gamma0: float
+) -> bool:
+    """Whether a run lies in the block's ``x_window`` (true without one): x = gamma0 /
+    (mu^b1 offset^b2) in [min, max] (relative slack 1e-9); a block with absolute phi
+    (``offset`` None) has b2 = 0, x = gamma0 / mu^b1 (a window that follows gamma_c ~ mu)."""
+    win = block.get("x_window")
+    if not win:
+        return True
+    if mu <= 0:
+        return False
+    scale = mu ** win.get("b1", 1.0)
+    if offset is not None:
+        scale *= offset ** win.get("b2", 1.0)
+    x = gamma0 / scale
+    return win["min"] * (1 - 1e-9) <= x <= win["max"] * (1 + 1e-9)
 
 
 def loop_runs(cfg: Mapping[str, Any]) -> list[RunKey]:

@@ -15,7 +15,13 @@ import numpy as np
 
 from jamshear.engine import integrator as K
 from jamshear.engine import io
-from jamshear.engine.moduli import moduli_per_period, period_bounds, steps_for_periods
+from jamshear.engine.moduli import (
+    default_measure_period,
+    moduli_per_period,
+    period_bounds,
+    run_moduli,
+    steps_for_periods,
+)
 from jamshear.engine.params import ParameterError, check_positive
 from jamshear.engine.protocols.restart import (
     STOP,
@@ -59,6 +65,10 @@ def shear(
 ) -> dict[str, float]:
     """Oscillatory shear gamma(t) = gamma0 (1 - cos wt) from ``state``; writes the run file.
 
+    ``measure_period``: the first measured period; G and G'' are the means over periods
+    ``measure_period`` .. ``periods`` and their noise the larger of the block and the
+    period-to-period estimates (:func:`jamshear.engine.moduli.run_moduli`). None = 2
+    (the first period, the loading transient, is dropped), 1 for a one-period run.
     ``T_start``: relax further (T < T_start) before shearing, for a quieter start.
     ``restart_every``: write ``<out>.restart.h5`` every that many steps (and on SIGTERM);
     a rerun with the same arguments resumes from it. Returns the measured moduli.
@@ -67,7 +77,8 @@ def shear(
     check_positive(omega, "omega")
     if not isinstance(periods, int) or periods < 1:
         raise ParameterError("periods", periods, "must be an integer >= 1")
-    measure_period = periods if measure_period is None else measure_period
+    if measure_period is None:
+        measure_period = default_measure_period(periods)
     if not (1 <= measure_period <= periods):
         raise ParameterError("measure_period", measure_period, f"must be in 1..periods={periods}")
     if samples_per_period < 4:
@@ -172,16 +183,12 @@ def shear(
     mod = moduli_per_period(sigma, gamma0, omega, dt)
     if mod["period"].size < periods:
         raise JamshearError("internal error: fewer complete periods than requested")
-    p = measure_period - 1
-    bounds = period_bounds(n_total, omega, dt)[p]
+    pb = period_bounds(n_total, omega, dt)
     sstep = np.asarray(samples["step"])
-    in_p = (sstep >= bounds[0]) & (sstep < bounds[1])
+    in_p = (sstep >= pb[measure_period - 1][0]) & (sstep < pb[-1][1])  # measured periods
     zs = np.asarray(samples["Z"])[in_p]
     res = {
-        "G_storage": float(mod["G_storage"][p]),
-        "G_loss": float(mod["G_loss"][p]),
-        "G_storage_noise": float(mod["G_storage_noise"][p]),
-        "G_loss_noise": float(mod["G_loss_noise"][p]),
+        **run_moduli(mod, measure_period),
         "pressure": float(np.mean(np.asarray(samples["pressure"])[in_p])),
         "Z": float(np.nanmean(zs)) if np.any(np.isfinite(zs)) else float("nan"),
     }

@@ -1,0 +1,184 @@
+"""The fine pass of the phi_c search (``phi_c.refine``): one job per (mu, seed) that
+bisects the coarse bracket on the fine compression states (App. D's 1e-4).
+
+``jamshear phi-c-bisect`` reads the coarse scan (results/dataset_scan.nc), takes the
+bracket (phi_lo, phi_hi] of its (mu, seed) with the criterion of
+:func:`jamshear.analysis.phi_c.find_phi_c`, and runs G(gamma0 = phi_c.gamma0) on the
+fine states that :func:`jamshear.analysis.phi_c_bisect.bisect` asks for: ordinary run
+files (the shear protocol, the run periods of :func:`jamshear.pipeline.periods.run_periods`)
+in one output directory, with ``bisection.json`` (bracket, states run, ambiguity). The
+directory is written under a temporary name and renamed when complete. The phi_c
+checkpoint then applies the one criterion to the coarse and the fine points together
+(:func:`jamshear.analysis.phi_c_search.refined_table`).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import tempfile
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from jamshear.errors import JamshearError
+from jamshear.naming import canon, canon_float, close
+from jamshear.progress import log
+
+#: the summary written next to the run files of one bisection
+SUMMARY = "bisection.json"
+
+
+def run_name(phi: float, gamma0: float, omega: float) -> str:
+    """File name of one bisection run inside its (mu, seed) folder."""
+    return f"phi{canon(phi)}_g{canon(gamma0)}_w{canon(omega)}.h5"
+
+
+def coarse_points(ds: Any, mu: float, seed: int, gamma0: float) -> tuple[np.ndarray, ...]:
+    """(phi, G, G_noise) of the coarse scan of (mu, seed) at gamma0, sorted by phi."""
+    from jamshear.analysis.frame import reduce_runs
+    from jamshear.analysis.phi_c import scan_frame
+
+    df = scan_frame(ds, gamma0)
+    df = df[close(df["mu"].to_numpy(dtype=float), mu) & (df["seed"] == seed)]
+    df = reduce_runs(df, ["mu", "seed", "phi"]).sort_values("phi")
+    return (
+        df["phi"].to_numpy(dtype=float),
+        df["G_storage"].to_numpy(dtype=float),
+        df["G_storage_noise"].to_numpy(dtype=float),
+    )
+
+
+def run_bisection(
+    cfg: Mapping[str, Any],
+    scan_ds: Any,
+    comp: str | os.PathLike[str],
+    mu: float,
+    seed: int,
+    out_dir: str | os.PathLike[str],
+    quiet: bool = False,
+) -> dict[str, Any]:
+    """Bisect the coarse bracket of (mu, seed); write the runs and the summary to
+    ``out_dir`` (atomically: a temporary directory renamed at the end). Returns the
+    summary."""
+    from jamshear.analysis import analysis_settings
+    from jamshear.analysis.phi_c import find_phi_c
+    from jamshear.analysis.phi_c_bisect import bisect, fine_grid, grid_index
+    from jamshear.analysis.phi_c_search import coarse_bracket, passes
+    from jamshear.engine import io
+    from jamshear.engine.protocols import shear
+    from jamshear.pipeline.periods import run_periods
+    from jamshear.pipeline.sweep import fine_step, scan_omega, scan_phis
+
+    st = analysis_settings(cfg)
+    g_th, nf, persist = st["G_th"], st["noise_factor"], int(st["persist"])
+    gamma0 = float(cfg["phi_c"]["gamma0"])
+    omega = scan_omega(cfg)
+    periods = run_periods(cfg, gamma0, omega)
+    step = fine_step(cfg)
+    phi, G, noise = coarse_points(scan_ds, mu, seed, gamma0)
+    window = scan_phis(cfg, mu)
+    if phi.size == 0:
+        raise JamshearError(
+            f"no coarse scan runs of mu={canon(mu)}, seed={seed} at gamma0={canon(gamma0)} in "
+            "the scan dataset"
+        )
+    pc = find_phi_c(phi, G, noise, g_th, nf, persist)
+    lo, hi = coarse_bracket(list(phi), pc)
+    summary: dict[str, Any] = {
+        "mu": float(mu),
+        "seed": int(seed),
+        "gamma0": gamma0,
+        "omega": omega,
+        "periods": periods,
+        "step": step,
+        "phi_c_coarse": pc,
+        "phi_lo": lo,
+        "runs": [],
+        "ambiguous": False,
+        "note": "",
+    }
+    dest = Path(out_dir)
+    dest.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{dest.name}.", suffix=".tmp", dir=dest.parent))
+    try:
+        if not (math.isfinite(lo) and math.isfinite(hi)):
+            summary["note"] = (
+                "the coarse scan never jammed" if not math.isfinite(hi) else "open bracket"
+            )
+        else:
+            grid = fine_grid(lo, step, max(window))
+            ok = passes(phi, G, noise, g_th, nf)
+            known = {
+                grid_index(grid, p): bool(k) for p, k in zip(phi, ok, strict=True) if p >= lo
+            }
+
+            def run_one(p: float) -> bool:
+                state = io.load_state(comp, phi=p)
+                out = tmp / run_name(p, gamma0, omega)
+                res = shear(
+                    state,
+                    out,
+                    gamma0,
+                    omega,
+                    periods,
+                    cfg["shear"]["measure_period"],
+                    cfg["shear"]["samples_per_period"],
+                    cfg["shear"]["T_start"],
+                    attrs={"source": str(comp), "protocol": "phi_c bisection"},
+                    quiet=True,
+                )
+                good = bool(
+                    passes([p], [res["G_storage"]], [res["G_storage_noise"]], g_th, nf)[0]
+                )
+                summary["runs"].append(
+                    {"phi": p, "G_storage": res["G_storage"], "passes": good}
+                )
+                log(
+                    f"phi-c-bisect mu={canon(mu)} seed={seed}: phi={canon(p)} "
+                    f"G={res['G_storage']:.3g} -> {'jammed' if good else 'not jammed'}",
+                    quiet,
+                )
+                return good
+
+            _, amb = bisect(
+                grid, known, grid_index(grid, lo), grid_index(grid, hi), run_one, persist
+            )
+            summary["ambiguous"] = bool(amb)
+        (tmp / SUMMARY).write_text(json.dumps(summary, indent=1) + "\n", encoding="utf-8")
+        if dest.exists():
+            shutil.rmtree(dest)
+        os.replace(tmp, dest)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return summary
+
+
+def bisection_runs(dirs: list[str | os.PathLike[str]]) -> list[tuple[str, Any]]:
+    """(run file, RunKey) of every run in the bisection directories, checked to be
+    complete (a directory without its summary is an error)."""
+    from jamshear.pipeline.sweep import RunKey
+
+    out: list[tuple[str, Any]] = []
+    for d in dirs:
+        d = Path(d)
+        try:
+            summary = json.loads((d / SUMMARY).read_text(encoding="utf-8"))
+        except (OSError, ValueError) as exc:
+            raise JamshearError(f"{d}: not a finished phi_c bisection ({SUMMARY}: {exc})") from exc
+        for r in summary["runs"]:
+            p = d / run_name(r["phi"], summary["gamma0"], summary["omega"])
+            key = RunKey(
+                int(summary["seed"]),
+                canon_float(summary["mu"]),
+                canon_float(r["phi"]),
+                canon_float(summary["gamma0"]),
+                canon_float(summary["omega"]),
+            )
+            out.append((str(p), key))
+    return out
