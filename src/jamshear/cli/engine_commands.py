@@ -120,9 +120,7 @@ def cmd_shear(a: argparse.Namespace) -> None:
     if a.moduli_out is not None:
         moduli_out = check_out(a.moduli_out)
         if moduli_out.suffix not in (".json", ".csv"):
-            raise JamshearError(
-                f"--moduli-out {a.moduli_out}: unknown format, use .json or .csv"
-            )
+            raise JamshearError(f"--moduli-out {a.moduli_out}: unknown format, use .json or .csv")
     st = _load_for_run(a)
     if a.mu is not None and canon(a.mu) != canon(st.params.mu):
         raise JamshearError(

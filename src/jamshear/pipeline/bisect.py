@@ -113,9 +113,7 @@ def run_bisection(
         else:
             grid = fine_grid(lo, step, max(window))
             ok = passes(phi, G, noise, g_th, nf)
-            known = {
-                grid_index(grid, p): bool(k) for p, k in zip(phi, ok, strict=True) if p >= lo
-            }
+            known = {grid_index(grid, p): bool(k) for p, k in zip(phi, ok, strict=True) if p >= lo}
 
             def run_one(p: float) -> bool:
                 state = io.load_state(comp, phi=p)
@@ -132,12 +130,8 @@ def run_bisection(
                     attrs={"source": str(comp), "protocol": "phi_c bisection"},
                     quiet=True,
                 )
-                good = bool(
-                    passes([p], [res["G_storage"]], [res["G_storage_noise"]], g_th, nf)[0]
-                )
-                summary["runs"].append(
-                    {"phi": p, "G_storage": res["G_storage"], "passes": good}
-                )
+                good = bool(passes([p], [res["G_storage"]], [res["G_storage_noise"]], g_th, nf)[0])
+                summary["runs"].append({"phi": p, "G_storage": res["G_storage"], "passes": good})
                 log(
                     f"phi-c-bisect mu={canon(mu)} seed={seed}: phi={canon(p)} "
                     f"G={res['G_storage']:.3g} -> {'jammed' if good else 'not jammed'}",

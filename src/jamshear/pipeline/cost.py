@@ -197,9 +197,8 @@ def cost(cfg: Mapping[str, Any], phi_c: Any = None) -> dict[str, dict[str, float
         runs = all_runs(cfg, phi_c)
     counts = job_counts(cfg, phi_c)
     out: dict[str, dict[str, float]] = {}
-    steps_shear = (
-        sum(shear_steps(cfg, k.omega, k.gamma0) for k in runs)
-        + sum(shear_steps(cfg, k.omega, k.gamma0) for k in rel)
+    steps_shear = sum(shear_steps(cfg, k.omega, k.gamma0) for k in runs) + sum(
+        shear_steps(cfg, k.omega, k.gamma0) for k in rel
     )
     engine = {
         "prepare": len(prepare_seeds(cfg)) * c["prepare_steps"],

@@ -340,9 +340,7 @@ def relative_runs(cfg: Mapping[str, Any], figure: str | None = None) -> list[Rel
     return sorted(keys, key=lambda k: (k.mu, k.phi_offset, k.gamma0, k.omega, k.seed))
 
 
-def in_x_window(
-    block: Mapping[str, Any], mu: float, offset: float | None, gamma0: float
-) -> bool:
+def in_x_window(block: Mapping[str, Any], mu: float, offset: float | None, gamma0: float) -> bool:
     """Whether a run lies in the block's ``x_window`` (true without one): x = gamma0 /
     (mu^b1 offset^b2) in [min, max] (relative slack 1e-9); a block with absolute phi
     (``offset`` None) has b2 = 0, x = gamma0 / mu^b1 (a window that follows gamma_c ~ mu)."""
