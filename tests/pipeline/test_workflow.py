@@ -25,7 +25,9 @@ from jamshear.pipeline.config import load_config, scan_config
 
 REPO = Path(__file__).resolve().parents[2]
 SNAKEFILE = REPO / "workflow" / "Snakefile"
-CONFIGS = {name: REPO / "config" / f"{name}.yaml" for name in ("smoke", "config", "paper")}
+CONFIGS = {
+    name: REPO / "config" / f"{name}.yaml" for name in ("smoke", "config", "paper", "paper-fast")
+}
 
 
 def raw(name: str = "smoke") -> dict:
@@ -48,6 +50,19 @@ def test_shipped_configs_are_valid(name):
     # the resolved config (results/config.yaml) validates again to the same thing
     again = load_config(yaml.safe_load(yaml.safe_dump(cfg)))
     assert again == cfg
+
+
+def test_paper_fast_is_paper_with_per_run_periods_within_48_core_hours():
+    """config/paper-fast.yaml: the paper's system and grids, omega and periods per run
+    (issue 10, item 7), the whole study in <= 48 core-hours at the measured speed."""
+    fast, paper = load_config(CONFIGS["paper-fast"]), load_config(CONFIGS["paper"])
+    for key in ("system", "seeds", "figure_seeds", "compression", "phi_c", "figures"):
+        assert fast[key] == paper[key], key
+    assert fast["shear"]["omega"] == 1e-3 and fast["shear"]["periods"] == 3
+    assert fast["shear"]["same_averaging_time"] and fast["shear"]["yield_gamma0"] == 1e-2
+    est = cost.estimate(fast, 45.0)
+    assert est["total"] <= 48.0
+    assert cost.estimate(paper, 45.0)["total"] > 3 * est["total"]
 
 
 def test_paper_config_has_the_papers_parameters():
