@@ -25,12 +25,16 @@ DOCS = Path(__file__).resolve().parent
 
 def rule_of(path: Path, root: Path) -> str:
     """The rule a benchmark file belongs to, from its place under results/benchmarks/
-    (the layout of workflow/rules/*.smk: sim/<system>/<compression>/{runs,moduli,
+    (the layout of workflow/rules/*.smk: sim/<system>/<compression>/{runs,phi_c_fine,
     compress,initial}/..., figures/figKK.tsv, analysis/*.tsv, and one file per
     aggregation or config rule at the top)."""
     parts = path.relative_to(root).parts
     if parts[0] == "sim":
-        for key, rule in (("runs", "shear"), ("moduli", "moduli"), ("compress", "compress")):
+        for key, rule in (
+            ("runs", "shear"),
+            ("phi_c_fine", "phi_c_bisect"),
+            ("compress", "compress"),
+        ):
             if key in parts:
                 return rule
         return "prepare"

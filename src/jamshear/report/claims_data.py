@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from jamshear.analysis import fit_power_law, g_lin, g_lin_rule
+from jamshear.analysis.frame import reliable
 from jamshear.figures.derived import offsets
 from jamshear.figures.inputs import AnalysisData, cfg_omega, figure_config, settings
 from jamshear.figures.plot import NOISE_FACTOR
@@ -241,8 +242,10 @@ def _merge(c: Claim, at: Any, have: list[float], pos: list[float], st: dict) -> 
             if not j.size or not (gl > 0 and sp.y[i] / gl < NONLINEAR_DROP):
                 continue
             a, b = sp.y[i], s0.y[int(j[0])]
-            na, nb = np.nan_to_num(sp.noise[i]), np.nan_to_num(s0.noise[int(j[0])])
-            if a > NOISE_FACTOR * na and b > NOISE_FACTOR * nb:
+            ok = reliable(
+                np.array([a, b]), np.array([sp.noise[i], s0.noise[int(j[0])]]), NOISE_FACTOR
+            )
+            if ok.all():
                 rs.append((a - b) / b)
                 gs.append(g)
         c.details.append(

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from jamshear.analysis.frame import reliable
 from jamshear.figures.derived import OFFSET_RTOL, offsets
 from jamshear.figures.inputs import AnalysisData, figure_config, g_th, settings
 from jamshear.figures.plot import NOISE_FACTOR
@@ -158,7 +159,7 @@ def _dphi_curves(ds: Any, an: AnalysisData) -> dict[float, dict[float, tuple]]:
             if m.sum() < MIN_POINTS_FIT:
                 continue
             s = aggregate(sub.isel(run=np.flatnonzero(m)), "x", xvals=o[m], rel=OFFSET_RTOL)
-            ok = np.isfinite(s.y) & (s.y > NOISE_FACTOR * np.nan_to_num(s.noise)) & (s.y > 0)
+            ok = reliable(s.y, s.noise, NOISE_FACTOR)
             if ok.sum() >= MIN_POINTS_FIT:
                 out.setdefault(mu, {})[g] = (s.x[ok], s.y[ok], s.noise[ok])
     return out
