@@ -163,3 +163,34 @@ def test_search_finds_the_brute_force_phi_c(tmp_path):
     row = df[df["seed"] == str(SEED)].iloc[0]
     assert row["phi_c"] == brute
     assert row["phi_c_err"] == FINE_STEP / 2
+
+
+# --------------------------------------------------------------- phi-c-bisect, bad input
+
+
+def test_phi_c_bisect_refuses_a_config_without_refine(tmp_path, jamshear_main):
+    """One error line, exit 2, no output folder: the fine pass needs phi_c.refine."""
+    import yaml
+
+    raw = copy.deepcopy(load_config(SMOKE))
+    raw["phi_c"]["refine"] = False
+    cfg = tmp_path / "config.yaml"
+    cfg.write_text(yaml.safe_dump(raw))
+    ds = tmp_path / "scan.nc"
+    ds.write_bytes(b"")
+    comp = tmp_path / "comp.h5"
+    comp.write_bytes(b"")
+    args = ["phi-c-bisect", "--in", comp, "--dataset", ds, "--config", cfg]
+    rc, _, err = jamshear_main(
+        [*args, "--mu", "0.01", "--seed", "1", "--out-dir", "fine"], tmp_path
+    )
+    assert rc == 2 and err.count("\n") == 1 and "phi_c.refine is off" in err
+    assert not (tmp_path / "fine").exists()
+
+
+def test_bisection_runs_need_a_finished_folder(tmp_path):
+    from jamshear.pipeline.bisect import bisection_runs
+
+    (tmp_path / "half").mkdir()
+    with pytest.raises(JamshearError, match="not a finished phi_c bisection"):
+        bisection_runs([tmp_path / "half"])
