@@ -197,11 +197,12 @@ def write_phi_c_csv(df: pd.DataFrame, path: str | Path) -> Path:
     return path
 
 
-def read_phi_c_csv(path: str | Path) -> pd.DataFrame:
+def read_phi_c_csv(path: str | Path, extra: Sequence[str] = ()) -> pd.DataFrame:
     """Read ``phi_c.csv``; raise :class:`JamshearError` if missing or malformed.
 
     Returns the columns ``mu, seed, phi_c, phi_c_err`` with ``seed`` as strings and
-    the others as floats (empty fields -> NaN).
+    the others as floats (empty fields -> NaN), then those of ``extra`` that the file
+    has (e.g. the coarse-to-fine search's ``n_fine``, ``ambiguous``), as floats.
     """
     path = Path(path)
     if not path.is_file():
@@ -215,8 +216,9 @@ def read_phi_c_csv(path: str | Path) -> pd.DataFrame:
         raise JamshearError(
             f"{path}: phi_c table lacks columns {missing}; expected {list(PHI_C_COLUMNS)}"
         )
-    df = df.loc[:, list(PHI_C_COLUMNS)].copy()
-    for c in ("mu", "phi_c", "phi_c_err"):
+    keep = [c for c in extra if c in df.columns and c not in PHI_C_COLUMNS]
+    df = df.loc[:, list(PHI_C_COLUMNS) + keep].copy()
+    for c in ("mu", "phi_c", "phi_c_err", *keep):
         try:
             df[c] = pd.to_numeric(df[c], errors="raise").astype(float)
         except (ValueError, TypeError) as exc:

@@ -66,7 +66,7 @@ def load_analysis(analysis_dir: str | Path | None) -> AnalysisData:
     csv = out.dir / "phi_c.csv"
     if csv.exists():
         try:
-            df = read_phi_c_csv(csv)
+            df = read_phi_c_csv(csv, extra=("phi_lo", "n_fine", "n_crossings", "ambiguous"))
             out.phi_c_df = df
             for _, r in df.iterrows():
                 seed = str(r["seed"]).strip()

@@ -264,6 +264,7 @@ def claim_phi_c(an: AnalysisData) -> Claim:
         c.details.append(
             f"mu = {fmt(m)}: phi_c = "
             + ", ".join(f"{v:.5g} (seed {s})" for s, v in sorted(tab.items()))
+            + _search_note(an, m)
         )
     if not common:
         c.verdict = not_tested(f"no seed with phi_c at both mu = {fmt(lo)} and mu = {fmt(hi)}")
@@ -273,3 +274,19 @@ def claim_phi_c(an: AnalysisData) -> Claim:
     c.ours = f"d = phi_c({fmt(hi)}) - phi_c({fmt(lo)}) = {iv.text(4)}"
     c.set(judge(iv, Band(-math.inf, 0.0)))
     return c
+
+
+def _search_note(an: AnalysisData, mu: float) -> str:
+    """The coarse-to-fine search's diagnostics of one mu (phi_c.csv with phi_c.refine):
+    the resolution and how many seeds' brackets were ambiguous (G not monotonic)."""
+    df = an.phi_c_df
+    if df is None or "ambiguous" not in df.columns:
+        return ""
+    rows = df[close(df["mu"].to_numpy(dtype=float), mu) & (df["seed"] != "mean")]
+    if rows.empty:
+        return ""
+    err = rows["phi_c_err"].dropna()
+    res = f"resolution +-{err.max():.2g}" if len(err) else "no bracket"
+    amb = int(rows["ambiguous"].fillna(1).astype(float).sum())
+    runs = rows["n_fine"].fillna(0).astype(float).sum()
+    return f"; {res}, {amb} of {len(rows)} seeds ambiguous or unbracketed, {runs:g} points refined"
