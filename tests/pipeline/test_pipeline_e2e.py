@@ -23,6 +23,7 @@ import xarray as xr
 import yaml
 
 from jamshear.pipeline import dataset, fingerprint, sweep
+from jamshear.pipeline.bisect import bisection_runs
 from jamshear.pipeline.config import load_config
 
 REPO = Path(__file__).resolve().parents[2]
@@ -136,10 +137,14 @@ def test_dataset_and_loops(smoke_run):
         assert "git_commit" in raw.attrs
     ds = dataset.open_dataset(r / "dataset.nc")
     assert ds.sizes["run"] >= len(sweep.fixed_runs(cfg))
-    # every run file the pipeline made is in the dataset, the runs placed relative to
-    # phi_c (after the checkpoint) included
+    # every run file the pipeline made is in the dataset: the runs placed relative to
+    # phi_c (after the checkpoint) and those of the phi_c bisections included (a
+    # bisection state that is also a sweep run is taken once, from the sweep)
     run_files = sorted((r / "sim").rglob("runs/**/*.h5"))
-    assert ds.sizes["run"] == len(run_files)
+    fine = [k for _, k in bisection_runs(sorted((r / "sim").rglob("phi_c_fine/seed*/mu*")))]
+    sweep_keys = set(sweep.all_runs(cfg, r / "analysis" / "phi_c.csv"))
+    assert fine, "phi_c.refine is on in the smoke config: bisection runs expected"
+    assert ds.sizes["run"] == len(run_files) + len([k for k in fine if k not in sweep_keys])
     n_relative = len(sweep.resolve_relative(cfg, r / "analysis" / "phi_c.csv"))
     if n_relative:
         assert np.isfinite(ds.phi_offset.values).sum() >= n_relative
@@ -159,7 +164,8 @@ def test_nothing_to_do_then_only_affected_jobs(smoke_run, tmp_path):
     )
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert "Nothing to be done" in proc.stdout + proc.stderr, proc.stdout[-3000:]
-    # one more gamma0 in fig01 (mu = 0.01, 0): two shear + two moduli jobs, no compression
+    # one more gamma0 in fig01 (mu = 0.01, 0): two shear jobs (each writes its moduli
+    # JSON), no compression, no phi_c step
     cfg = yaml.safe_load(SMOKE.read_text())
     cfg["figures"]["fig01"]["runs"][0]["gamma0"] = [1.0e-6, 1.0e-3, 1.0e-2]
     changed = tmp_path / "changed.yaml"
@@ -170,8 +176,9 @@ def test_nothing_to_do_then_only_affected_jobs(smoke_run, tmp_path):
     )
     assert proc.returncode == 0, proc.stderr[-3000:]
     jobs = job_table(proc.stdout + proc.stderr)
-    assert jobs.get("shear") == 2 and jobs.get("moduli") == 2, jobs
-    assert "compress" not in jobs and "prepare" not in jobs and "phi_c" not in jobs, jobs
+    assert jobs.get("shear") == 2 and "moduli" not in jobs, jobs
+    for rule in ("compress", "prepare", "phi_c", "phi_c_bisect", "aggregate_scan_fine"):
+        assert rule not in jobs, jobs
 
 
 @pytest.mark.slow
