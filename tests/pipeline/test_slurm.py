@@ -214,17 +214,19 @@ PROTECTED = {
     "seconds-between-status-checks",
     "max-status-checks-per-second",
 }
-#: rules that must stay on the submit host (the Snakefile's localrules)
-LOCAL_RULE_PATTERNS = (
+#: rules that must stay on the submit host (the Snakefile's localrules), by exact name
+#: (phi_c_bisect, an engine job, does go to SLURM), and the figure rules fig01 ... fig17
+LOCAL_RULES = (
     "aggregate",
     "aggregate_scan",
+    "aggregate_scan_fine",
     "phi_c",
     "analyze",
     "report",
     "resolved_config",
     "reproduce-paper",
-    "fig",
 )
+LOCAL_RULE_PREFIX = "fig"
 
 
 def _load_profile(path: Path) -> dict:
@@ -436,7 +438,9 @@ def test_smoke_pipeline_through_slurm_matches_local_run(local_slurm, tmp_path):
     # what went to SLURM: .snakemake/slurm_logs/rule_<rule> or group_<group>
     submitted = {p.name for p in (slurm_dir / ".snakemake" / "slurm_logs").iterdir()}
     stray = sorted(
-        s for s in submitted if s.startswith("rule_") and s[5:].startswith(LOCAL_RULE_PATTERNS)
+        s
+        for s in submitted
+        if s.startswith("rule_") and (s[5:] in LOCAL_RULES or s[5:].startswith(LOCAL_RULE_PREFIX))
     )
     assert any(s.startswith("group_") for s in submitted), f"no group job: {submitted}"
 
