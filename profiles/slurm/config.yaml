@@ -62,12 +62,12 @@ default-resources:
   # CPUs per job: the rule's `threads` (1 unless a rule says otherwise)
 
 # Grouping, so that the queue is not flooded with thousands of minute-long jobs
-# (config/paper.yaml: ~4400 shear runs of a few minutes and as many moduli jobs):
-#  * group "run": each shear run with its moduli job (a 2-job chain), and
-#    `group-components: run=2` puts several chains into one SLURM job. Snakemake 9
+# (config/paper.yaml: ~1200 shear runs of several minutes, each writing its moduli):
+#  * group "run": the shear runs; `group-components: run=2` puts several into one
+#    SLURM job (the phi_c bisections, ~35 min each at paper scale, go one by one). Snakemake 9
 #    applies group-components once per DAG pass and this workflow's DAG (phi_c
 #    checkpoint) has two at start and one more per checkpoint, so run=2 bundles
-#    4 chains, at most 8; run=8 would give 64-512 chains and days-long group jobs.
+#    4 runs, at most 8; run=8 would give 64-512 and days-long group jobs.
 #  * group "setup": prepare(seed) with its compress(seed, mu) jobs: one job per seed.
 # Inside a group job the jobs run side by side on at most `cores` CPUs (below) and one
 # after another beyond that; the group's runtime is the sum over those serial layers,
@@ -75,7 +75,6 @@ default-resources:
 # except the localrules, which never leave the submit node.
 groups:
   shear: run
-  moduli: run
   prepare: setup
   compress: setup
 group-components:
