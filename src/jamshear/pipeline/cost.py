@@ -56,6 +56,7 @@ __all__ = [
     "estimate",
     "figure_budget",
     "format_figure_budget",
+    "bisect_jobs",
     "bisect_runs_bound",
     "bisect_steps",
     "format_estimate",
@@ -174,8 +175,8 @@ def job_counts(
     if scan_runs(cfg):
         counts["aggregate_scan"] = 1
         counts["phi_c"] = 1
-        if cfg["phi_c"]["refine"]:
-            counts["phi_c_bisect"] = len(phi_c_mus(cfg)) * len(phi_c_seeds(cfg))
+        if bisect_jobs(cfg):
+            counts["phi_c_bisect"] = bisect_jobs(cfg)
             counts["aggregate_scan_fine"] = 1
     counts.update(_target_rules(cfg, target))
     return {k: v for k, v in counts.items() if v}
@@ -319,12 +320,13 @@ def figure_budget(cfg: Mapping[str, Any], ns: float | None = None) -> list[dict[
 
     seen: set[Any] = set(scan_runs(cfg))
     scan = list(seen)
+    scan_h = core_h(scan) + _bisect_core_h(cfg, ns)
     rows = [
         {
             "figure": "phi_c scan",
-            "runs": len(scan) + counts_bisect(cfg),
-            "core_h": core_h(scan) + _bisect_core_h(cfg, ns),
-            "new_core_h": core_h(scan) + _bisect_core_h(cfg, ns),
+            "runs": len(scan) + bisect_jobs(cfg) * bisect_runs_bound(cfg),
+            "core_h": scan_h,
+            "new_core_h": scan_h,
         }
     ]
     for f in selected_figures(cfg):
@@ -337,17 +339,15 @@ def figure_budget(cfg: Mapping[str, Any], ns: float | None = None) -> list[dict[
     return rows
 
 
-def counts_bisect(cfg: Mapping[str, Any]) -> int:
-    """Runs of all phi_c bisections (upper bound)."""
+def bisect_jobs(cfg: Mapping[str, Any]) -> int:
+    """phi_c bisection jobs: one per (mu, seed) of the phi_c scan with ``phi_c.refine``."""
     if not cfg["phi_c"]["refine"] or not scan_runs(cfg):
         return 0
-    return len(phi_c_mus(cfg)) * len(phi_c_seeds(cfg)) * bisect_runs_bound(cfg)
+    return len(phi_c_mus(cfg)) * len(phi_c_seeds(cfg))
 
 
 def _bisect_core_h(cfg: Mapping[str, Any], ns: float) -> float:
-    if not counts_bisect(cfg):
-        return 0.0
-    jobs = len(phi_c_mus(cfg)) * len(phi_c_seeds(cfg))
+    jobs = bisect_jobs(cfg)
     steps = jobs * bisect_steps(cfg)
     return (cfg["system"]["N"] * steps * ns * 1e-9 + jobs * cfg["cost"]["engine_start_s"]) / 3600
 
