@@ -117,10 +117,8 @@ def cmd_shear(a: argparse.Namespace) -> None:
 
     out = check_out(a.out)
     moduli_out = None
-    if a.moduli_out is not None:
-        moduli_out = check_out(a.moduli_out)
-        if moduli_out.suffix not in (".json", ".csv"):
-            raise JamshearError(f"--moduli-out {a.moduli_out}: unknown format, use .json or .csv")
+    if a.moduli_out is not None:  # checked before the run, not after it
+        moduli_out = moduli_format(check_out(a.moduli_out), "--moduli-out")
     st = _load_for_run(a)
     if a.mu is not None and canon(a.mu) != canon(st.params.mu):
         raise JamshearError(
@@ -232,12 +230,18 @@ def moduli_document(run_path: Path, period: int | None = None) -> dict:
     return {"run": str(run_path), **summary, "periods": rows}
 
 
+def moduli_format(out: Path, option: str) -> Path:
+    """``out`` if it names a moduli format (.json, .csv), else the one-line error."""
+    if out.suffix not in (".json", ".csv"):
+        raise JamshearError(f"{option} {out}: unknown format, use .json or .csv")
+    return out
+
+
 def write_moduli(doc: dict, out: Path, option: str = "--out") -> None:
     """Write a :func:`moduli_document` atomically as .json or .csv (by suffix)."""
     from jamshear.provenance import atomic_path
 
-    if out.suffix not in (".json", ".csv"):
-        raise JamshearError(f"{option} {out}: unknown format, use .json or .csv")
+    moduli_format(out, option)
     with atomic_path(out) as tmp:
         if out.suffix == ".csv":
             cols = ["period", "G_storage", "G_storage_noise", "G_loss", "G_loss_noise"]
