@@ -19,6 +19,7 @@ from typing import Any
 # analysis_settings(config): config['analysis'] over ANALYSIS_DEFAULTS, the public name the
 # analysis split (issue 8) provides
 from jamshear.analysis import analysis_settings, read_phi_c_csv
+from jamshear.analysis.phi_c_search import SEARCH_COLUMNS
 from jamshear.naming import close
 from jamshear.paper import G_TH
 
@@ -66,7 +67,7 @@ def load_analysis(analysis_dir: str | Path | None) -> AnalysisData:
     csv = out.dir / "phi_c.csv"
     if csv.exists():
         try:
-            df = read_phi_c_csv(csv, extra=("phi_lo", "n_fine", "n_crossings", "ambiguous"))
+            df = read_phi_c_csv(csv, extra=SEARCH_COLUMNS)  # with phi_c.refine
             out.phi_c_df = df
             for _, r in df.iterrows():
                 seed = str(r["seed"]).strip()
