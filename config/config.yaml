@@ -31,7 +31,8 @@ system:
   history: paper
 
 seeds: [1, 2, 3]        # phi_c(mu) is averaged over these (App. D)
-figure_seeds: [1, 2]    # the figure runs use samples 1 and 2 (two samples: intervals over seeds)
+figure_seeds: [1, 2]    # the figure runs use samples 1 and 2 (two samples: intervals over seeds);
+                        # display blocks (`seeds: first`) use the first of them
 
 compression:
   dphi: 1.0e-3
@@ -88,18 +89,18 @@ figures:
     description: stress-strain loops at gamma0 = 1e-6, phi = 0.87
     loops: true
     runs:
-      - {mu: [1.0e-4, 1.0e-5, 1.0e-6, 0.0], phi: [0.87], gamma0: [1.0e-6], seeds: [1]}
+      - {mu: [1.0e-4, 1.0e-5, 1.0e-6, 0.0], phi: [0.87], gamma0: [1.0e-6], seeds: first}
   fig03:
     description: "G vs phi at mu = 1e-2 (display, sample 1; the claims use the scan)"
     runs:
-      - seeds: [1]
+      - seeds: first
         mu: [0.01]
         phi: &phi_grid [0.836, 0.84, 0.844, 0.85, 0.86, 0.87]
         gamma0: [1.0e-6, 1.0e-5, 1.0e-4, 1.0e-3]
   fig04:
     description: "G vs phi at mu = 1e-5 (display, sample 1)"
     runs:
-      - seeds: [1]
+      - seeds: first
         mu: [1.0e-5]
         phi: *phi_grid
         gamma0: [1.0e-7, 1.0e-5, 1.0e-4, 1.0e-2]
@@ -144,7 +145,7 @@ figures:
   fig12:
     description: "G vs gamma0 at phi = 0.845 (display, sample 1; Q uses figs 13-14)"
     runs:
-      - seeds: [1]
+      - seeds: first
         mu: [0.007, 0.004, 0.001, 1.0e-4, 1.0e-5, 0.0]
         phi: [0.845]
         gamma0: &g_q [1.0e-6, 1.0e-5, 3.0e-5, 1.0e-4, 3.0e-4, 1.0e-3, 1.0e-2]
@@ -170,12 +171,12 @@ figures:
     description: loops at mu = 1e-6, phi = 0.87 (dotted line mu = 0, gamma0 = 3e-6)
     loops: true
     runs:
-      - {mu: [1.0e-6], phi: [0.87], gamma0: [3.0e-6, 1.0e-6, 1.0e-7], seeds: [1]}
-      - {mu: [0.0], phi: [0.87], gamma0: [3.0e-6], seeds: [1]}
+      - {mu: [1.0e-6], phi: [0.87], gamma0: [3.0e-6, 1.0e-6, 1.0e-7], seeds: first}
+      - {mu: [0.0], phi: [0.87], gamma0: [3.0e-6], seeds: first}
   fig16:
     description: G vs phi for two samples at mu = 0.01, gamma0 = 1e-7 (the scan)
     phi_c_mu: [0.01]
-    seeds: [1, 2]
+    # seeds: the first two figure_seeds (default: the first two scanned samples)
   fig17:
     description: phi_c(mu)
     phi_c_mu: *pc_mu

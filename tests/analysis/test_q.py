@@ -152,3 +152,74 @@ def test_q_blocks_window_follows_gamma_c_and_crossing_interval():
     assert 1e-4 < c["value"] < 1e-2
     assert c["interval"]["low"] <= c["value"] <= c["interval"]["high"]
     assert c["interval"]["method"] == "crossings-of-Q_peak-interval-ends"
+
+
+def _tanh_G(gam: np.ndarray) -> np.ndarray:
+    """ln G = -B tanh((u - u0)/w): a known Q (peak 4 B / (3 sqrt(3) w^2) = 0.80)."""
+    B, u0, w = 1.5, np.log(1e-4), 1.2
+    return np.exp(-B * np.tanh((np.log(gam) - u0) / w))
+
+
+def test_thin_log_grid_drops_the_larger_of_a_close_pair():
+    from jamshear.analysis.q import thin_log_grid
+
+    x = np.array([1e-5, 1.8e-5, 3.0e-5, 3.2e-5, 5.6e-5, 1e-4])
+    np.testing.assert_array_equal(thin_log_grid(x, 0.25), [True, True, True, False, True, True])
+    assert thin_log_grid(x, 0.0).all()
+    # a chain of close points keeps one every min_log_step, not none
+    c = np.exp(np.arange(10) * 0.1)
+    assert np.flatnonzero(thin_log_grid(c, 0.25)).tolist() == [0, 3, 6, 9]
+
+    # a 4-a-decade grid plus a display grid's point 5 % below one of its points, near
+    # the peak of Q, with a 1 % dip of G (the run-to-run level near phi_c): over the
+    # close pair (h = 0.053) the dip enters Q as ~ 2 * 0.01 / (h H) ~ 0.7, doubling the
+    # peak (0.67 on this grid); thinned (3.16e-4 dropped), the dip's effect is
+    # ~ 2 * 0.01 / H^2 = 0.06 (H = ln(10)/4): within 0.1 of the clean grid's peak
+    grid = np.logspace(-7, -2, 21)
+    gam = np.sort(np.r_[grid, 3.0e-4])
+    G = _tanh_G(gam) * np.where(np.isclose(gam, 3.0e-4), 0.99, 1.0)
+    clean, _ = an.Q_peak(grid, _tanh_G(grid))
+    q_raw, _ = an.Q_peak(gam, G)
+    q_thin, _ = an.Q_peak(gam, G, min_log_step=0.25)
+    assert q_raw > 2 * clean
+    assert q_thin == pytest.approx(clean, abs=0.1)
+
+
+def test_q_blocks_seed_mean_only_on_the_common_grid():
+    import pandas as pd
+
+    from jamshear.analysis import analysis_settings
+    from jamshear.analysis.q import common_gamma0, q_blocks
+
+    # two samples whose G differ by 2x (as near phi_c) but with the same shape: the
+    # mean curve has the Q of either. Sample 1 also has a display grid (3e-5, 3e-4):
+    # a mean over seeds there would step by ln(1.5) between neighbours
+    grid = np.logspace(-7, -2, 21)
+    rows = []
+    for seed, amp, extra in ((1, 0.2, [3e-5, 3e-4]), (2, 0.4, [])):
+        gam = np.r_[grid, extra]
+        rows += [
+            dict(
+                mu=1e-3,
+                phi=0.845,
+                gamma0=g,
+                seed=seed,
+                G_storage=amp * v,
+                G_storage_noise=1e-5 * amp * v,
+            )
+            for g, v in zip(gam, _tanh_G(gam), strict=True)
+        ]
+    runs = pd.DataFrame(rows)
+    keep = common_gamma0(runs["gamma0"].to_numpy(), runs["seed"].to_numpy())
+    assert keep.sum() == 2 * grid.size
+    st = analysis_settings({"analysis": {"Q_phis": [0.845], "Q_window": None}})
+    st["Q_gamma0_min"] = 1e-7
+    qp, _cross, _notes = q_blocks(runs, st)
+    b = qp["0.845"]["0.001"]
+    ref, _ = an.Q_peak(grid, _tanh_G(grid))
+    assert b["value"] == pytest.approx(ref, rel=1e-9)
+    # each seed's own curve agrees to the grid's discretisation error: seed 1 keeps its
+    # display points 3e-5, 3e-4 and drops the grid's 3.16e-5, 3.16e-4 (a slightly
+    # uneven grid: 0.665 against 0.672)
+    assert b["interval"]["low"] == pytest.approx(ref, abs=0.02)
+    assert b["interval"]["high"] == pytest.approx(ref, abs=0.02)

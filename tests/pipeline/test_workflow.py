@@ -151,6 +151,7 @@ BAD = [
     ("figures.fig05.runs[0].phi", [0.84], "figures.fig05.runs[0]", "exactly one of phi"),
     ("shear.measure_period", 5, "shear.measure_period", "<= shear.periods"),
     ("figures.fig01.runs[0].seeds", [9], "figures.fig01.runs[0].seeds[0]", "not listed"),
+    ("figures.fig01.runs[0].seeds", "last", "figures.fig01.runs[0].seeds", "none of the"),
     ("compression.save_range.step", 0.015, "compression.save_range.step", "multiple of"),
     ("compression.save_phi", [0.8555], "compression.save_phi[0]", "compression grid"),
     ("phi_c.scan.stop", 0.96, "phi_c.scan", "not a saved"),
@@ -183,6 +184,28 @@ def test_string_numbers_are_numbers():
     out = load_config(cfg)
     assert out["shear"]["omega"] == 0.1
     assert out["select"]["mu"] == [0.01]
+
+
+def test_display_blocks_follow_the_first_figure_seed():
+    # `seeds: first` is resolved once, at load: a second run on other samples
+    # (--config seeds=[4,5,6] figure_seeds=[4,5]) draws its display figures from seed 4
+    cfg = raw("config")
+    shown = load_config(cfg)
+    firsts = [
+        (f, i)
+        for f, fig in cfg["figures"].items()
+        for i, b in enumerate(fig.get("runs", []))
+        if b.get("seeds") == "first"
+    ]
+    assert {f for f, _ in firsts} == {"fig02", "fig03", "fig04", "fig12", "fig15"}
+    assert all(shown["figures"][f]["runs"][i]["seeds"] == [1] for f, i in firsts)
+    cfg["seeds"], cfg["figure_seeds"] = [4, 5, 6], [5, 4]
+    other = load_config(cfg)
+    assert all(other["figures"][f]["runs"][i]["seeds"] == [5] for f, i in firsts)
+    # the two runs share no sample
+    assert not set(sweep.phi_c_seeds(shown)) & set(sweep.phi_c_seeds(other))
+    figure_keys = sweep.absolute_runs(other) + sweep.relative_runs(other)
+    assert {k.seed for k in figure_keys} == {4, 5}
 
 
 def test_unreadable_config(tmp_path):

@@ -95,8 +95,13 @@ $defs:
         unit: 1/tau
         $ref: "#/$defs/positive_list"
       seeds:
-        description: samples to run; default `figure_seeds`
-        $ref: "#/$defs/seed_list"
+        description: >
+          samples to run; default `figure_seeds`; `first` = the first entry of
+          `figure_seeds` (display figures drawn from one sample, which then follow
+          `--config figure_seeds=[...]` to another sample)
+        oneOf:
+          - $ref: "#/$defs/seed_list"
+          - {const: first}
       x_window:
         description: >
           keep only the (mu, phi_offset, gamma0) whose scaling variable x = gamma0 /
@@ -437,6 +442,15 @@ properties:
         type: ["number", "null"]
         exclusiveMinimum: 1
         default: 100.0
+      Q_min_log_step:
+        description: >
+          the smallest spacing in ln gamma0 that Q's second difference is taken over:
+          of two gamma0 closer than this (e.g. a display grid's 3e-5 beside a Q grid's
+          3.2e-5) the larger is dropped, since the noise of ln G enters Q as 1/h^2
+          (0.25 = a factor 1.28, half the spacing of a 4-a-decade grid); 0 keeps all
+        type: number
+        minimum: 0
+        default: 0.25
       scaling_mu:
         description: mu used in the Eq. 17 fit; null = all mu > 0
         oneOf:

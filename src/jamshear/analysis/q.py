@@ -3,6 +3,9 @@
 * :func:`Q_curve` -- Q at the interior points of one G(gamma0) curve;
 * :func:`Q_curve_err` -- the same with each Q's error propagated from G's noise;
 * :func:`Q_peak` -- the maximum of Q in a gamma0 window (App. B, Fig. 13);
+* :func:`thin_log_grid`, :func:`common_gamma0` -- the points a Q curve is taken on
+  (no two closer than a minimum log spacing; a seed mean only where every seed has a
+  point);
 * :func:`q_window` -- the window of the search, following gamma_c of the curve;
 * :func:`crossing_mu` -- the mu at which Q_peak(mu) changes sign (Fig. 14);
 * :func:`q_blocks` -- the ``Q_peak`` and ``crossing_mu`` blocks of ``exponents.json``.
@@ -25,13 +28,61 @@ from jamshear.errors import JamshearError
 from jamshear.naming import REL_TOL, canon, close
 from jamshear.paper import RESULTS
 
-__all__ = ["Q_curve", "Q_curve_err", "Q_peak", "crossing_mu", "q_blocks", "q_window"]
+__all__ = [
+    "Q_curve",
+    "Q_curve_err",
+    "Q_peak",
+    "common_gamma0",
+    "crossing_mu",
+    "q_blocks",
+    "q_window",
+    "thin_log_grid",
+]
+
+
+def thin_log_grid(gamma0: np.ndarray, min_log_step: float) -> np.ndarray:
+    """Mask of the sorted, distinct ``gamma0`` to keep: no two closer than ``min_log_step`` in ln.
+
+    A second difference over a spacing h amplifies the noise of ln G by ~ 2/h^2, so two
+    grids that meet (a display grid's 3e-5 beside a Q grid's 3.2e-5: h = 0.065, a factor
+    ~500) turn noise into a huge spurious Q. Walking up from the smallest gamma0, a point
+    is kept when it is at least ``min_log_step`` above the last kept one (the smaller
+    of a close pair stays). ``min_log_step <= 0`` keeps every point.
+    """
+    x = np.asarray(gamma0, dtype=float)
+    keep = np.ones(x.size, dtype=bool)
+    if min_log_step <= 0 or x.size == 0:
+        return keep
+    last = math.log(x[0])
+    for i in range(1, x.size):
+        u = math.log(x[i])
+        if u - last < min_log_step * (1 - REL_TOL):
+            keep[i] = False
+        else:
+            last = u
+    return keep
+
+
+def common_gamma0(gamma0: np.ndarray, seed: np.ndarray) -> np.ndarray:
+    """Mask of the rows whose gamma0 every seed present has (float-tolerant).
+
+    A seed mean taken where only some seeds have a point jumps between seeds' curves
+    (two samples near phi_c differ by 2x in G): a step that Q reads as curvature.
+    """
+    g = np.asarray(gamma0, dtype=float)
+    sd = np.asarray(seed)
+    seeds = np.unique(sd)
+    keep = np.ones(g.size, dtype=bool)
+    for i in range(g.size):
+        keep[i] = all(close(g[sd == s], g[i]).any() for s in seeds)
+    return keep
 
 
 def Q_curve(
     gamma0: Sequence[float] | np.ndarray,
     G: Sequence[float] | np.ndarray,
     smooth: int = 0,
+    min_log_step: float = 0.0,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Q = d^2 ln G / d(ln gamma0)^2 (Eq. B1) at the interior points of a G(gamma0) curve.
 
@@ -48,8 +99,8 @@ def Q_curve(
     are used (the k points at each end get no smoothed value, so no Q either): a
     window shrunk at the ends would shift ln G by a different amount there and
     create spurious curvature. On a uniform grid it leaves the Q of a parabola
-    unchanged. Returns (gamma0 at the interior points, Q); empty arrays for < 3
-    (smoothed) points.
+    unchanged. ``min_log_step`` thins the grid first (:func:`thin_log_grid`). Returns
+    (gamma0 at the interior points, Q); empty arrays for < 3 (smoothed) points.
     """
     g0 = np.asarray(gamma0, dtype=float).ravel()
     G = np.asarray(G, dtype=float).ravel()
@@ -60,6 +111,8 @@ def Q_curve(
     if x.size:
         x, inv = np.unique(x, return_inverse=True)
         y = np.bincount(inv, weights=y) / np.bincount(inv)
+        t = thin_log_grid(x, min_log_step)
+        x, y = x[t], y[t]
     u = np.log(x)
     if u.size < 3:
         return np.empty(0), np.empty(0)
@@ -82,16 +135,17 @@ def Q_peak(
     gamma0_min: float | None = None,
     gamma0_max: float | None = None,
     smooth: int = 0,
+    min_log_step: float = 0.0,
 ) -> tuple[float, float]:
     """Q_peak: the maximum of Q (Eq. B1) over gamma0 in [gamma0_min, gamma0_max].
 
     App. B / Fig. 13: Q has its peak above gamma0 = 1e-4 at phi = 0.845, and
     Q_peak > 0 signals an inflection point, i.e. a second plateau. The bounds select
-    where to look (None: all interior points of the curve); ``smooth`` is passed to
-    :func:`Q_curve`. Returns (Q_peak, gamma0 at the peak), (NaN, NaN) if no interior
-    point lies in the range.
+    where to look (None: all interior points of the curve); ``smooth`` and
+    ``min_log_step`` are passed to :func:`Q_curve`. Returns (Q_peak, gamma0 at the
+    peak), (NaN, NaN) if no interior point lies in the range.
     """
-    x, q = Q_curve(gamma0, G, smooth=smooth)
+    x, q = Q_curve(gamma0, G, smooth=smooth, min_log_step=min_log_step)
     m = np.isfinite(q)
     if gamma0_min is not None:
         m &= x >= gamma0_min * (1 - REL_TOL)
@@ -136,13 +190,15 @@ def Q_curve_err(
     G: Sequence[float] | np.ndarray,
     G_noise: Sequence[float] | np.ndarray | None,
     smooth: int = 0,
+    min_log_step: float = 0.0,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """:func:`Q_curve` with the error of each Q propagated from G's noise.
 
     Q is linear in y = ln G (the three-point operator, after the optional moving
     average), Q = L y, so with independent errors sigma_y = noise / G the error is
     sqrt((L * L) sigma_y^2). Duplicate gamma0 are merged as in :func:`Q_curve` (their
-    sigma_y combined as for a mean). A NaN noise gives a NaN error. Returns (gamma0,
+    sigma_y combined as for a mean) and the grid thinned by ``min_log_step`` as there.
+    A NaN noise gives a NaN error. Returns (gamma0,
     Q, Q_err) at the interior points.
     """
     g0 = np.asarray(gamma0, dtype=float).ravel()
@@ -157,6 +213,8 @@ def Q_curve_err(
         cnt = np.bincount(inv)
         y = np.bincount(inv, weights=y) / cnt
         v = np.bincount(inv, weights=v) / cnt**2
+        t = thin_log_grid(x, min_log_step)
+        x, y, v = x[t], y[t], v[t]
     n, k = x.size, int(smooth)
     if n < 3 or (k > 0 and n < 2 * k + 3):
         return np.empty(0), np.empty(0), np.empty(0)
@@ -181,7 +239,11 @@ def Q_curve_err(
 
 
 def _mean_curve(d: pd.DataFrame) -> pd.DataFrame:
-    """The seed mean G(gamma0) of one (mu, phi) with the noise of the mean."""
+    """The seed mean G(gamma0) of one (mu, phi) with the noise of the mean.
+
+    Only at the gamma0 every seed has (:func:`common_gamma0`).
+    """
+    d = d[common_gamma0(d["gamma0"].to_numpy(), d["seed"].to_numpy())]
     g = d.groupby("gamma0", as_index=False)
     out = g["G_storage"].mean()
     nz = g["G_storage_noise"].agg(lambda s: float(np.sqrt(np.sum(np.asarray(s) ** 2))) / len(s))
@@ -211,10 +273,17 @@ def q_window(
 
 
 def _peak_err(
-    g: np.ndarray, G: np.ndarray, nz: np.ndarray, lo: float | None, hi: float | None, smooth: int
+    g: np.ndarray,
+    G: np.ndarray,
+    nz: np.ndarray,
+    lo: float | None,
+    hi: float | None,
+    st: dict[str, Any],
 ) -> tuple[float, float, float]:
     """(Q_peak, gamma0 at the peak, its error from G's noise) in [lo, hi]."""
-    x, q, qe = Q_curve_err(g, G, nz, smooth=smooth)
+    x, q, qe = Q_curve_err(
+        g, G, nz, smooth=int(st["Q_smooth"]), min_log_step=float(st["Q_min_log_step"])
+    )
     m = np.isfinite(q)
     if lo is not None:
         m &= x >= lo * (1 - REL_TOL)
@@ -232,21 +301,21 @@ def q_blocks(
     """exponents.json["Q_peak"] and ["crossing_mu"] for each phi of ``Q_phis`` (Fig. 14).
 
     ``runs``: a reduced runs frame; ``st``: an ``analysis_settings`` dict (Q_phis,
-    noise_factor, Q_gamma0_min, Q_window, Q_smooth, glin_*). Per phi and mu, on the
-    reliable points: the window of :func:`q_window` (from the seed-mean curve), Q_peak of
-    the seed-mean G(gamma0) curve in it (``value``) with ``stderr`` propagated from G's
-    noise (:func:`Q_curve_err`), and the interval over the per-seed Q_peak (each seed's
-    curve in the same window). Q_peak does not depend on phi_c (fixed phi), so there is
-    no phi_c shift. crossing_mu per phi: the sign change of Q_peak(mu) (value), with the
-    interval between the crossings of the lower and of the upper ends of the Q_peak
-    intervals (null where either does not cross inside the mu range). Returns the two
-    blocks and notes for ``reasons`` (phis without runs).
+    noise_factor, Q_gamma0_min, Q_window, Q_smooth, Q_min_log_step, glin_*). Per phi and
+    mu, on the reliable points: the window of :func:`q_window` (from the seed-mean curve,
+    at the gamma0 every seed has), Q_peak of the seed-mean G(gamma0) curve in it
+    (``value``) with ``stderr`` propagated from G's noise (:func:`Q_curve_err`), and the
+    interval over the per-seed Q_peak (each seed's curve in the same window). Q_peak
+    does not depend on phi_c (fixed phi), so there is no phi_c shift. crossing_mu per
+    phi: the sign change of Q_peak(mu) (value), with the interval between the crossings
+    of the lower and of the upper ends of the Q_peak intervals (null where either does
+    not cross inside the mu range). Returns the two blocks and notes for ``reasons``
+    (phis without runs).
     """
     qp: dict[str, Any] = {}
     cross: dict[str, Any] = {}
     notes: list[str] = []
     paper = RESULTS["crossing_mu"]
-    smooth = int(st["Q_smooth"])
     for phi in st["Q_phis"] or []:
         pk = canon(phi)
         d = runs[close(runs["phi"].to_numpy(), float(phi))] if len(runs) else runs
@@ -264,7 +333,7 @@ def q_blocks(
                 curve[c].to_numpy(dtype=float) for c in ("gamma0", "G_storage", "G_storage_noise")
             )
             lo, hi, gc = q_window(cg, cG, cn, st)
-            q, g, qe = _peak_err(cg, cG, cn, lo, hi, smooth)
+            q, g, qe = _peak_err(cg, cG, cn, lo, hi, st)
             if not math.isfinite(q):
                 per_mu[canon(mu)] = {
                     **interval_block(
@@ -286,7 +355,7 @@ def q_blocks(
                     ),
                     lo,
                     hi,
-                    smooth,
+                    st,
                 )[0]
                 for _, ds_ in dm.groupby("seed", sort=True)
             ]

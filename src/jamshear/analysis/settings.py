@@ -19,7 +19,8 @@ __all__ = ["ANALYSIS_DEFAULTS", "analysis_settings"]
 
 #: defaults of the ``analysis`` block of the configuration (see ``run_analysis``):
 #: the phi_c criterion (G_th, noise_factor, persist, gamma0_phi_c), the G_lin plateau
-#: (glin_*), Q_peak (Q_*, Q_window: the window follows gamma_c), the Eq. 17 fits
+#: (glin_*), Q_peak (Q_*, Q_window: the window follows gamma_c; Q_min_log_step: the
+#: closest gamma0 spacing a second difference is taken over), the Eq. 17 fits
 #: (scaling_*: the yielding bound scaling_gamma0_max, the tail of the model-free c) and
 #: the Eq. 24 fit (glin_law_min_points). In a loaded config ``gamma0_phi_c`` is filled from
 #: ``phi_c.gamma0`` (schema default 1e-7, the paper's scan amplitude).
@@ -35,6 +36,7 @@ ANALYSIS_DEFAULTS: dict[str, Any] = {
     "Q_gamma0_min": 1e-4,
     "Q_smooth": 0,
     "Q_window": 100.0,
+    "Q_min_log_step": 0.25,
     "scaling_mu": None,
     "scaling_dphi_max": None,
     "scaling_p0": [1.0, 0.9, -1.0, 1.1],

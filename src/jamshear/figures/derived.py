@@ -86,13 +86,15 @@ def q_curve(gamma0: np.ndarray, G: np.ndarray, cfg: dict | None = None) -> np.nd
     """Q = d^2 ln G / d (ln gamma0)^2 (Eq. B1) on the grid ``gamma0`` (NaN at the ends).
 
     :func:`jamshear.analysis.Q_curve` (interior points) mapped back onto the grid, with
-    the configured ``Q_smooth``.
+    the configured ``Q_smooth`` and ``Q_min_log_step`` (thinned points get NaN).
     """
     gamma0 = np.asarray(gamma0, dtype=float)
     G = np.asarray(G, dtype=float)
     q = np.full(gamma0.shape, np.nan)
-    smooth = int(settings(cfg or {}).get("Q_smooth", 0) or 0)
-    xq, qq = Q_curve(gamma0, G, smooth=smooth)
+    st = settings(cfg or {})
+    xq, qq = Q_curve(
+        gamma0, G, smooth=int(st["Q_smooth"]), min_log_step=float(st["Q_min_log_step"])
+    )
     for xv, qv in zip(np.asarray(xq), np.asarray(qq), strict=True):
         q[close(gamma0, xv)] = qv
     return q

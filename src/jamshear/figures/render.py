@@ -7,12 +7,23 @@ from typing import Any
 
 import numpy as np
 
+from jamshear.analysis.q import common_gamma0
 from jamshear.paper import FIGURE_PARAMETERS
 
 from .derived import offset_match, offsets, q_curve, sel_offset
 from .inputs import AnalysisData, cfg_omega, cfg_seeds
 from .plot import Plot, power_guide, weak_mask
-from .select import Series, aggregate, as_list, fmt, n_rows, pick_list, pick_scalar, sel
+from .select import (
+    Series,
+    aggregate,
+    as_list,
+    fmt,
+    n_rows,
+    pick_list,
+    pick_scalar,
+    row_dim,
+    sel,
+)
 from .specs import FigureSpec
 
 
@@ -62,6 +73,10 @@ def _curve(spec: FigureSpec, sub: Any, label: str, cfg: dict) -> Series | None:
     if spec.transform is None:
         s = aggregate(sub, spec.x, var=spec.y, noise_var=spec.noise, label=label)
         return s if s.x.size >= max(spec.min_points, 1) else None
+    if n_rows(sub) and "seed" in sub.variables:
+        # the seed mean only where every seed has a point (else it steps between seeds)
+        keep = common_gamma0(np.asarray(sub[spec.x].values), np.asarray(sub["seed"].values))
+        sub = sub.isel({row_dim(sub): np.flatnonzero(keep)})
     s = aggregate(sub, spec.x, var=spec.y, noise_var=spec.noise)
     if s.x.size < spec.min_points:
         return None

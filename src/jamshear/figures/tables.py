@@ -12,14 +12,13 @@ from typing import Any
 
 import numpy as np
 
-from jamshear.analysis import Q_peak
 from jamshear.naming import close
 from jamshear.paper import FIGURE_PARAMETERS
 
 from .derived import glin_lookup
-from .inputs import AnalysisData, cfg_omega, cfg_seeds, settings
-from .plot import Plot, mu_log_axis, weak_mask
-from .select import Series, aggregate, as_list, fmt, mu_table, restrict, sel, val, values
+from .inputs import AnalysisData
+from .plot import Plot, mu_log_axis
+from .select import Series, as_list, fmt, mu_table, restrict, val
 
 
 def _mu_plot(
@@ -195,28 +194,6 @@ def fig08(ds: Any, loops: Any, analysis: AnalysisData, cfg: dict):
     return p.finish()
 
 
-def _q_peak_from_ds(ds, phi: float, cfg: dict) -> dict[float, tuple[float, float]]:
-    """Fallback when exponents.json lacks Q_peak: ``analysis.Q_peak`` of the mean curve.
-
-    Only points with G above 3x noise are used (as in the analysis step).
-    """
-    out: dict[float, tuple[float, float]] = {}
-    st = settings(cfg)
-    at = sel(ds, phi=phi, seed=cfg_seeds(cfg), omega=cfg_omega(cfg))
-    for mu in values(at, "mu"):
-        s = aggregate(sel(at, mu=mu), "gamma0")
-        keep = ~weak_mask(s, True) & np.isfinite(s.y)
-        x, y = s.x[keep], s.y[keep]
-        if x.size < 3:
-            continue
-        q, _g = Q_peak(
-            x, y, gamma0_min=st.get("Q_gamma0_min"), smooth=int(st.get("Q_smooth", 0) or 0)
-        )
-        if math.isfinite(q):
-            out[mu] = (float(q), math.nan)
-    return out
-
-
 def fig14(ds: Any, loops: Any, analysis: AnalysisData, cfg: dict):
     p = Plot(14)
     ax = p.ax
@@ -232,14 +209,8 @@ def fig14(ds: Any, loops: Any, analysis: AnalysisData, cfg: dict):
     mus = None  # every mu with a Q_peak at that phi (the analysis uses all of them)
     chosen: list[tuple[float, dict]] = []
     for ph in phis:
+        # Q_peak has one home, the analysis (window, grid and errors); no second estimate
         t = next((v for k, v in tables.items() if close(k, ph)), None)
-        if t is None and ds is not None:
-            t = _q_peak_from_ds(ds, ph, cfg)
-            if t:
-                p.notes.append(
-                    f"Q_peak at phi = {fmt(ph)} computed here from the dataset "
-                    "(not in exponents.json)."
-                )
         if not t:
             p.missing_note(f"phi = {fmt(ph)}")
             continue

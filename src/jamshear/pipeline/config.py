@@ -225,6 +225,11 @@ def _fill_derived(cfg: dict[str, Any]) -> None:
         fig = figs.setdefault(f, {})
         fig.setdefault("runs", [])
         fig.setdefault("loops", False)
+        for block in fig["runs"]:
+            # `seeds: first` -> the first figure seed (one home: every later reader
+            # sees a plain list)
+            if block.get("seeds") == "first":
+                block["seeds"] = [cfg["figure_seeds"][0]]
     ana = cfg.setdefault("analysis", {})
     if "gamma0_phi_c" not in ana:
         ana["gamma0_phi_c"] = cfg["phi_c"]["gamma0"]
