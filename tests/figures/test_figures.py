@@ -220,3 +220,31 @@ def test_project_config_figure_blocks(name):
             # a figure with runs of its own selects a non-empty set of each of them
             assert fc.get("gamma0"), (name, n)
             assert fc.get("phi") or fc.get("phi_offset"), (name, n)
+
+
+def test_snapped_offset_runs_are_found_again():
+    # a phi_offset run's phi is the saved state nearest phi_c + offset: off the 1e-4
+    # states of the phi_c windows that is up to half the 1e-3 step away (phi_c(mu = 1)
+    # + 0.03 -> phi - phi_c = 0.0305 in the default run); exact matching dropped those
+    # runs from Figs. 5, 10, 11 and the App. A claims
+    from jamshear.figures.derived import offset_match, offset_tolerance
+    from jamshear.figures.inputs import figure_config
+    from jamshear.pipeline.config import load_config
+    from jamshear.pipeline.sweep import snap_phi, snap_tolerance
+
+    cfg = load_config(Path(__file__).parents[2] / "config" / "config.yaml")
+    assert snap_tolerance(cfg, 1.0) == pytest.approx(5e-4, rel=1e-9)
+    for pc in (0.81184, 0.8105, 0.80848):
+        for off in (5e-4, 3e-3, 3e-2):
+            assert abs(snap_phi(cfg, 1.0, pc, off) - pc - off) <= snap_tolerance(cfg, 1.0) + 1e-12
+    assert offset_tolerance(figure_config(cfg, 10), 1.0) == snap_tolerance(cfg, 1.0)
+    assert offset_tolerance({}, 1.0) == 0.0  # no loaded config: exact matches only
+    # two seeds; seed 1 also has phi_c scan states 1e-4 apart near +5e-4
+    o = np.array([0.0305, 0.0305, 0.0299, 0.0004, 0.0005, 0.0006, 0.0298, 0.0005])
+    seed = np.array([1, 1, 1, 1, 1, 1, 2, 2])
+    np.testing.assert_array_equal(
+        offset_match(o, 0.03, seed, 5e-4), [0, 0, 1, 0, 0, 0, 1, 0]
+    )  # per seed the nearest (0.0299, 0.0298), never all within the tolerance
+    np.testing.assert_array_equal(offset_match(o, 5e-4, seed, 5e-4), [0, 0, 0, 0, 1, 0, 0, 1])
+    assert not offset_match(o, 0.03).any()  # exact: none
+    assert not offset_match(o, 0.1, seed, 5e-4).any()  # nothing within the tolerance

@@ -78,6 +78,13 @@ def test_fit_stderr_or_one_sample_never_decides():
     assert o.verdict == INCONCLUSIVE and "would not hold" in o.decide
     # an interval over one sample: same
     assert judge_entry(block(1.0, 0.99, 1.01, n=1), B1).verdict == INCONCLUSIVE
+    # and it is never printed as an interval over samples (a bare value was shown as
+    # "1.57 [1.57, 1.57] (n_samples = 1)")
+    assert Interval(1.57, 1.57, 1.57, 1, "run noise").text() == (
+        "1.57 (no error estimate) (one sample, run noise)"
+    )
+    assert Interval(1.0, 0.9, 1.1, 1).text() == "1 ± 0.1 (one sample)"
+    assert Interval(1.0, 0.9, 1.1, 2).text() == "1 [0.9, 1.1] (n_samples = 2)"
 
 
 def test_phi_c_shift_widens_the_interval():

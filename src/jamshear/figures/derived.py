@@ -1,6 +1,7 @@
 """Quantities the figures derive from the data with the analysis' own functions.
 
-* :func:`offsets` -- phi - phi_c per run; :func:`sel_offset` -- the runs at one offset;
+* :func:`offsets` -- phi - phi_c per run; :func:`offset_match`, :func:`sel_offset` -- the
+  runs at one nominal offset (:func:`offset_tolerance`: how far a snapped run may lie);
 * :func:`glin_lookup` -- G_lin per (mu, phi, seed) via :func:`jamshear.analysis.g_lin_table`;
 * :func:`q_curve` -- Q of Eq. (B1) on a gamma0 grid via :func:`jamshear.analysis.Q_curve`.
 """
@@ -43,18 +44,59 @@ def offsets(sub: Any, analysis: AnalysisData) -> np.ndarray:
     return out
 
 
-def offset_match(o: np.ndarray, off: float) -> np.ndarray:
-    """Which of the offsets ``o`` equal ``off`` (:data:`OFFSET_RTOL`, :data:`OFFSET_ATOL`)."""
+def offset_tolerance(cfg: dict, mu: float) -> float:
+    """How far a run of a phi_offset block may lie from its nominal offset, for ``mu``.
+
+    A run's phi is the saved state nearest phi_c + offset
+    (:func:`jamshear.pipeline.sweep.snap_phi`): off the 1e-4 states of the phi_c windows
+    it lies up to half the 1e-3 step away (phi_c + 0.03 -> phi - phi_c = 0.0305).
+    :func:`jamshear.pipeline.sweep.snap_tolerance` of the figure's whole config
+    (``cfg['_global']``, a loaded config); 0 (exact matches only) without one.
+    """
+    glob = cfg.get("_global") or {}
+    comp = glob.get("compression")
+    if not isinstance(comp, dict) or "overrides" not in comp or "phi_c" not in glob:
+        return 0.0
+    from jamshear.pipeline.sweep import snap_tolerance
+
+    return snap_tolerance(glob, float(mu))
+
+
+def offset_match(
+    o: np.ndarray, off: float, seed: np.ndarray | None = None, tol: float = 0.0
+) -> np.ndarray:
+    """Which of the offsets ``o`` are the runs at the nominal offset ``off``.
+
+    Equal within :data:`OFFSET_RTOL`, :data:`OFFSET_ATOL`; with ``tol > 0`` (see
+    :func:`offset_tolerance`) per seed the offset nearest ``off`` if it lies within
+    ``tol`` (the nearest only: the phi_c scan's 1e-4 states near phi_c + 5e-4 must not
+    all count as that offset).
+    """
+    o = np.asarray(o, dtype=float)
     off = float(off)
-    return np.abs(np.asarray(o, dtype=float) - off) <= OFFSET_RTOL * abs(off) + OFFSET_ATOL
+    eps = OFFSET_RTOL * abs(off) + OFFSET_ATOL
+    d = np.abs(o - off)
+    exact = d <= eps
+    if tol <= 0 or o.size == 0:
+        return exact
+    sd = np.zeros(o.size, dtype=int) if seed is None else np.asarray(seed)
+    out = np.zeros(o.size, dtype=bool)
+    for s in np.unique(sd):
+        idx = (sd == s) & np.isfinite(d)
+        if idx.any():
+            dmin = float(d[idx].min())
+            if dmin <= tol + eps:
+                out |= idx & (d <= dmin + eps)
+    return out
 
 
-def sel_offset(sub: Any, analysis: AnalysisData, off: float) -> Any:
-    """Runs of ``sub`` whose phi - phi_c is ``off`` (see :func:`offset_match`)."""
+def sel_offset(sub: Any, analysis: AnalysisData, off: float, tol: float = 0.0) -> Any:
+    """Runs of ``sub`` whose phi - phi_c is the nominal ``off`` (:func:`offset_match`)."""
     o = offsets(sub, analysis)
     if o.size == 0:
         return sub
-    return sub.isel({row_dim(sub): np.flatnonzero(offset_match(o, off))})
+    seed = np.asarray(sub["seed"].values) if "seed" in sub.variables else None
+    return sub.isel({row_dim(sub): np.flatnonzero(offset_match(o, off, seed, tol))})
 
 
 def glin_lookup(ds: Any, analysis: AnalysisData, cfg: dict) -> dict[tuple[str, str, int], tuple]:

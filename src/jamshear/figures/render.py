@@ -10,7 +10,7 @@ import numpy as np
 from jamshear.analysis.q import common_gamma0
 from jamshear.paper import FIGURE_PARAMETERS
 
-from .derived import offset_match, offsets, q_curve, sel_offset
+from .derived import offset_match, offset_tolerance, offsets, q_curve, sel_offset
 from .inputs import AnalysisData, cfg_omega, cfg_seeds
 from .plot import Plot, power_guide, weak_mask
 from .select import (
@@ -57,8 +57,10 @@ def _select(spec: FigureSpec, ds: Any, analysis: AnalysisData, cfg: dict, notes:
     if spec.offset_filter and cfg.get("phi_offset") is not None and n_rows(base):
         keep = np.zeros(n_rows(base), dtype=bool)
         o = offsets(base, analysis)
+        seed = np.asarray(base["seed"].values)
+        tol = _offset_tol(cfg, base)
         for off in as_list(cfg["phi_offset"]):
-            keep |= offset_match(o, off)
+            keep |= offset_match(o, off, seed, tol)
         base = base.isel(run=np.flatnonzero(keep))
     paper = FIGURE_PARAMETERS[spec.num].get(spec.group)
     if spec.group == "phi_offset":
@@ -66,6 +68,12 @@ def _select(spec: FigureSpec, ds: Any, analysis: AnalysisData, cfg: dict, notes:
     else:
         groups = pick_list(base, spec.group, cfg.get(spec.group), paper, notes)
     return fixed, base, groups
+
+
+def _offset_tol(cfg: dict, base: Any) -> float:
+    """:func:`~.derived.offset_tolerance` for the one mu of ``base`` (0 for several)."""
+    mus = np.unique(np.asarray(base["mu"].values, dtype=float)) if n_rows(base) else []
+    return offset_tolerance(cfg, float(mus[0])) if len(mus) == 1 else 0.0
 
 
 def _curve(spec: FigureSpec, sub: Any, label: str, cfg: dict) -> Series | None:
@@ -98,7 +106,7 @@ def render(spec: FigureSpec, ds: Any, analysis: AnalysisData, cfg: dict):
     series, subs = [], []
     for g in groups:
         if spec.group == "phi_offset":
-            sub = sel_offset(base, analysis, float(g))
+            sub = sel_offset(base, analysis, float(g), _offset_tol(cfg, base))
         else:
             extra = {k: _cfg_value(cfg, k) for k in spec.group_filters}
             sub = sel(base, **{spec.group: g}, **extra)

@@ -61,6 +61,7 @@ __all__ = [
     "in_x_window",
     "is_saved",
     "loop_runs",
+    "snap_tolerance",
     "paths",
     "phi_c_mus",
     "phi_c_seeds",
@@ -409,6 +410,17 @@ def snap_phi(cfg: Mapping[str, Any], mu: float, phi_c: float, offset: float) -> 
             f"{canon(max(saved))} for mu={canon(mu)} ({saved_desc(cfg, mu)})"
         )
     return best
+
+
+def snap_tolerance(cfg: Mapping[str, Any], mu: float) -> float:
+    """The largest distance :func:`snap_phi` puts between phi_c + offset and the run's phi.
+
+    Half the widest gap between the saved states of ``mu`` (5e-4 on a 1e-3 grid): a run
+    of a phi_offset block lies within this of its nominal offset, which is how the
+    figures and the report find it again (0 with fewer than two saved states).
+    """
+    saved = saved_phis(cfg, mu)
+    return 0.5 * max((b - a for a, b in zip(saved, saved[1:], strict=False)), default=0.0)
 
 
 def _grid_step(saved: list[float]) -> float:

@@ -16,7 +16,7 @@ import numpy as np
 
 from jamshear.analysis import fit_power_law, g_lin, g_lin_rule
 from jamshear.analysis.frame import reliable
-from jamshear.figures.derived import offsets
+from jamshear.figures.derived import offset_match, offset_tolerance, offsets
 from jamshear.figures.inputs import AnalysisData, cfg_omega, figure_config, settings
 from jamshear.figures.plot import NOISE_FACTOR
 from jamshear.figures.select import aggregate, fmt, n_rows, sel, values
@@ -284,8 +284,11 @@ def _omega_groups(ds: Any, an: AnalysisData, config: dict) -> tuple[list, str]:
     if offs is None:
         offs = sorted({float(v) for v in o[np.isfinite(o)]})
     groups = []
+    seed = np.asarray(base["seed"].values) if n_rows(base) else np.array([])
+    tol = offset_tolerance(fc, mu)
     for off in offs:
-        m = np.abs(o - float(off)) <= 1e-6 * abs(float(off)) + 1e-9
+        # the runs of the block snapped to saved states: within tol of the nominal offset
+        m = offset_match(o, float(off), seed, tol)
         sub = base.isel(run=np.flatnonzero(m)) if n_rows(base) else base
         for s in seeds_of(sub):
             ss = sel(sub, seed=s)

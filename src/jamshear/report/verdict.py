@@ -182,6 +182,12 @@ class Interval:
         return 0.5 * (self.high - self.low)
 
     def text(self, digits: int = 3) -> str:
+        if self.n_samples < 2:
+            # one sample: its own error (if any), never drawn as an interval over samples
+            e = self.half_width
+            err = f" ± {e:.2g}" if math.isfinite(e) and e > 0 else " (no error estimate)"
+            how = f", {self.method}" if self.method else ""
+            return f"{self.value:.{digits}g}{err} (one sample{how})"
         return (
             f"{self.value:.{digits}g} [{self.low:.{digits}g}, {self.high:.{digits}g}] "
             f"(n_samples = {self.n_samples})"
