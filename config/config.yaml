@@ -165,8 +165,11 @@ figures:
     description: Q_peak(mu) at phi = 0.845 and 0.870 (4 points a decade around gamma_c)
     runs:
       - {<<: *q_845, mu: [0.001, 0.004, 0.01]}
-      - {mu: [0.001, 0.004, 0.01], phi: [0.87], gamma0: *g_dense,
+      # at 0.87 the paper's mu* ~ 0.009: mu up to 0.05 brackets it (Q_peak(0.01) > 0 in the
+      # first default run); gamma0 = 1e-7, 1e-6 anchor G_lin, hence the window
+      - {mu: [0.001, 0.004, 0.01, 0.02, 0.05], phi: [0.87], gamma0: *g_dense,
          x_window: {min: 1.0e-3, max: 0.3, b2: 0.0}}
+      - {mu: [0.02, 0.05], phi: [0.87], gamma0: [1.0e-7, 1.0e-6]}
   fig15:
     description: loops at mu = 1e-6, phi = 0.87 (dotted line mu = 0, gamma0 = 3e-6)
     loops: true
