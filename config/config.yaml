@@ -115,6 +115,12 @@ figures:
         gamma0: [5.0e-8, 1.0e-7, 2.0e-7, 5.0e-7, 1.0e-6, 2.0e-6, 5.0e-6, 1.0e-5, 2.0e-5,
                  5.0e-5, 1.0e-4, 2.0e-4, 5.0e-4, 1.0e-3, 2.0e-3, 5.0e-3]
         x_window: {min: 0.1, max: 30.0}
+      # the x >> 1 tail near phi_c, per sample: the continuous onset G ~ dphi^(b2 c) at
+      # large gamma0 (Eq. 25, Figs. 3-4) and the tail that fixes c (App. E); the x
+      # window above stops at 30, the first default run had one sample here
+      - mu: [0.01, 0.1]
+        phi_offset: [5.0e-4, 1.0e-3, 2.0e-3, 5.0e-3, 1.0e-2, 3.0e-2]
+        gamma0: [1.0e-3, 5.0e-3]
   fig06:
     description: G0(mu) from the phi_c scan (mu = 0 is the open circle)
     phi_c_mu: &pc_mu [0.0, 0.01, 0.1, 1.0]
