@@ -47,6 +47,23 @@ def test_g_lin_plateau_rule():
     assert all(math.isnan(x) for x in an.g_lin([], []))
 
 
+def test_g_lin_signed_keeps_a_measured_negative_modulus():
+    # the default run's frictionless seed 5 at phi = 0.87: G = -0.0517 +- 6e-4 from
+    # gamma0 = 1e-7 to 1e-5 (a packing unstable to shear at fixed box), then the
+    # nonlinear branch; a point within its noise of 0 never counts
+    gam = np.array([1e-7, 1e-6, 1e-5, 1e-4, 1e-3])
+    G = np.array([-0.0517, -0.0513, -0.0514, -0.0287, 0.0491])
+    noise = np.array([6e-4, 6e-5, 1e-5, 2e-4, 2e-4])
+    kw = {"max_gamma0": 1e-6}  # the default glin_max_gamma0
+    assert all(math.isnan(x) for x in an.g_lin(gam, G, noise, **kw))  # default: G > 0 only
+    val, err = an.g_lin(gam, G, noise, signed=True, **kw)
+    # plateau = 1e-7, 1e-6 (within 5 %); the 1/noise^2 mean sits at the 1e-6 point
+    assert val == pytest.approx(-0.0513, abs=1e-4) and 0 < err < 1e-3
+    # points within 3x their noise of 0 never count, whatever their sign
+    tiny = np.where(gam <= 1e-6, -1e-5, G)
+    assert all(math.isnan(x) for x in an.g_lin(gam, tiny, noise, signed=True, **kw))
+
+
 def test_g_lin_table_uses_phi_offset():
     ds, truth = make_dataset()
     tab = an.phi_c_table(ds)

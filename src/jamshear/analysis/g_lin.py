@@ -32,6 +32,7 @@ def g_lin(
     rtol: float = 0.05,
     max_gamma0: float | None = None,
     method: str = "mean",
+    signed: bool = False,
 ) -> tuple[float, float]:
     """G_lin = lim_{gamma0 -> 0} G (Eq. 19) from one G(gamma0) curve; returns (value, stderr).
 
@@ -55,6 +56,12 @@ def g_lin(
        on a log-spaced grid it costs little extra noise. It needs two distinct
        gamma0 on the plateau, else the mean is used.
 
+    ``signed=True`` keeps, in step 1, points whose |G| is above ``noise_factor`` x
+    noise, negative ones included: a frictionless packing made at fixed box can be
+    unstable to shear (G_lin < 0 well above phi_c; Dagois-Bohy et al., PRL 109, 095703
+    (2012)), a measured value, not a missing one. Off by default: every estimate that
+    takes a logarithm of G (G0, a, the scaling fits, Q) needs G > 0.
+
     stderr: the larger of the statistical error (from the noise estimates, weighted
     case) and the scatter error (std/sqrt(n) for the mean, the residual-scaled fit
     error for "linear", needing >= 3 points); for a single point its noise estimate
@@ -65,7 +72,7 @@ def g_lin(
     g0 = np.asarray(gamma0, dtype=float).ravel()
     G = np.asarray(G, dtype=float).ravel()
     noise = None if G_noise is None else np.asarray(G_noise, dtype=float).ravel()
-    ok = np.isfinite(g0) & (g0 > 0) & reliable(G, noise, noise_factor)
+    ok = np.isfinite(g0) & (g0 > 0) & reliable(np.abs(G) if signed else G, noise, noise_factor)
     if max_gamma0 is not None:
         ok &= g0 <= max_gamma0 * (1 + REL_TOL)
     if not ok.any():

@@ -67,12 +67,15 @@ def fit_power(x: Any, y: Any, sigma: Any = None) -> tuple[float, float]:
         return math.nan, math.nan
 
 
-def g_lin_curve(sub: Any, st: dict) -> tuple[float, float]:
-    """G_lin of one G(gamma0) curve (mean over its seeds) with :func:`jamshear.analysis.g_lin`."""
+def g_lin_curve(sub: Any, st: dict, signed: bool = False) -> tuple[float, float]:
+    """G_lin of one G(gamma0) curve (mean over its seeds) with :func:`jamshear.analysis.g_lin`.
+
+    ``signed``: a G_lin significantly below 0 counts (see ``g_lin``).
+    """
     s = aggregate(sub, "gamma0")
     if s.x.size == 0:
         return math.nan, math.nan
-    return g_lin(s.x, s.y, s.noise, **g_lin_rule(st))
+    return g_lin(s.x, s.y, s.noise, **g_lin_rule(st), signed=signed)
 
 
 def seeds_of(sub: Any) -> list[int]:
@@ -189,10 +192,15 @@ def _eq16(c: Claim, at: Any, phi, have: list[float], pos: list[float], st: dict)
     per: dict[int, tuple[float, float]] = {}
     for s in seeds_of(sel(at, mu=[mmin, 0.0])):
         gp = g_lin_curve(sel(at, mu=mmin, seed=s), st)
-        g0 = g_lin_curve(sel(at, mu=0.0, seed=s), st)
+        # mu = 0 signed: a frictionless packing unstable to shear (G_lin < 0) is a
+        # measurement that supports Delta > 0, not a missing sample
+        g0 = g_lin_curve(sel(at, mu=0.0, seed=s), st, signed=True)
         e = math.hypot(*(x if math.isfinite(x) else 0.0 for x in (gp[1], g0[1])))
         per[s] = (gp[0] - g0[0], e)
-        c.details.append(f"seed {s}: G_lin(mu = {fmt(mmin)}) = {pm(*gp)}, G_lin(0) = {pm(*g0)} k_n")
+        neg = " (< 0: this frictionless packing is unstable to shear)" if g0[0] < 0 else ""
+        c.details.append(
+            f"seed {s}: G_lin(mu = {fmt(mmin)}) = {pm(*gp)}, G_lin(0) = {pm(*g0)} k_n{neg}"
+        )
     iv = over_seeds(per)
     if iv is None:
         c.verdict = not_tested("no reliable G_lin (G above 3x noise at small gamma0)")
