@@ -136,6 +136,13 @@ def test_half_crossing_and_gamma_c_regression():
     # ln r linear in ln g between 1e-5 (r = 1) and 1e-4 (r = 0.25): 1/2 at 10^-4.5
     assert half_crossing(g, [1.0, 1.0, 0.25]) == pytest.approx(10**-4.5, rel=1e-12)
     assert math.isnan(half_crossing(g, [0.4, 0.3, 0.2]))
+    # no point near the crossing: the G_lin anchor at 1e-7 and tail points at 1e-3,
+    # 5e-3 only (the default run's x >> 1 block at a new phi - phi_c) -- interpolating
+    # over 4 decades moved the model-free b1 from 0.82 to 0.62; a decade is allowed
+    assert math.isnan(half_crossing([1e-7, 1e-3, 5e-3], [1.0, 0.05, 0.02]))
+    assert half_crossing([1e-5, 1e-4], [1.0, 0.25]) == pytest.approx(10**-4.5, rel=1e-12)
+    assert math.isnan(half_crossing([1e-5, 1.1e-4], [1.0, 0.25]))
+    assert math.isfinite(half_crossing([1e-5, 1.1e-4], [1.0, 0.25], max_ratio=20.0))
     mu = np.array([1e-3, 1e-2, 1e-3, 1e-2])
     dp = np.array([1e-3, 1e-3, 1e-2, 1e-2])
     fit = fit_gamma_c(mu, dp, 2.0 * mu**1.1 * dp**0.8)

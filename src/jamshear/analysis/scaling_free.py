@@ -36,8 +36,17 @@ __all__ = ["fit_gamma_c", "fit_tail", "gamma_c_table", "half_crossing", "model_f
 MODEL_FREE_PARAMETERS = ("b1", "b2", "c")
 
 
+#: the widest gamma0 step a crossing is interpolated over (a factor 10): a curve with
+#: only its G_lin anchor (1e-7) and tail points (1e-3) below 1/2 has no measured
+#: crossing, and interpolating over 4 decades put gamma_c anywhere in between
+MAX_CROSSING_RATIO = 10.0
+
+
 def half_crossing(
-    gamma0: Sequence[float] | np.ndarray, ratio: Sequence[float] | np.ndarray, level: float = 0.5
+    gamma0: Sequence[float] | np.ndarray,
+    ratio: Sequence[float] | np.ndarray,
+    level: float = 0.5,
+    max_ratio: float = MAX_CROSSING_RATIO,
 ) -> float:
     """gamma0 where G/G_lin (``ratio``) first falls through ``level`` (default 1/2).
 
@@ -45,7 +54,8 @@ def half_crossing(
     pair with ratio_i >= level > ratio_{i+1} is interpolated linearly in (ln gamma0,
     ln ratio) -- the nonlinear decrease is a power law there, so this is the natural
     interpolation. NaN if the curve never crosses (it starts below ``level`` or stays
-    above it).
+    above it) or if that pair is more than ``max_ratio`` apart in gamma0 (no point
+    near the crossing: not a measurement of it).
     """
     g = np.asarray(gamma0, dtype=float).ravel()
     r = np.asarray(ratio, dtype=float).ravel()
@@ -55,6 +65,8 @@ def half_crossing(
     g, r = g[order], r[order]
     for i in range(g.size - 1):
         if r[i] >= level > r[i + 1] and g[i + 1] > g[i]:
+            if g[i + 1] > max_ratio * g[i] * (1 + 1e-9):
+                return float("nan")
             lg, lr = np.log(g[i : i + 2]), np.log(r[i : i + 2])
             t = (math.log(level) - lr[0]) / (lr[1] - lr[0])
             return float(np.exp(lg[0] + t * (lg[1] - lg[0])))
