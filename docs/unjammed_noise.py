@@ -1,0 +1,64 @@
+"""Is the per-run noise estimate right-sized? A null test on the unjammed states.
+
+    python3 docs/unjammed_noise.py results [other/results ...]
+
+Every phi_c scan state below its own phi_c (phi < phi_c(mu, seed), gamma0 = the scan's
+1e-7) is unjammed: its true storage modulus is 0 up to the residual motion, so G /
+G_storage_noise should scatter like a standard normal if the noise estimate is right
+(|G| > 2 noise in 4.6 % of the states). Prints, per results folder, the number of such
+states, the fraction beyond 2 noise and the standard deviation of G / noise. Reads
+``analysis/phi_c.csv`` and the scan datasets (``dataset_scan.nc``,
+``dataset_scan_fine.nc``); nothing is written.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import xarray as xr
+
+from jamshear.analysis import read_phi_c_csv
+
+COLUMNS = ("mu", "phi", "seed", "gamma0", "G_storage", "G_storage_noise", "periods")
+
+
+def unjammed(root: Path) -> pd.DataFrame:
+    """The scan states of ``root`` below their own phi_c, at the scan's gamma0."""
+    frames = []
+    for name in ("dataset_scan.nc", "dataset_scan_fine.nc"):
+        path = root / name
+        if path.exists():
+            with xr.open_dataset(path) as ds:
+                frames.append(pd.DataFrame({k: ds[k].values for k in COLUMNS}))
+    df = pd.concat(frames).drop_duplicates(["mu", "phi", "seed", "gamma0"])
+    df = df[np.isclose(df["gamma0"], df["gamma0"].min())]
+    pc = read_phi_c_csv(root / "analysis" / "phi_c.csv")
+    keep = []
+    for r in pc.itertuples(index=False):
+        if not str(r.seed).isdigit() or not math.isfinite(r.phi_c):
+            continue  # the per-mu "mean" rows
+        m = np.isclose(df["mu"], r.mu) & (df["seed"] == int(r.seed))
+        keep.append(df[m & (df["phi"] < r.phi_c - 1e-9)])
+    return pd.concat(keep)
+
+
+def main(argv: list[str]) -> int:
+    for arg in argv:
+        d = unjammed(Path(arg))
+        z = (d["G_storage"] / d["G_storage_noise"]).to_numpy()
+        z = z[np.isfinite(z)]
+        print(
+            f"{arg}: {z.size} unjammed states (phi < phi_c, gamma0 = "
+            f"{d['gamma0'].min():g}, {int(d['periods'].median())} periods); |G| > 2 noise "
+            f"in {np.mean(np.abs(z) > 2):.0%} (4.6 % if right-sized); std of G / noise "
+            f"{np.std(z):.2f} (1 if right-sized); median G {np.median(d['G_storage']):.2g}"
+        )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
