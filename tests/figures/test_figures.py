@@ -248,3 +248,14 @@ def test_snapped_offset_runs_are_found_again():
     np.testing.assert_array_equal(offset_match(o, 5e-4, seed, 5e-4), [0, 0, 0, 0, 1, 0, 0, 1])
     assert not offset_match(o, 0.03).any()  # exact: none
     assert not offset_match(o, 0.1, seed, 5e-4).any()  # nothing within the tolerance
+
+
+def test_error_bars_are_the_sample_interval_where_there_is_one():
+    # Figs. 6, 8, 14 draw what the report judges: the interval over samples (here
+    # [-0.29, 0.25] around -0.023), not the noise-propagated stderr (0.05)
+    from jamshear.figures.select import val
+
+    block = {"value": -0.023, "stderr": 0.05, "interval": {"low": -0.294, "high": 0.249}}
+    assert val(block) == pytest.approx((-0.023, 0.272))
+    assert val({"value": 0.3, "stderr": 0.01, "interval": None}) == (0.3, 0.01)
+    assert val(0.5)[0] == 0.5 and np.isnan(val(None)[1])

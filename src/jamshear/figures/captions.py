@@ -31,11 +31,13 @@ CAPTIONS: dict[int, str] = {
     "fitted exponents of exponents.json; solid line: scaling function F(x) of Eq. (E1) with "
     "the fitted A0, A1. Symbols: (gamma0, mu).",
     6: "G0(mu) = G_lin at phi -> phi_c+ against mu (exponents.json); mu = 0 (frictionless) "
-    "(if present) shown separately at the left edge of the log axis, open circle.",
+    "(if present) shown separately at the left edge of the log axis, open circle."
+    " Error bars: the 68 % interval over samples where there is one, else the fit error.",
     7: "G0(mu) against Z0(mu) - Z_iso (Z_iso = 3), mu > 0; solid line: Eq. (22), a "
     "least-squares line through the origin.",
     8: "Coordination number Z0 at phi_c against mu (exponents.json); mu = 0 shown separately "
-    "(if present) at the left edge of the log axis.",
+    "(if present) at the left edge of the log axis. Error bars: the 68 % interval over "
+    "samples where there is one, else the fit error.",
     9: "G_lin(mu, phi) - G0(mu) against phi - phi_c(mu) for every phi > phi_c with a G_lin "
     "(figure runs and phi_c scan); solid line: Eq. (23) with a = 1/2. Inset: fitted exponent a "
     "against mu (exponents.json), line a = 1/2.",
@@ -49,7 +51,8 @@ CAPTIONS: dict[int, str] = {
     "phi = 0.845). A Q point is open if any G it uses is below 3x its noise.",
     14: "Q_peak against mu, every mu with a Q_peak in exponents.json (paper: phi = 0.845 and "
     "0.870); horizontal line: Q_peak = 0. "
-    "A mu = 0 entry, if any, is shown separately at the left edge.",
+    "A mu = 0 entry, if any, is shown separately at the left edge. Error bars: the 68 % "
+    "interval over samples where there is one, else the error propagated from G's noise.",
     15: "Intrinsic shear stress sigma(gamma) - sigma(0) against gamma for several gamma0 "
     "(paper: 3e-6, 1e-6, 1e-7 at mu = 1e-6, phi = 0.87); dotted: mu = 0 at the largest "
     "gamma0.",

@@ -198,13 +198,22 @@ def aggregate(
 
 
 def val(entry: Any) -> tuple[float, float]:
-    """(value, stderr) from a {"value","stderr"} dict or a bare number (NaN if absent)."""
+    """(value, error bar) from an exponents.json block or a bare number (NaN if absent).
+
+    The error bar is the larger distance from the value to the ends of the block's
+    interval over samples where it has one (the number the report judges), else its
+    ``stderr`` (a fit or noise error, smaller: it leaves out the sample spread).
+    """
     if entry is None:
         return math.nan, math.nan
     if isinstance(entry, dict):
         v = entry.get("value", math.nan)
+        v = float(v) if v is not None else math.nan
+        iv = entry.get("interval")
+        if isinstance(iv, dict) and iv.get("low") is not None and iv.get("high") is not None:
+            return v, max(v - float(iv["low"]), float(iv["high"]) - v)
         e = entry.get("stderr", entry.get("err", math.nan))
-        return (float(v) if v is not None else math.nan, float(e) if e is not None else math.nan)
+        return v, float(e) if e is not None else math.nan
     try:
         return float(entry), math.nan
     except (TypeError, ValueError):
