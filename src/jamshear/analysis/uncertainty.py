@@ -49,6 +49,7 @@ __all__ = [
     "BOOTSTRAP_REPLICATES",
     "LEVEL",
     "RNG_SEED",
+    "block_bounds",
     "bootstrap_interval",
     "interval_block",
     "jackknife_interval",
@@ -270,6 +271,35 @@ def widen(
             out["low"] = min(out["low"], v)
             out["high"] = max(out["high"], v)
     return out
+
+
+def block_bounds(entry: Any) -> tuple[float, float, float]:
+    """(value, low, high) of an :func:`interval_block` (NaN where absent or not numeric).
+
+    The one reader of a block's interval (the report judges it, the figures draw it):
+    low and high are widened to include ``phi_c_shift`` as :func:`widen` does
+    (idempotent on blocks written by the analysis). A bare number is a value without
+    interval.
+    """
+
+    def f(x: Any) -> float:
+        try:
+            return float(x) if x is not None else math.nan
+        except (TypeError, ValueError):
+            return math.nan
+
+    if not isinstance(entry, Mapping):
+        return f(entry), math.nan, math.nan
+    v = f(entry.get("value"))
+    iv = entry.get("interval")
+    if not isinstance(iv, Mapping):
+        return v, math.nan, math.nan
+    lo, hi = f(iv.get("low")), f(iv.get("high"))
+    shift = iv.get("phi_c_shift") or {}
+    for x in (f(shift.get("minus")), f(shift.get("plus"))):
+        if math.isfinite(x):
+            lo, hi = min(lo, x), max(hi, x)
+    return v, lo, hi
 
 
 def interval_block(

@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from jamshear.analysis.uncertainty import block_bounds
 from jamshear.naming import REL_TOL, close, row_dim, select
 
 
@@ -207,11 +208,9 @@ def val(entry: Any) -> tuple[float, float]:
     if entry is None:
         return math.nan, math.nan
     if isinstance(entry, dict):
-        v = entry.get("value", math.nan)
-        v = float(v) if v is not None else math.nan
-        iv = entry.get("interval")
-        if isinstance(iv, dict) and iv.get("low") is not None and iv.get("high") is not None:
-            return v, max(v - float(iv["low"]), float(iv["high"]) - v)
+        v, lo, hi = block_bounds(entry)  # the report's reader of the same block
+        if math.isfinite(lo) and math.isfinite(hi):
+            return v, max(v - lo, hi - v)
         e = entry.get("stderr", entry.get("err", math.nan))
         return v, float(e) if e is not None else math.nan
     try:

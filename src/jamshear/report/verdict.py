@@ -34,6 +34,7 @@ from typing import Any
 
 from jamshear import paper
 from jamshear.analysis import samples_interval
+from jamshear.analysis.uncertainty import block_bounds
 from jamshear.figures.plot import NOISE_FACTOR
 
 HOLDS = "holds"
@@ -231,17 +232,12 @@ def interval_of(entry: Any) -> tuple[float, Interval | None, float, str]:
             return float(entry), None, math.nan, ""
         except (TypeError, ValueError):
             return math.nan, None, math.nan, "not a number in exponents.json"
-    v = _f(entry.get("value"))
+    v, lo, hi = block_bounds(entry)
     e = _f(entry.get("stderr"))
     reason = str(entry.get("reason") or "")
     iv = entry.get("interval")
     if not isinstance(iv, dict) or not math.isfinite(v):
         return v, None, e, reason
-    lo, hi = _f(iv.get("low")), _f(iv.get("high"))
-    shift = iv.get("phi_c_shift") or {}
-    for s in (_f(shift.get("minus")), _f(shift.get("plus"))):
-        if math.isfinite(s):
-            lo, hi = min(lo, s), max(hi, s)
     n = int(iv.get("n_samples") or 0)
     if not (math.isfinite(lo) and math.isfinite(hi)):
         return v, None, e, reason or "interval without finite bounds"
