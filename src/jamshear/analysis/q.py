@@ -78,6 +78,27 @@ def common_gamma0(gamma0: np.ndarray, seed: np.ndarray) -> np.ndarray:
     return keep
 
 
+def _log_grid(
+    g0: np.ndarray, G: np.ndarray, noise: np.ndarray | None, min_log_step: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(gamma0, ln G, variance of ln G) that Q is taken on, for :func:`Q_curve` and
+    :func:`Q_curve_err`: points with finite, positive gamma0 and G; duplicate gamma0
+    merged (mean of ln G, the variance of that mean); thinned by :func:`thin_log_grid`.
+    ``noise`` None gives NaN variances.
+    """
+    ok = np.isfinite(g0) & (g0 > 0) & np.isfinite(G) & (G > 0)
+    x, y = g0[ok], np.log(G[ok])
+    v = np.full(x.size, np.nan) if noise is None else (noise[ok] / G[ok]) ** 2
+    if x.size:
+        x, inv = np.unique(x, return_inverse=True)
+        cnt = np.bincount(inv)
+        y = np.bincount(inv, weights=y) / cnt
+        v = np.bincount(inv, weights=v) / cnt**2
+        t = thin_log_grid(x, min_log_step)
+        x, y, v = x[t], y[t], v[t]
+    return x, y, v
+
+
 def Q_curve(
     gamma0: Sequence[float] | np.ndarray,
     G: Sequence[float] | np.ndarray,
@@ -106,13 +127,7 @@ def Q_curve(
     G = np.asarray(G, dtype=float).ravel()
     if g0.shape != G.shape:
         raise JamshearError(f"Q_curve: gamma0 has {g0.size} points but G has {G.size}")
-    ok = np.isfinite(g0) & (g0 > 0) & np.isfinite(G) & (G > 0)
-    x, y = g0[ok], np.log(G[ok])
-    if x.size:
-        x, inv = np.unique(x, return_inverse=True)
-        y = np.bincount(inv, weights=y) / np.bincount(inv)
-        t = thin_log_grid(x, min_log_step)
-        x, y = x[t], y[t]
+    x, y, _v = _log_grid(g0, G, None, min_log_step)
     u = np.log(x)
     if u.size < 3:
         return np.empty(0), np.empty(0)
@@ -206,15 +221,7 @@ def Q_curve_err(
     nz = np.full(G.size, np.nan) if G_noise is None else np.asarray(G_noise, dtype=float).ravel()
     if g0.shape != G.shape or nz.shape != G.shape:
         raise JamshearError(f"Q_curve_err: gamma0, G, G_noise sizes {g0.size}, {G.size}, {nz.size}")
-    ok = np.isfinite(g0) & (g0 > 0) & np.isfinite(G) & (G > 0)
-    x, y, v = g0[ok], np.log(G[ok]), (nz[ok] / G[ok]) ** 2
-    if x.size:
-        x, inv = np.unique(x, return_inverse=True)
-        cnt = np.bincount(inv)
-        y = np.bincount(inv, weights=y) / cnt
-        v = np.bincount(inv, weights=v) / cnt**2
-        t = thin_log_grid(x, min_log_step)
-        x, y, v = x[t], y[t], v[t]
+    x, y, v = _log_grid(g0, G, nz, min_log_step)
     n, k = x.size, int(smooth)
     if n < 3 or (k > 0 and n < 2 * k + 3):
         return np.empty(0), np.empty(0), np.empty(0)
