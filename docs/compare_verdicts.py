@@ -19,6 +19,8 @@ import re
 import sys
 from pathlib import Path
 
+from jamshear.errors import JamshearError, need_file, script_exit
+
 CELL = re.compile(r"(?<!\\)\|")  # a table cell border (escaped \| is text)
 NUM = r"-?\d[\d.]*(?:e[-+]?\d+)?"
 INTERVAL = re.compile(rf"({NUM}) \[({NUM}), ({NUM})\]")
@@ -71,7 +73,11 @@ def overlap(cells: list[str]) -> str:
 
 
 def main(argv: list[str]) -> int:
+    if len(argv) < 2 or any("=" not in a for a in argv):
+        raise JamshearError(f"arguments {argv}: need two or more NAME=path/to/report.md")
     runs = [(a.split("=", 1)[0], Path(a.split("=", 1)[1])) for a in argv]
+    for _, p in runs:
+        need_file(p, "report.md of a finished run")
     tables = {name: verdicts(p) for name, p in runs}
     claims = list(dict.fromkeys(c for t in tables.values() for c in t))
     names = [n for n, _ in runs]
@@ -99,4 +105,4 @@ def main(argv: list[str]) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    script_exit(lambda: main(sys.argv[1:]), "compare_verdicts.py")

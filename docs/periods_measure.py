@@ -20,6 +20,7 @@ from pathlib import Path
 from jamshear.engine import io
 from jamshear.engine.moduli import run_moduli
 from jamshear.engine.protocols import shear
+from jamshear.errors import need_file, script_exit
 from jamshear.naming import canon
 from jamshear.pipeline.paths import paths
 
@@ -31,7 +32,7 @@ OMEGA, PERIODS = 2e-3, 8
 def main(results: Path) -> None:
     from jamshear.pipeline.config import load_config
 
-    cfg = load_config(results / "config.yaml")
+    cfg = load_config(need_file(results / "config.yaml", "config.yaml of a finished run"))
     pattern = paths(cfg)["compress"]
     print(
         "| mu | phi | gamma0 | G, periods 1-8 | mean 2-3 | block | spread | max dev 4-8 / noise |"
@@ -58,4 +59,6 @@ def main(results: Path) -> None:
 
 
 if __name__ == "__main__":
-    main(Path(sys.argv[1] if len(sys.argv) > 1 else "results"))
+    script_exit(
+        lambda: main(Path(sys.argv[1] if len(sys.argv) > 1 else "results")), "periods_measure.py"
+    )

@@ -18,6 +18,7 @@ from pathlib import Path
 import pandas as pd
 from PIL import Image
 
+from jamshear.errors import need_file, script_exit
 from jamshear.pipeline import fingerprint
 
 DOCS = Path(__file__).resolve().parent
@@ -46,6 +47,8 @@ def rule_of(path: Path, root: Path) -> str:
 def main(results: str, docs: Path = DOCS) -> None:
     res = Path(results)
     out = Path(docs)
+    for name in ("report.md", "analysis/phi_c.csv"):
+        need_file(res / name, "output of a finished `snakemake reproduce-paper`")
     shutil.copyfile(res / "report.md", out / "default_report.md")
     shutil.copyfile(res / "analysis" / "phi_c.csv", out / "default_phi_c.csv")
     gallery = out / "gallery"
@@ -73,4 +76,7 @@ def main(results: str, docs: Path = DOCS) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1] if len(sys.argv) > 1 else "results", *sys.argv[2:3])
+    script_exit(
+        lambda: main(sys.argv[1] if len(sys.argv) > 1 else "results", *sys.argv[2:3]),
+        "refresh_docs.py",
+    )

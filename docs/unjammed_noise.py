@@ -22,18 +22,22 @@ import pandas as pd
 import xarray as xr
 
 from jamshear.analysis import read_phi_c_csv
+from jamshear.errors import JamshearError, need_file, script_exit
 
 COLUMNS = ("mu", "phi", "seed", "gamma0", "G_storage", "G_storage_noise", "periods")
 
 
 def unjammed(root: Path) -> pd.DataFrame:
     """The scan states of ``root`` below their own phi_c, at the scan's gamma0."""
+    need_file(root / "analysis" / "phi_c.csv", "phi_c table of a finished run")
     frames = []
     for name in ("dataset_scan.nc", "dataset_scan_fine.nc"):
         path = root / name
         if path.exists():
             with xr.open_dataset(path) as ds:
                 frames.append(pd.DataFrame({k: ds[k].values for k in COLUMNS}))
+    if not frames:
+        raise JamshearError(f"{root}: no dataset_scan.nc or dataset_scan_fine.nc")
     df = pd.concat(frames).drop_duplicates(["mu", "phi", "seed", "gamma0"])
     df = df[np.isclose(df["gamma0"], df["gamma0"].min())]
     pc = read_phi_c_csv(root / "analysis" / "phi_c.csv")
@@ -47,6 +51,8 @@ def unjammed(root: Path) -> pd.DataFrame:
 
 
 def main(argv: list[str]) -> int:
+    if not argv:
+        raise JamshearError("no results folder given: unjammed_noise.py RESULTS [RESULTS ...]")
     for arg in argv:
         d = unjammed(Path(arg))
         z = (d["G_storage"] / d["G_storage_noise"]).to_numpy()
@@ -61,4 +67,4 @@ def main(argv: list[str]) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    script_exit(lambda: main(sys.argv[1:]), "unjammed_noise.py")

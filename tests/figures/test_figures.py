@@ -227,7 +227,7 @@ def test_snapped_offset_runs_are_found_again():
     # states of the phi_c windows that is up to half the 1e-3 step away (phi_c(mu = 1)
     # + 0.03 -> phi - phi_c = 0.0305 in the default run); exact matching dropped those
     # runs from Figs. 5, 10, 11 and the App. A claims
-    from jamshear.figures.derived import offset_match, offset_tolerance
+    from jamshear.figures.derived import offset_match, offset_match_any, offset_tolerance
     from jamshear.figures.inputs import figure_config
     from jamshear.pipeline.config import load_config
     from jamshear.pipeline.sweep import snap_phi, snap_tolerance
@@ -248,6 +248,9 @@ def test_snapped_offset_runs_are_found_again():
     np.testing.assert_array_equal(offset_match(o, 5e-4, seed, 5e-4), [0, 0, 0, 0, 1, 0, 0, 1])
     assert not offset_match(o, 0.03).any()  # exact: none
     assert not offset_match(o, 0.1, seed, 5e-4).any()  # nothing within the tolerance
+    np.testing.assert_array_equal(  # a figure's phi_offset list: the union
+        offset_match_any(o, [5e-4, 0.03], seed, 5e-4), [0, 0, 1, 0, 1, 0, 1, 1]
+    )
 
 
 def test_error_bars_are_the_sample_interval_where_there_is_one():

@@ -13,7 +13,7 @@ from jamshear.analysis import scaling_function
 from jamshear.naming import canon, close
 from jamshear.paper import FIGURE_PARAMETERS
 
-from .derived import OFFSET_RTOL, glin_lookup, offset_match, offset_tolerance, offsets
+from .derived import OFFSET_RTOL, glin_lookup, offset_match_any, offset_tolerance, offsets
 from .inputs import AnalysisData, cfg_omega, cfg_seeds
 from .plot import Plot, mu_log_axis, power_guide
 from .select import Series, as_list, fmt, mu_table, n_rows, pick_list, pick_scalar, sel, val
@@ -62,12 +62,8 @@ def fig05(ds: Any, loops: Any, analysis: AnalysisData, cfg: dict):
             o = offsets(sub, analysis)
             keep = np.isfinite(o) & (o > 0)
             if offs is not None:
-                km = np.zeros_like(keep)
                 seed = np.asarray(sub["seed"].values)
-                tol = offset_tolerance(cfg, mu)
-                for off in offs:
-                    km |= offset_match(o, off, seed, tol)
-                keep &= km
+                keep &= offset_match_any(o, offs, seed, offset_tolerance(cfg, mu))
             if not keep.any():
                 continue
             sub = sub.isel(run=np.flatnonzero(keep))

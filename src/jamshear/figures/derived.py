@@ -1,7 +1,8 @@
 """Quantities the figures derive from the data with the analysis' own functions.
 
-* :func:`offsets` -- phi - phi_c per run; :func:`offset_match`, :func:`sel_offset` -- the
-  runs at one nominal offset (:func:`offset_tolerance`: how far a snapped run may lie);
+* :func:`offsets` -- phi - phi_c per run; :func:`offset_match`, :func:`offset_match_any`,
+  :func:`sel_offset` -- the runs at one (or any of several) nominal offsets
+  (:func:`offset_tolerance`: how far a snapped run may lie);
 * :func:`glin_lookup` -- G_lin per (mu, phi, seed) via :func:`jamshear.analysis.g_lin_table`;
 * :func:`q_curve` -- Q of Eq. (B1) on a gamma0 grid via :func:`jamshear.analysis.Q_curve`.
 """
@@ -14,6 +15,7 @@ import numpy as np
 
 from jamshear.analysis import Q_curve, g_lin_rule, g_lin_table
 from jamshear.naming import canon, close, row_dim
+from jamshear.pipeline.sweep import snap_tolerance
 
 from .inputs import AnalysisData, settings
 from .select import n_rows
@@ -57,8 +59,6 @@ def offset_tolerance(cfg: dict, mu: float) -> float:
     comp = glob.get("compression")
     if not isinstance(comp, dict) or "overrides" not in comp or "phi_c" not in glob:
         return 0.0
-    from jamshear.pipeline.sweep import snap_tolerance
-
     return snap_tolerance(glob, float(mu))
 
 
@@ -88,6 +88,17 @@ def offset_match(
             if dmin <= tol + eps:
                 out |= idx & (d <= dmin + eps)
     return out
+
+
+def offset_match_any(
+    o: np.ndarray, offs: Any, seed: np.ndarray | None = None, tol: float = 0.0
+) -> np.ndarray:
+    """Which of the offsets ``o`` are runs at any of the nominal offsets ``offs``
+    (:func:`offset_match` of each, or-ed: a figure's ``phi_offset`` list)."""
+    keep = np.zeros(np.asarray(o).size, dtype=bool)
+    for off in offs:
+        keep |= offset_match(o, off, seed, tol)
+    return keep
 
 
 def sel_offset(sub: Any, analysis: AnalysisData, off: float, tol: float = 0.0) -> Any:

@@ -10,7 +10,7 @@ import numpy as np
 from jamshear.analysis.q import common_gamma0
 from jamshear.paper import FIGURE_PARAMETERS
 
-from .derived import offset_match, offset_tolerance, offsets, q_curve, sel_offset
+from .derived import offset_match_any, offset_tolerance, offsets, q_curve, sel_offset
 from .inputs import AnalysisData, cfg_omega, cfg_seeds
 from .plot import Plot, power_guide, weak_mask
 from .select import (
@@ -55,12 +55,9 @@ def _select(spec: FigureSpec, ds: Any, analysis: AnalysisData, cfg: dict, notes:
     narrow = {k: cfg.get(k) if k != "seed" else cfg_seeds(cfg) for k in spec.filters}
     base = sel(at, **{last: fixed[last]}, **narrow)
     if spec.offset_filter and cfg.get("phi_offset") is not None and n_rows(base):
-        keep = np.zeros(n_rows(base), dtype=bool)
         o = offsets(base, analysis)
         seed = np.asarray(base["seed"].values)
-        tol = _offset_tol(cfg, base)
-        for off in as_list(cfg["phi_offset"]):
-            keep |= offset_match(o, off, seed, tol)
+        keep = offset_match_any(o, as_list(cfg["phi_offset"]), seed, _offset_tol(cfg, base))
         base = base.isel(run=np.flatnonzero(keep))
     paper = FIGURE_PARAMETERS[spec.num].get(spec.group)
     if spec.group == "phi_offset":
