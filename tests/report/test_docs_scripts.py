@@ -1,8 +1,9 @@
-"""docs/compare_verdicts.py: the robustness comparison of two reports (issue 10, item 8).
+"""The docs/ scripts that made the committed measurements.
 
-Two hand-written claims tables with known answers: a decided verdict against its
-opposite is a disagreement, against "inconclusive" it is not; intervals are compared
-label by label. Bad input is one line and exit status 2.
+compare_verdicts.py (the robustness comparison of two reports, issue 10 item 8) on two
+hand-written claims tables with known answers: a decided verdict against its opposite
+is a disagreement, against "inconclusive" it is not; intervals are compared label by
+label. Every script: bad input (no folder, a missing file) is one line and exit 2.
 """
 
 from __future__ import annotations
@@ -12,7 +13,10 @@ import subprocess
 import sys
 from pathlib import Path
 
-SCRIPT = Path(__file__).resolve().parents[2] / "docs" / "compare_verdicts.py"
+import pytest
+
+DOCS = Path(__file__).resolve().parents[2] / "docs"
+SCRIPT = DOCS / "compare_verdicts.py"
 HEAD = "| claim | paper | ours | criterion | verdict |\n|---|---|---|---|---|\n"
 
 
@@ -57,12 +61,28 @@ def test_disagreement_and_overlap_are_found(tmp_path: Path, capsys) -> None:
     assert rows["q"].endswith("| yes | yes |")  # inconclusive is undecided, never "no"
 
 
-def test_bad_input_is_one_line_and_exit_2(tmp_path: Path) -> None:
-    for args in ([], [f"A={tmp_path / 'missing.md'}", f"B={tmp_path / 'missing.md'}"]):
-        r = subprocess.run(
-            [sys.executable, str(SCRIPT), *args], capture_output=True, text=True, check=False
-        )
-        assert r.returncode == 2
-        assert r.stdout == ""
-        lines = r.stderr.strip().splitlines()
-        assert len(lines) == 1 and lines[0].startswith("compare_verdicts.py: error: ")
+@pytest.mark.parametrize(
+    ("script", "args"),
+    [
+        ("compare_verdicts.py", []),
+        ("compare_verdicts.py", ["A={missing}/report.md", "B={missing}/report.md"]),
+        ("refresh_docs.py", ["{missing}"]),
+        ("unjammed_noise.py", []),
+        ("unjammed_noise.py", ["{missing}"]),
+        ("periods_measure.py", ["{missing}"]),
+        ("discontinuity_periods.py", ["{missing}"]),
+    ],
+)
+def test_bad_input_is_one_line_and_exit_2(tmp_path: Path, script: str, args: list[str]) -> None:
+    missing = tmp_path / "no-such-run"
+    r = subprocess.run(
+        [sys.executable, str(DOCS / script), *(a.format(missing=missing) for a in args)],
+        capture_output=True,
+        text=True,
+        check=False,
+        cwd=tmp_path,
+    )
+    assert r.returncode == 2, r.stderr
+    assert r.stdout == ""
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"{script}: error: "), r.stderr
