@@ -1,6 +1,7 @@
 """Would more measured periods decide the discontinuity? Rerun the states next to phi_c.
 
     python3 docs/discontinuity_periods.py results/ > docs/discontinuity_periods.md
+    python3 docs/discontinuity_periods.py results/ 1e-12   # relax to T < 1e-12 first
 
 For every (mu > 0, seed) of ``analysis/phi_c.csv``: the two phi_c scan states the
 report's ``discontinuity`` claim judges (the last phi below phi_c and the first at or
@@ -9,7 +10,9 @@ above it, gamma0 and omega of the scan), sheared again from the same saved state
 column "= scan"); then the claim's own test (:func:`jamshear.report.claims_phi_c.
 jump_outcome`, unchanged) is applied to the scan's 2 measured periods (2-3) and to 7
 (2-8). Prints a Markdown table and a count per mu. Nothing under ``results/`` is
-written (the runs go to a temporary folder). Two worker processes.
+written (the runs go to a temporary folder). Two worker processes. An optional second
+argument T_start relaxes each saved state further to T < T_start before the shear
+(``jamshear shear --T-start``; a quieter start instead of, or besides, more periods).
 """
 
 from __future__ import annotations
@@ -77,16 +80,25 @@ def cases(root: Path) -> list[dict]:
     return out
 
 
-def rerun(args: tuple[dict, str, str]) -> dict:
+def rerun(args: tuple[dict, str, str, float | None]) -> dict:
     """Shear one case for PERIODS periods; G +- noise of periods 2-3 and 2-PERIODS."""
     from jamshear.engine import io
     from jamshear.engine.moduli import run_moduli
     from jamshear.engine.protocols import shear
 
-    case, comp, tmp = args
+    case, comp, tmp, T_start = args
     state = io.load_state(Path(comp), phi=case["phi"])
     out = Path(tmp) / f"mu{case['mu']:g}_s{case['seed']}_{case['side']}.h5"
-    shear(state, out, case["gamma0"], case["omega"], PERIODS, quiet=True, restart_every=0)
+    shear(
+        state,
+        out,
+        case["gamma0"],
+        case["omega"],
+        PERIODS,
+        T_start=T_start,
+        quiet=True,
+        restart_every=0,
+    )
     mod = io.read_run(out)["moduli"]
     two = run_moduli({k: v[:3] for k, v in mod.items()}, 2)
     seven = run_moduli(mod, 2)
@@ -100,7 +112,18 @@ def rerun(args: tuple[dict, str, str]) -> dict:
     }
 
 
-def main(results: Path) -> int:
+def _T_start(text: str) -> float:
+    """The optional T_start argument: a number > 0."""
+    try:
+        v = float(text)
+    except ValueError:
+        v = math.nan
+    if not v > 0:
+        raise JamshearError(f"T_start {text!r}: must be a number > 0 (e.g. 1e-12)")
+    return v
+
+
+def main(results: Path, T_start: float | None = None) -> int:
     from jamshear.figures.inputs import figure_config, g_th
     from jamshear.naming import canon
     from jamshear.pipeline.config import load_config
@@ -112,7 +135,7 @@ def main(results: Path) -> int:
     pattern = paths(cfg)["compress"]
     todo = cases(results)
     with tempfile.TemporaryDirectory() as tmp, Pool(2) as pool:
-        jobs = [(c, pattern.format(seed=c["seed"], mu=canon(c["mu"])), tmp) for c in todo]
+        jobs = [(c, pattern.format(seed=c["seed"], mu=canon(c["mu"])), tmp, T_start) for c in todo]
         done = pool.map(rerun, jobs)
     print(
         "| mu | seed | phi below -> phi_c+ | G below, periods 1-8 | G above, periods 1-8 "
@@ -123,7 +146,9 @@ def main(results: Path) -> int:
     for b, a in zip(done[::2], done[1::2], strict=True):
         v2 = jump_outcome(b["G2"], b["n2"], a["G2"], a["n2"], G_th).verdict
         v7 = jump_outcome(b["G7"], b["n7"], a["G7"], a["n7"], G_th).verdict
-        same = all(x["G2"] == x["G_scan"] and x["n2"] == x["noise_scan"] for x in (b, a))
+        same = T_start is None and all(
+            x["G2"] == x["G_scan"] and x["n2"] == x["noise_scan"] for x in (b, a)
+        )
         c = count.setdefault(b["mu"], [0, 0, 0])
         c[0] += 1
         c[1] += v2 == "holds"
@@ -136,7 +161,7 @@ def main(results: Path) -> int:
             f"| {b['mu']:g} | {b['seed']} | {b['phi']:.5g} -> {a['phi']:.5g} | {gp(b)} | {gp(a)} "
             f"| {b['G2']:.3g} ± {b['n2']:.2g}; {a['G2']:.3g} ± {a['n2']:.2g} | {v2} "
             f"| {b['G7']:.3g} ± {b['n7']:.2g}; {a['G7']:.3g} ± {a['n7']:.2g} | {v7} "
-            f"| {'yes' if same else '**no**'} |"
+            f"| {'yes' if same else ('-' if T_start is not None else '**no**')} |"
         )
     print()
     for mu, (n, j2, j7) in sorted(count.items()):
@@ -146,6 +171,9 @@ def main(results: Path) -> int:
 
 if __name__ == "__main__":
     script_exit(
-        lambda: main(Path(sys.argv[1] if len(sys.argv) > 1 else "results")),
+        lambda: main(
+            Path(sys.argv[1] if len(sys.argv) > 1 else "results"),
+            _T_start(sys.argv[2]) if len(sys.argv) > 2 else None,
+        ),
         "discontinuity_periods.py",
     )
