@@ -24,35 +24,19 @@ from multiprocessing import Pool
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
-import xarray as xr
+from unjammed_noise import scan_runs  # docs/: the scan datasets' one reader here
 
 from jamshear.analysis import read_phi_c_csv
 from jamshear.errors import JamshearError, need_file, script_exit
 
 PERIODS = 8
-COLUMNS = ("mu", "phi", "seed", "gamma0", "omega", "G_storage", "G_storage_noise")
-
-
-def scan_frame(root: Path) -> pd.DataFrame:
-    """The phi_c scan runs (coarse and fine) at the scan's gamma0."""
-    frames = []
-    for name in ("dataset_scan.nc", "dataset_scan_fine.nc"):
-        path = root / name
-        if path.exists():
-            with xr.open_dataset(path) as ds:
-                frames.append(pd.DataFrame({k: ds[k].values for k in COLUMNS}))
-    if not frames:
-        raise JamshearError(f"{root}: no dataset_scan.nc or dataset_scan_fine.nc")
-    df = pd.concat(frames).drop_duplicates(["mu", "phi", "seed", "gamma0", "omega"])
-    return df[np.isclose(df["gamma0"], df["gamma0"].min())]
 
 
 def cases(root: Path) -> list[dict]:
     """The (mu, seed, side, phi, scan G) the discontinuity claim judges."""
     from jamshear.naming import close
 
-    df = scan_frame(root)
+    df = scan_runs(root)
     pc = read_phi_c_csv(need_file(root / "analysis" / "phi_c.csv", "phi_c table of a run"))
     out = []
     for r in pc.itertuples(index=False):

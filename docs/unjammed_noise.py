@@ -24,12 +24,12 @@ import xarray as xr
 from jamshear.analysis import read_phi_c_csv
 from jamshear.errors import JamshearError, need_file, script_exit
 
-COLUMNS = ("mu", "phi", "seed", "gamma0", "G_storage", "G_storage_noise", "periods")
+COLUMNS = ("mu", "phi", "seed", "gamma0", "omega", "G_storage", "G_storage_noise", "periods")
 
 
-def unjammed(root: Path) -> pd.DataFrame:
-    """The scan states of ``root`` below their own phi_c, at the scan's gamma0."""
-    need_file(root / "analysis" / "phi_c.csv", "phi_c table of a finished run")
+def scan_runs(root: Path) -> pd.DataFrame:
+    """The phi_c scan runs of ``root`` (coarse and fine datasets, one row per run key) at
+    the scan's gamma0 (also used by docs/discontinuity_periods.py)."""
     frames = []
     for name in ("dataset_scan.nc", "dataset_scan_fine.nc"):
         path = root / name
@@ -38,8 +38,14 @@ def unjammed(root: Path) -> pd.DataFrame:
                 frames.append(pd.DataFrame({k: ds[k].values for k in COLUMNS}))
     if not frames:
         raise JamshearError(f"{root}: no dataset_scan.nc or dataset_scan_fine.nc")
-    df = pd.concat(frames).drop_duplicates(["mu", "phi", "seed", "gamma0"])
-    df = df[np.isclose(df["gamma0"], df["gamma0"].min())]
+    df = pd.concat(frames).drop_duplicates(["mu", "phi", "seed", "gamma0", "omega"])
+    return df[np.isclose(df["gamma0"], df["gamma0"].min())]
+
+
+def unjammed(root: Path) -> pd.DataFrame:
+    """The scan states of ``root`` below their own phi_c, at the scan's gamma0."""
+    need_file(root / "analysis" / "phi_c.csv", "phi_c table of a finished run")
+    df = scan_runs(root)
     pc = read_phi_c_csv(root / "analysis" / "phi_c.csv")
     keep = []
     for r in pc.itertuples(index=False):
