@@ -69,6 +69,10 @@ phi_c:
     - {mu: [0.3, 1.0], start: 0.795, stop: 0.83, step: 0.005}
   on_missing: error
   refine: true          # coarse scan -> bisection of its bracket on the 1e-4 states
+  # the bisection's runs (and a recheck of the scan's bracket ends) start from their
+  # state relaxed to T < 1e-11: at T_th = 1e-8 the residual motion dominates the
+  # response to gamma0 = 1e-7 next to phi_c (docs/discontinuity_periods.md)
+  T_start: 1.0e-11
 
 analysis:
   G_th: 1.0e-3
@@ -196,5 +200,9 @@ cost:                   # measured on the 2-core dev machine (README, Run time)
   job_s: 1.5
   prepare_steps: 2700000  # cooling of the random gas at phi_init (Haff's law); seeds
                           # 1-3 took 2.2e6, 2.4e6, 3.5e6 steps at N = 1000
-  relax_steps: 4000      # mean relaxation per compression step at N = 1000
+  relax_steps: 2000      # mean relaxation per compression step at N = 1000: 1877
+                         # measured over the 28 compressions of the default run (seeds
+                         # 1-3; 344 (mu = 1) to 4170 (mu = 1e-5) per file)
+  quiet_start_steps: 100000  # T_th -> phi_c.T_start = 1e-11 next to phi_c: 30,000-264,000
+                             # steps, mean 83,000 over 7 states (docs/discontinuity_periods.md)
   runtime_factor: 3.0

@@ -47,6 +47,7 @@ phi_c:
     - {mu: [0.1], start: 0.78, stop: 0.84, step: 0.02}
   on_missing: skip      # N = 64 may not jam inside the window: skip, do not fail
   refine: true          # coarse scan (step 0.02) -> fine scan in the bracket (0.005)
+  T_start: 1.0e-11       # the bisection's runs start quieter (as the default config)
 
 analysis:
   G_th: 1.0e-3

@@ -19,10 +19,10 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-import xarray as xr
 
 from jamshear.analysis import read_phi_c_csv
 from jamshear.errors import JamshearError, need_file, script_exit
+from jamshear.pipeline.dataset import open_dataset
 
 COLUMNS = ("mu", "phi", "seed", "gamma0", "omega", "G_storage", "G_storage_noise", "periods")
 
@@ -34,11 +34,13 @@ def scan_runs(root: Path) -> pd.DataFrame:
     for name in ("dataset_scan.nc", "dataset_scan_fine.nc"):
         path = root / name
         if path.exists():
-            with xr.open_dataset(path) as ds:
-                frames.append(pd.DataFrame({k: ds[k].values for k in COLUMNS}))
+            ds = open_dataset(path)
+            frames.append(pd.DataFrame({k: ds[k].values for k in COLUMNS}))
     if not frames:
         raise JamshearError(f"{root}: no dataset_scan.nc or dataset_scan_fine.nc")
-    df = pd.concat(frames).drop_duplicates(["mu", "phi", "seed", "gamma0", "omega"])
+    # a bisection's rerun of a scan state (phi_c.T_start) replaces the scan's run, as in
+    # jamshear.analysis.phi_c_search.refined_table
+    df = pd.concat(frames).drop_duplicates(["mu", "phi", "seed", "gamma0", "omega"], keep="last")
     return df[np.isclose(df["gamma0"], df["gamma0"].min())]
 
 

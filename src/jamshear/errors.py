@@ -7,6 +7,9 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import NoReturn
 
+#: exit status of a usage error or bad input (the CLI's and the docs scripts')
+EXIT_USAGE = 2
+
 
 class JamshearError(Exception):
     """A user-facing error: bad input, a bad file, or a failed run.
@@ -39,10 +42,10 @@ def need_file(path: Path, what: str) -> Path:
 def script_exit(main: Callable[[], int | None], prog: str) -> NoReturn:
     """Run a helper script's ``main`` (docs/*.py) the way the CLI runs a subcommand: a
     :class:`JamshearError` becomes one line ``<prog>: error: <message>`` and exit status
-    2, no traceback."""
+    :data:`EXIT_USAGE`, no traceback."""
     try:
         rc = main() or 0
     except JamshearError as exc:
         print(f"{prog}: error: {exc}", file=sys.stderr)
-        rc = 2
+        rc = EXIT_USAGE
     sys.exit(rc)

@@ -80,13 +80,15 @@ def test_cost_counts_fine_compression_and_bisections():
     assert cost.compress_steps(cfg, 0.004) == 15 * cfg["cost"]["relax_steps"]
     # per (mu, seed) a bracket of 0.02 / 0.005 = 4 fine steps: ceil(log2 4) + persist 1
     assert cost.bisect_runs_bound(cfg) == 3
-    one = cost.shear_steps(cfg, 0.1, 1e-7)
-    assert cost.bisect_steps(cfg) == 3 * one
+    # with phi_c.T_start (the smoke config has it): the two rechecked bracket ends, and
+    # cost.quiet_start_steps of relaxation per run
+    one = cost.shear_steps(cfg, 0.1, 1e-7) + cfg["cost"]["quiet_start_steps"]
+    assert cost.bisect_steps(cfg) == (3 + 2) * one
     pre = cost.job_counts(cfg, pre_checkpoint=True)
     assert pre["phi_c_bisect"] == 2 * 2  # two phi_c mus, two seeds
     assert pre["aggregate_scan_fine"] == pre["phi_c"] == 1
     per_rule = cost.cost(cfg)
-    assert per_rule["phi_c_bisect"]["particle_steps"] == 4 * 3 * one * cfg["system"]["N"]
+    assert per_rule["phi_c_bisect"]["particle_steps"] == 4 * 5 * one * cfg["system"]["N"]
 
 
 # --------------------------------------------------------- the search vs brute force
@@ -174,6 +176,7 @@ def test_phi_c_bisect_refuses_a_config_without_refine(tmp_path, jamshear_main):
 
     raw = copy.deepcopy(load_config(SMOKE))
     raw["phi_c"]["refine"] = False
+    raw["phi_c"]["T_start"] = None  # (it needs refine)
     cfg = tmp_path / "config.yaml"
     cfg.write_text(yaml.safe_dump(raw))
     ds = tmp_path / "scan.nc"
@@ -194,3 +197,96 @@ def test_bisection_runs_need_a_finished_folder(tmp_path):
     (tmp_path / "half").mkdir()
     with pytest.raises(JamshearError, match="not a finished phi_c bisection"):
         bisection_runs([tmp_path / "half"])
+
+
+# ------------------------------------------------- the quiet start (phi_c.T_start)
+
+
+@pytest.mark.parametrize("jump", [0, 1, 3, 4, 6, 7, 9])
+@pytest.mark.parametrize("start", [0, 2, 5, 9])
+def test_quiet_bracket_walks_to_the_jump(jump: int, start: int) -> None:
+    """States 0..9, those at index >= ``jump`` pass with the quiet start; the scan said
+    phi_c = state ``start``. The walk must end on the jump (lo = jump - 1 fails, hi =
+    jump passes), open below (lo None) when state 0 passes, None above when none passes,
+    running each state at most once and no state beyond the jump's neighbours."""
+    from jamshear.pipeline.bisect import quiet_bracket
+
+    coarse = [canon_float(0.83 + 0.002 * i) for i in range(10)]
+    calls: list[float] = []
+
+    def run(p: float) -> bool:
+        calls.append(p)
+        return coarse.index(p) >= jump
+
+    lo, hi = quiet_bracket(coarse, start, run)
+    assert len(calls) == len(set(calls))
+    if jump == 0:
+        assert (lo, hi) == (None, 0)
+    else:
+        assert (lo, hi) == (jump - 1, jump)
+    ran = sorted(coarse.index(p) for p in calls)
+    if jump < start:  # walked down: start - 1 .. jump - 1
+        want = range(max(jump - 1, 0), start)
+    else:  # start - 1 (fails), then up from start to the jump
+        want = range(max(start - 1, 0), jump + 1)
+    assert ran == list(want)
+
+
+def test_quiet_bracket_never_jammed() -> None:
+    from jamshear.pipeline.bisect import quiet_bracket
+
+    coarse = [0.83, 0.832, 0.834]
+    assert quiet_bracket(coarse, 1, lambda p: False) == (2, None)
+
+
+def test_rechecked_coarse_states_replace_the_scan_runs() -> None:
+    """A coarse state run again by the bisection (phi_c.T_start) counts with the rerun's
+    G, not the mean with the scan's: here the scan's noisy 0.842 (a spike) and 0.844
+    (fails) are both redone, so phi_c comes out below 0.844 only through the reruns."""
+    coarse = [(0.838, 0.0, 1e-3), (0.84, 0.0005, 1e-3), (0.842, 0.002, 2e-3), (0.844, 0.004, 3e-3),
+              (0.846, 0.2, 1e-3), (0.848, 0.25, 1e-3)]  # fmt: skip
+    fine = [(0.842, 1e-5, 1e-5), (0.844, 0.18, 1e-3), (0.843, 0.15, 1e-3), (0.8425, 0.1, 1e-3),
+            (0.8422, 1e-5, 1e-5), (0.8424, 0.09, 1e-3), (0.8423, 2e-5, 1e-5)]  # fmt: skip
+
+    def ds(rows: list[tuple[float, float, float]]) -> xr.Dataset:
+        n = len(rows)
+        return xr.Dataset(
+            {
+                "G_storage": ("run", np.array([r[1] for r in rows])),
+                "G_storage_noise": ("run", np.array([r[2] for r in rows])),
+            },
+            coords={
+                "mu": ("run", np.full(n, MU)),
+                "seed": ("run", np.full(n, SEED)),
+                "phi": ("run", np.array([r[0] for r in rows])),
+                "gamma0": ("run", np.full(n, 1e-7)),
+                "omega": ("run", np.full(n, OMEGA)),
+            },
+        )
+
+    coarse_only = refined_table(ds(coarse), None, FINE_STEP)
+    assert coarse_only.iloc[0]["phi_c"] == 0.846
+    row = refined_table(ds(coarse), ds(fine), FINE_STEP).iloc[0]
+    assert row["phi_c"] == 0.8424
+    # the coarse grid after the recheck: 0.842 fails, 0.844 passes
+    assert (row["phi_c_coarse"], row["phi_lo"]) == (0.844, 0.842)
+    assert row["n_crossings"] == 1 and not row["ambiguous"]
+
+
+def test_quiet_start_config_and_cost():
+    raw = copy.deepcopy(load_config(SMOKE))
+    raw["phi_c"]["refine"] = False
+    raw["phi_c"]["T_start"] = 1e-11
+    with pytest.raises(JamshearError, match=r"phi_c.T_start: 1e-11 .* needs phi_c.refine: true"):
+        load_config(raw)
+    raw["phi_c"]["T_start"] = -1.0
+    with pytest.raises(JamshearError, match="phi_c.T_start"):
+        load_config(raw)
+    raw = copy.deepcopy(load_config(SMOKE))
+    raw["phi_c"]["T_start"] = None
+    plain = cost.bisect_steps(load_config(raw))
+    raw["phi_c"]["T_start"] = 1e-11
+    quiet = load_config(raw)
+    one = cost.shear_steps(quiet, 0.1, 1e-7)
+    assert plain == 3 * one
+    assert cost.bisect_steps(quiet) == (3 + 2) * (one + quiet["cost"]["quiet_start_steps"])

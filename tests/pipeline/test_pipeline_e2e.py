@@ -42,6 +42,7 @@ VARS = {
     "pressure",
     "Z",
     "n_slide_gain",
+    "T_start",
 }
 COORDS = {"mu", "phi", "gamma0", "omega", "seed", "phi_offset", "N", "period"}
 
@@ -139,12 +140,20 @@ def test_dataset_and_loops(smoke_run):
     assert ds.sizes["run"] >= len(sweep.fixed_runs(cfg))
     # every run file the pipeline made is in the dataset: the runs placed relative to
     # phi_c (after the checkpoint) and those of the phi_c bisections included (a
-    # bisection state that is also a sweep run is taken once, from the sweep)
+    # bisection state that is also a sweep run is taken once, from the bisection: with
+    # phi_c.T_start its run had the quiet start)
     run_files = sorted((r / "sim").rglob("runs/**/*.h5"))
     fine = [k for _, k in bisection_runs(sorted((r / "sim").rglob("phi_c_fine/seed*/mu*")))]
     sweep_keys = set(sweep.all_runs(cfg, r / "analysis" / "phi_c.csv"))
     assert fine, "phi_c.refine is on in the smoke config: bisection runs expected"
     assert ds.sizes["run"] == len(run_files) + len([k for k in fine if k not in sweep_keys])
+    assert cfg["phi_c"]["T_start"] is not None, "the smoke config exercises the quiet start"
+    rechecked = [k for k in fine if k in sweep_keys]
+    assert rechecked, "the bisections rerun the scan's bracket ends (phi_c.T_start)"
+    from_bisection = np.array(["/phi_c_fine/" in f for f in ds.run_file.values.tolist()])
+    assert from_bisection.sum() == len(fine)
+    assert np.all(ds.T_start.values[from_bisection] == cfg["phi_c"]["T_start"])
+    assert np.all(np.isnan(ds.T_start.values[~from_bisection]))  # smoke: shear.T_start null
     n_relative = len(sweep.resolve_relative(cfg, r / "analysis" / "phi_c.csv"))
     if n_relative:
         assert np.isfinite(ds.phi_offset.values).sum() >= n_relative

@@ -393,6 +393,17 @@ properties:
           (checkpoint phi_c). false = phi_c from the coarse scan alone
         type: boolean
         default: false
+      T_start:
+        description: >
+          with refine: every run of the bisection starts from its state relaxed further
+          to T < T_start, and the coarse bracket is first run again with that start (a
+          walk down or up the coarse states until it brackets the jump); those reruns
+          take the place of the scan's runs of the same states. At T_th the residual
+          motion dominates the response to gamma0 = 1e-7 next to phi_c
+          (docs/discontinuity_periods.md). null = the runs start as shear.T_start says
+        type: ["number", "null"]
+        exclusiveMinimum: 0
+        default: null
 
   analysis:
     description: >
@@ -566,6 +577,14 @@ properties:
         type: integer
         minimum: 0
         default: 1000
+      quiet_start_steps:
+        description: >
+          assumed mean relaxation steps from T_th to phi_c.T_start of one bisection run
+          (N = 1000, T 1e-8 -> 1e-11 next to phi_c: 30,000-264,000, mean 83,000 over 7
+          states; README, Run time)
+        type: integer
+        minimum: 0
+        default: 100000
       runtime_factor:
         description: safety factor of the runtime resource (minutes) over the estimate
         type: number

@@ -172,7 +172,10 @@ def refined_table(
 
     ``coarse_ds``: the coarse scan (results/dataset_scan.nc); ``fine_ds``: the fine runs
     (results/dataset_scan_fine.nc, or None); ``step``: the fine step. Per (mu, seed) of
-    the coarse scan one row of :func:`refine_one` with ``phi_c_err = step / 2`` (NaN
+    the coarse scan one row of :func:`refine_one` on its coarse and fine points, where a
+    fine run of a coarse state (the bisection's recheck with ``phi_c.T_start``) replaces
+    the scan's run of it (so ``phi_c_coarse`` and ``phi_lo`` are those of the coarse
+    grid after the recheck), with ``phi_c_err = step / 2`` (NaN
     where phi_c was not found or the bracket is open); then per mu a ``seed = "mean"``
     row with the mean and standard error (ddof 1) of the seeds' phi_c, ``n_crossings``
     summed and ``ambiguous`` = the number of ambiguous seeds. Columns: PHI_C_COLUMNS,
@@ -189,7 +192,12 @@ def refined_table(
         vals, n_amb, n_cross = [], 0, 0
         for seed, cc in cmu.groupby("seed", sort=True):
             ff = fdf[close(fdf["mu"].to_numpy(dtype=float), mu) & (fdf["seed"] == seed)]
-            parts = [cc, ff] if len(ff) else [cc]  # (an empty frame has no numeric dtypes)
+            # a bisection's rerun of a coarse state (phi_c.T_start) takes the scan run's place
+            redone = np.array(
+                [any(abs(p - q) <= _TOL for q in ff["phi"]) for p in cc["phi"]], dtype=bool
+            )
+            kept = cc[~redone]
+            parts = [kept, ff] if len(ff) else [cc]  # (an empty frame has no numeric dtypes)
             both = reduce_runs(pd.concat(parts, ignore_index=True), ["mu", "seed", "phi"])
             r = refine_one(
                 both["phi"].to_numpy(),

@@ -12,9 +12,8 @@ import math
 from collections.abc import Iterator
 from pathlib import Path
 
-from jamshear.errors import JamshearError
+from jamshear.errors import EXIT_USAGE, JamshearError
 
-EXIT_USAGE = 2
 EXIT_PREEMPTED = 143
 
 

@@ -40,10 +40,14 @@ def cmd_aggregate(a: argparse.Namespace) -> None:
     if a.fine_dirs:
         from jamshear.pipeline.bisect import bisection_runs
 
-        # a fine state that is also a run of the sweep (same key, same protocol, so the
-        # same numbers) is taken once, from the sweep
-        have = set(keys) if a.runs_of_config else set()
-        runs = runs + [p for p, k in bisection_runs(a.fine_dirs) if k not in have]
+        # a state run by a bisection and by the sweep (same key) is taken once, from the
+        # bisection: its run is the phi_c measurement (with phi_c.T_start a quieter
+        # start than the sweep's; without it the same protocol and the same numbers)
+        fine = bisection_runs(a.fine_dirs)
+        redone = {k for _, k in fine}
+        if a.runs_of_config:
+            runs = [p for p, k in zip(runs, keys, strict=True) if k not in redone]
+        runs = runs + [p for p, _ in fine]
     config_text = Path(a.config).read_text() if a.config else None
     aggregate(runs, a.out, a.loops_out, loop_keys, config_text, a.phi_c)
     print(f"aggregated {len(runs)} runs into {a.out}")

@@ -19,7 +19,7 @@ import math
 import os
 import shutil
 import tempfile
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -53,6 +53,28 @@ def coarse_points(ds: Any, mu: float, seed: int, gamma0: float) -> tuple[np.ndar
     )
 
 
+def quiet_bracket(
+    coarse: list[float], hi: int, run: Callable[[float], bool]
+) -> tuple[int | None, int | None]:
+    """The coarse bracket again, on runs of the coarse states with the bisection's own
+    start (``phi_c.T_start``): indices (lo, hi) into the sorted ``coarse`` phis with
+    ``run(lo)`` failing and ``run(hi)`` passing, starting from the scan's bracket
+    (``hi`` = the scan's phi_c). Walks down while the state below passes, else up while
+    ``hi`` fails; ``run`` is called at most once per state. lo is None when the first
+    scan state passes (an open bracket), hi None when none passes (never jammed)."""
+    lo = hi - 1
+    if lo >= 0 and run(coarse[lo]):
+        hi, lo = lo, lo - 1
+        while lo >= 0 and run(coarse[lo]):
+            hi, lo = lo, lo - 1
+        return (lo if lo >= 0 else None), hi
+    while not run(coarse[hi]):
+        lo, hi = hi, hi + 1
+        if hi == len(coarse):
+            return lo, None
+    return (lo if lo >= 0 else None), hi
+
+
 def run_bisection(
     cfg: Mapping[str, Any],
     scan_ds: Any,
@@ -64,7 +86,15 @@ def run_bisection(
 ) -> dict[str, Any]:
     """Bisect the coarse bracket of (mu, seed); write the runs and the summary to
     ``out_dir`` (atomically: a temporary directory renamed at the end). Returns the
-    summary."""
+    summary.
+
+    With ``phi_c.T_start`` set, every run of the bisection starts from its state
+    relaxed further to T < T_start (docs/discontinuity_periods.md: at T_th the residual
+    motion dominates the response to gamma0 = 1e-7 next to phi_c), and the bracket is
+    first checked again on the coarse states with that start (:func:`quiet_bracket`):
+    those reruns are part of the bisection's runs and take the place of the scan's
+    runs of the same states (:func:`jamshear.analysis.phi_c_search.refined_table`).
+    """
     from jamshear.analysis import analysis_settings
     from jamshear.analysis.phi_c import find_phi_c
     from jamshear.analysis.phi_c_bisect import bisect, fine_grid, grid_index
@@ -80,6 +110,8 @@ def run_bisection(
     omega = scan_omega(cfg)
     periods = run_periods(cfg, gamma0, omega)
     step = fine_step(cfg)
+    T_start = bisect_T_start(cfg)
+    recheck = cfg["phi_c"].get("T_start") is not None
     phi, G, noise = coarse_points(scan_ds, mu, seed, gamma0)
     window = scan_phis(cfg, mu)
     if phi.size == 0:
@@ -96,6 +128,7 @@ def run_bisection(
         "omega": omega,
         "periods": periods,
         "step": step,
+        "T_start": T_start,
         "phi_c_coarse": pc,
         "phi_lo": lo,
         "runs": [],
@@ -105,40 +138,61 @@ def run_bisection(
     dest = Path(out_dir)
     dest.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{dest.name}.", suffix=".tmp", dir=dest.parent))
+    results: dict[float, bool] = {}
+
+    def run_one(p: float, kind: str = "fine") -> bool:
+        if p in results:
+            return results[p]
+        state = io.load_state(comp, phi=p)
+        out = tmp / run_name(p, gamma0, omega)
+        res = shear(
+            state,
+            out,
+            gamma0,
+            omega,
+            periods,
+            cfg["shear"]["measure_period"],
+            cfg["shear"]["samples_per_period"],
+            T_start,
+            attrs={"source": str(comp), "protocol": "phi_c bisection"},
+            quiet=True,
+        )
+        good = bool(passes([p], [res["G_storage"]], [res["G_storage_noise"]], g_th, nf)[0])
+        results[p] = good
+        summary["runs"].append(
+            {"phi": p, "G_storage": res["G_storage"], "passes": good, "kind": kind}
+        )
+        log(
+            f"phi-c-bisect mu={canon(mu)} seed={seed}: phi={canon(p)} ({kind}) "
+            f"G={res['G_storage']:.3g} +- {res['G_storage_noise']:.2g} -> "
+            f"{'jammed' if good else 'not jammed'}",
+            quiet,
+        )
+        return good
+
     try:
+        if recheck and math.isfinite(hi):
+            coarse = sorted(float(p) for p in phi)
+            i_lo, i_hi = quiet_bracket(
+                coarse, coarse.index(float(hi)), lambda p: run_one(p, "coarse recheck")
+            )
+            lo = coarse[i_lo] if i_lo is not None else math.nan
+            hi = coarse[i_hi] if i_hi is not None else math.nan
+            summary["phi_lo"] = lo
+        summary["phi_hi"] = hi
         if not (math.isfinite(lo) and math.isfinite(hi)):
             summary["note"] = (
                 "the coarse scan never jammed" if not math.isfinite(hi) else "open bracket"
             )
         else:
             grid = fine_grid(lo, step, max(window))
-            ok = passes(phi, G, noise, g_th, nf)
-            known = {grid_index(grid, p): bool(k) for p, k in zip(phi, ok, strict=True) if p >= lo}
-
-            def run_one(p: float) -> bool:
-                state = io.load_state(comp, phi=p)
-                out = tmp / run_name(p, gamma0, omega)
-                res = shear(
-                    state,
-                    out,
-                    gamma0,
-                    omega,
-                    periods,
-                    cfg["shear"]["measure_period"],
-                    cfg["shear"]["samples_per_period"],
-                    cfg["shear"]["T_start"],
-                    attrs={"source": str(comp), "protocol": "phi_c bisection"},
-                    quiet=True,
-                )
-                good = bool(passes([p], [res["G_storage"]], [res["G_storage_noise"]], g_th, nf)[0])
-                summary["runs"].append({"phi": p, "G_storage": res["G_storage"], "passes": good})
-                log(
-                    f"phi-c-bisect mu={canon(mu)} seed={seed}: phi={canon(p)} "
-                    f"G={res['G_storage']:.3g} -> {'jammed' if good else 'not jammed'}",
-                    quiet,
-                )
-                return good
-
+            if recheck:
+                known = {grid_index(grid, p): k for p, k in results.items() if p >= lo}
+            else:
+                ok = passes(phi, G, noise, g_th, nf)
+                known = {
+                    grid_index(grid, p): bool(k) for p, k in zip(phi, ok, strict=True) if p >= lo
+                }
             _, amb = bisect(
                 grid, known, grid_index(grid, lo), grid_index(grid, hi), run_one, persist
             )
@@ -151,6 +205,12 @@ def run_bisection(
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     return summary
+
+
+def bisect_T_start(cfg: Mapping[str, Any]) -> float | None:
+    """The start of the bisection's runs: ``phi_c.T_start``, else ``shear.T_start``."""
+    t = cfg["phi_c"].get("T_start")
+    return float(t) if t is not None else cfg["shear"]["T_start"]
 
 
 def bisection_runs(dirs: list[str | os.PathLike[str]]) -> list[tuple[str, Any]]:

@@ -321,6 +321,11 @@ def _check_semantics(cfg: dict[str, Any]) -> None:
                 )
     if pc["refine"]:
         _check_refine(cfg)
+    elif pc["T_start"] is not None:
+        bad_config(
+            "phi_c.T_start",
+            f"{pc['T_start']} is the start of the bisection's runs; it needs phi_c.refine: true",
+        )
     # figures
     sel = cfg["select"]
     for f in FIGURES:

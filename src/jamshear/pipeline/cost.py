@@ -129,11 +129,23 @@ def bisect_runs_bound(cfg: Mapping[str, Any]) -> int:
     return max_evaluations(widest, persist)
 
 
+#: with phi_c.T_start, the bracket's two ends are run again first (quiet_bracket); a
+#: walk along the coarse states adds more, which this bound leaves out
+RECHECK_RUNS = 2
+
+
 def bisect_steps(cfg: Mapping[str, Any]) -> int:
-    """Integration steps of one phi_c bisection job (its bound of runs)."""
+    """Integration steps of one phi_c bisection job (its bound of runs; with
+    ``phi_c.T_start`` plus the two rechecks and ``cost.quiet_start_steps`` of relaxation
+    per run)."""
     from jamshear.pipeline.sweep import scan_omega
 
-    return bisect_runs_bound(cfg) * shear_steps(cfg, scan_omega(cfg), cfg["phi_c"]["gamma0"])
+    runs = bisect_runs_bound(cfg)
+    per_run = shear_steps(cfg, scan_omega(cfg), cfg["phi_c"]["gamma0"])
+    if runs and cfg["phi_c"].get("T_start") is not None:
+        runs += RECHECK_RUNS
+        per_run += int(cfg["cost"]["quiet_start_steps"])
+    return runs * per_run
 
 
 def _target_rules(cfg: Mapping[str, Any], target: str) -> dict[str, int]:

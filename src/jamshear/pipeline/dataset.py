@@ -82,6 +82,11 @@ VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
         "1",
         "the first measured period (1-based; the mean runs to the last)",
     ),
+    "T_start": (
+        ("run",),
+        "m0 d0^2 / tau^2",
+        "the state was relaxed to T < T_start before the shear (NaN: started as saved, T < T_th)",
+    ),
     "run_file": (("run",), "1", "run file the entry was read from"),
 }
 
@@ -263,6 +268,7 @@ def aggregate(
         "n_slide_gain": col("n_slide_gain", np.int64),
         "periods": col("periods", np.int64),
         "measure_period": col("measure_period", np.int64),
+        "T_start": col("T_start"),
         "run_file": np.array([r[1] for r in recs], dtype=object).astype(str)
         if n
         else np.array([], dtype=str),
