@@ -290,3 +290,33 @@ def test_quiet_start_config_and_cost():
     one = cost.shear_steps(quiet, 0.1, 1e-7)
     assert plain == 3 * one
     assert cost.bisect_steps(quiet) == (3 + 2) * (one + quiet["cost"]["quiet_start_steps"])
+
+
+def test_an_answer_beyond_the_refined_region_is_flagged_with_its_gap() -> None:
+    """mu = 0.1, seed 2 of the default run: the quiet bisection closed on 0.83 (passes)
+    but 0.8301 failed its persistence check and no state above was run again, so phi_c
+    is the scan's 0.832. Not resolved to the fine step: ambiguous, and its error is half
+    the gap to the highest point below it (0.8301), not half the fine step."""
+    coarse = [(0.826, 1e-4, 1e-3), (0.828, 2e-4, 1e-3), (0.83, 0.002, 2e-3), (0.832, 0.01, 1e-3),
+              (0.834, 0.05, 1e-3), (0.836, 0.1, 1e-3)]  # fmt: skip
+    fine = [(0.828, 1e-5, 1e-5), (0.83, 0.0035, 5e-4), (0.829, 1e-5, 1e-5), (0.8295, 2e-5, 1e-5),
+            (0.8297, 1e-5, 2e-5), (0.8298, 1e-5, 1e-5), (0.8299, 1e-5, 1e-5),
+            (0.8301, 3e-5, 1e-5)]  # fmt: skip
+    rows = coarse + [f for f in fine if f[0] not in {c[0] for c in coarse}]
+    phis = [r[0] for r in coarse if r[0] not in {f[0] for f in fine}] + [f[0] for f in fine]
+    G = {r[0]: r[1] for r in rows} | {f[0]: f[1] for f in fine}
+    N = {r[0]: r[2] for r in rows} | {f[0]: f[2] for f in fine}
+    from jamshear.analysis.phi_c_search import refine_one
+
+    r = refine_one(
+        phis, [G[p] for p in phis], [N[p] for p in phis], [c[0] for c in coarse], FINE_STEP
+    )
+    assert r["phi_c"] == 0.832 and r["ambiguous"]
+    assert r["gap_below"] == pytest.approx(0.832 - 0.8301)
+    # a clean bisection: the gap is the fine step
+    clean = {**G, 0.8301: 0.004}
+    r = refine_one(
+        phis, [clean[p] for p in phis], [N[p] for p in phis], [c[0] for c in coarse], FINE_STEP
+    )
+    assert r["phi_c"] == 0.83 and not r["ambiguous"]
+    assert r["gap_below"] == pytest.approx(FINE_STEP)

@@ -22,7 +22,8 @@ phi_c is the first scan point, so the jump may lie below the window).
 
 :func:`refined_table` builds the phi_c.csv frame: the columns of
 :data:`jamshear.analysis.phi_c.PHI_C_COLUMNS` first (per seed ``phi_c_err`` = half the
-fine step, the resolution; per-mu ``seed = mean`` rows: mean and standard error over
+gap to the highest point below phi_c: half the fine step where the bisection closed on
+it; per-mu ``seed = mean`` rows: mean and standard error over
 seeds, as :func:`jamshear.analysis.phi_c.phi_c_table`), then :data:`SEARCH_COLUMNS`.
 """
 
@@ -43,7 +44,7 @@ from jamshear.analysis.phi_c import (
     mean_row,
     scan_frame,
 )
-from jamshear.naming import close
+from jamshear.naming import canon_float, close
 
 __all__ = [
     "SEARCH_COLUMNS",
@@ -111,7 +112,9 @@ def refine_one(
     inside the refined region (phi_lo, max(phi_hi + persist step, the last fine
     point)]), ``n_crossings`` (upward
     threshold crossings along that region, the point phi_lo counted as failing) and
-    ``ambiguous`` (n_crossings != 1 or an open bracket or no coarse phi_c).
+    ``ambiguous`` (n_crossings != 1, an open bracket, no coarse phi_c, or a phi_c above
+    the refined region) and ``gap_below`` (phi_c minus the highest point below it: the
+    fine step where the bisection closed on it).
     """
     phi = np.asarray(phi, dtype=float)
     G = np.asarray(G, dtype=float)
@@ -134,6 +137,7 @@ def refine_one(
         "n_fine": 0,
         "n_crossings": 0,
         "ambiguous": True,
+        "gap_below": math.nan,
     }
     if not math.isfinite(hi):
         return out
@@ -155,7 +159,12 @@ def refine_one(
     n_cross = int(np.sum(ok & ~prev))
     out["n_fine"] = int(region.sum())
     out["n_crossings"] = n_cross
-    out["ambiguous"] = bool(n_cross != 1 or not math.isfinite(lo))
+    # an answer above the refined region was not bracketed by fine points (the
+    # bisection's persistence check failed and nothing above it was run again)
+    outside = math.isfinite(pc) and pc > stop + _TOL
+    out["ambiguous"] = bool(n_cross != 1 or not math.isfinite(lo) or outside)
+    below = phi[phi < pc - _TOL] if math.isfinite(pc) else phi[:0]
+    out["gap_below"] = float(pc - below.max()) if below.size else math.nan
     return out
 
 
@@ -175,7 +184,8 @@ def refined_table(
     the coarse scan one row of :func:`refine_one` on its coarse and fine points, where a
     fine run of a coarse state (the bisection's recheck with ``phi_c.T_start``) replaces
     the scan's run of it (so ``phi_c_coarse`` and ``phi_lo`` are those of the coarse
-    grid after the recheck), with ``phi_c_err = step / 2`` (NaN
+    grid after the recheck), with ``phi_c_err`` = half the gap from phi_c to the highest
+    point below it (``step / 2`` where the bisection closed on phi_c; NaN
     where phi_c was not found or the bracket is open); then per mu a ``seed = "mean"``
     row with the mean and standard error (ddof 1) of the seeds' phi_c, ``n_crossings``
     summed and ``ambiguous`` = the number of ambiguous seeds. Columns: PHI_C_COLUMNS,
@@ -209,7 +219,8 @@ def refined_table(
                 noise_factor,
                 persist,
             )
-            err = step / 2 if math.isfinite(r["phi_c"]) and math.isfinite(r["phi_lo"]) else np.nan
+            gap = canon_float(r.pop("gap_below"))  # (phis differ in round-off only)
+            err = gap / 2 if math.isfinite(r["phi_c"]) and math.isfinite(r["phi_lo"]) else np.nan
             rows.append({"mu": float(mu), "seed": str(int(seed)), "phi_c_err": err, **r})
             if math.isfinite(r["phi_c"]):
                 vals.append(r["phi_c"])
