@@ -203,6 +203,7 @@ cost:                   # measured on the 2-core dev machine (README, Run time)
   relax_steps: 2000      # mean relaxation per compression step at N = 1000: 1877
                          # measured over the 28 compressions of the default run (seeds
                          # 1-3; 344 (mu = 1) to 4170 (mu = 1e-5) per file)
-  quiet_start_steps: 100000  # T_th -> phi_c.T_start = 1e-11 next to phi_c: 30,000-264,000
-                             # steps, mean 83,000 over 7 states (docs/discontinuity_periods.md)
+  quiet_start_steps: 200000  # T_th -> phi_c.T_start = 1e-11, measured over the 115 runs of the
+                             # default run's bisections: mean 197,000, median 69,000 (jammed
+                             # states 19,000-150,000; unjammed at mu >= 0.1 up to 875,000)
   runtime_factor: 3.0
