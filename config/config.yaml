@@ -73,6 +73,11 @@ phi_c:
   # state relaxed to T < 1e-11: at T_th = 1e-8 the residual motion dominates the
   # response to gamma0 = 1e-7 next to phi_c (docs/discontinuity_periods.md)
   T_start: 1.0e-11
+  # at most 150,000 relaxation steps: every jammed state of two default runs' bisections
+  # (108 runs) got to 1e-11 within 116,000; the unjammed ones at mu >= 0.1 took up to
+  # 1,250,000 (most of the 12 min the quiet start cost); those start from the T reached
+  # (dataset variable T_at_start; effect on phi_c: docs/discontinuity_periods.md)
+  T_start_max_steps: 150000
 
 analysis:
   G_th: 1.0e-3
@@ -175,11 +180,13 @@ figures:
     description: Q_peak(mu) at phi = 0.845 and 0.870 (4 points a decade around gamma_c)
     runs:
       - {<<: *q_845, mu: [0.001, 0.004, 0.01]}
-      # at 0.87 the paper's mu* ~ 0.009: mu up to 0.05 brackets it (Q_peak(0.01) > 0 in the
+      # at 0.87 the paper's mu* ~ 0.009 (band 0.0045-0.018): mu = 0.001 .. 0.02 brackets the
+      # band, which is what the crossing claim needs (claims._crossing_outcome); mu = 0.05
+      # (22 runs, 4 min of the 90) decided nothing and was dropped (Q_peak(0.01) > 0 in the
       # first default run); gamma0 = 1e-7, 1e-6 anchor G_lin, hence the window
-      - {mu: [0.001, 0.004, 0.01, 0.02, 0.05], phi: [0.87], gamma0: *g_dense,
+      - {mu: [0.001, 0.004, 0.01, 0.02], phi: [0.87], gamma0: *g_dense,
          x_window: {min: 1.0e-3, max: 0.3, b2: 0.0}}
-      - {mu: [0.02, 0.05], phi: [0.87], gamma0: [1.0e-7, 1.0e-6]}
+      - {mu: [0.02], phi: [0.87], gamma0: [1.0e-7, 1.0e-6]}
   fig15:
     description: loops at mu = 1e-6, phi = 0.87 (dotted line mu = 0, gamma0 = 3e-6)
     loops: true
@@ -203,7 +210,8 @@ cost:                   # measured on the 2-core dev machine (README, Run time)
   relax_steps: 2000      # mean relaxation per compression step at N = 1000: 1877
                          # measured over the 28 compressions of the default run (seeds
                          # 1-3; 344 (mu = 1) to 4170 (mu = 1e-5) per file)
-  quiet_start_steps: 200000  # T_th -> phi_c.T_start = 1e-11, measured over the 115 runs of the
-                             # default run's bisections: mean 197,000, median 69,000 (jammed
-                             # states 19,000-150,000; unjammed at mu >= 0.1 up to 875,000)
+  quiet_start_steps: 85000  # T_th -> phi_c.T_start = 1e-11 over the 115 runs of the default
+                            # run's bisections: mean 197,000 uncapped (jammed states
+                            # 19,000-116,000; unjammed at mu >= 0.1 up to 875,000), 84,500
+                            # under phi_c.T_start_max_steps = 150,000
   runtime_factor: 3.0

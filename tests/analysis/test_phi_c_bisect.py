@@ -87,6 +87,39 @@ def test_a_dip_above_the_jump_is_followed_and_flagged(jump: float, dip: float, w
     assert r["phi_c"] == brute and amb and r["ambiguous"]
 
 
+def test_a_failed_persistence_with_nothing_known_above_probes_the_coarse_states() -> None:
+    """The quiet start's case (mu = 0.1, seed 2 of the default run): only the rechecked
+    bracket ends are known (0.828 fails, 0.830 passes), the bisection closes on 0.8300,
+    its upper neighbour 0.8301 fails, and no state above is known. The coarse states
+    above are then run upwards until one passes (0.832 fails here, 0.834 passes), and the
+    bisection goes on between 0.8301 and it, to the lowest persistently passing state,
+    as a brute-force scan of every fine state finds it. Without probes it stops."""
+    fine_all = grid(0.828, 0.840, FINE)
+    G = {p: 0.1 if p >= 0.8334 else 0.0 for p in fine_all.tolist()}
+    G[0.83] = 0.1  # an isolated rigid state below the jump
+    brute = find_phi_c(fine_all, np.array([G[p] for p in fine_all]), np.full(fine_all.size, NOISE))
+    assert brute == 0.8334
+    g = fine_grid(0.828, FINE, 0.84)
+    known = {grid_index(g, 0.828): False, grid_index(g, 0.83): True}
+    coarse_idx = [grid_index(g, p) for p in (0.83, 0.832, 0.834, 0.836, 0.838, 0.84)]
+    calls: list[float] = []
+
+    def run(phi: float) -> bool:
+        calls.append(phi)
+        return bool(passes([phi], [G[phi]], [NOISE], 1e-3, 3.0)[0])
+
+    order, amb = bisect(g, known, 0, grid_index(g, 0.83), run, 1, coarse_idx)
+    assert amb and len(calls) == len(set(calls)) == len(order)
+    assert 0.832 in calls and 0.834 in calls and 0.836 not in calls  # upwards, stops at a pass
+    pts = sorted({0.828, 0.83, *order})
+    assert (
+        find_phi_c(np.array(pts), np.array([G[p] for p in pts]), np.full(len(pts), NOISE)) == brute
+    )
+    calls.clear()
+    order, amb = bisect(g, known, 0, grid_index(g, 0.83), run, 1)
+    assert amb and max(calls) == 0.8301  # no probes: nothing above the failed check
+
+
 def test_fine_grid_and_errors() -> None:
     g = fine_grid(0.842, FINE, 0.85)
     assert g[:2] == [0.842, 0.8421] and g[-1] == 0.85 and len(g) == 81

@@ -364,6 +364,8 @@ def _run_attrs() -> dict:
         "samples_per_period": 5,
         "dt": 0.05,
         "T_start": float("nan"),
+        "T_at_start": float("nan"),
+        "relax_steps_before_shear": 0,
         "k_n": 1.0,
         "k_t": 1.0,
         "eta_n": 1.0,

@@ -42,6 +42,8 @@ def run_attrs(**kw):
         "samples_per_period": 16,
         "dt": 0.05,
         "T_start": math.nan,
+        "T_at_start": math.nan,
+        "relax_steps_before_shear": 0,
         "k_n": 1.0,
         "k_t": 1.0,
         "eta_n": 1.0,

@@ -290,6 +290,12 @@ def test_quiet_start_config_and_cost():
     one = cost.shear_steps(quiet, 0.1, 1e-7)
     assert plain == 3 * one
     assert cost.bisect_steps(quiet) == (3 + 2) * (one + quiet["cost"]["quiet_start_steps"])
+    # phi_c.T_start_max_steps caps the relaxation the cost model assumes
+    raw["phi_c"]["T_start_max_steps"] = 1000
+    assert cost.bisect_steps(load_config(raw)) == (3 + 2) * (one + 1000)
+    raw["phi_c"]["T_start_max_steps"] = 0
+    with pytest.raises(JamshearError, match="phi_c.T_start_max_steps"):
+        load_config(raw)
 
 
 def test_an_answer_beyond_the_refined_region_is_flagged_with_its_gap() -> None:

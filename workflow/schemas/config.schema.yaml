@@ -404,6 +404,17 @@ properties:
         type: ["number", "null"]
         exclusiveMinimum: 0
         default: null
+      T_start_max_steps:
+        description: >
+          with T_start: at most this many relaxation steps before a bisection run (the
+          run then starts from the temperature reached, recorded as T_at_start). A
+          jammed state relaxes to 1e-11 within 116,000 steps (N = 1000, all 108 jammed
+          bisection runs of two default runs), an unjammed one at mu >= 0.1 in
+          500,000-1,250,000 (the cost of the quiet start); the cap's effect on phi_c is
+          measured in docs/discontinuity_periods.md (last section)
+        type: integer
+        minimum: 1
+        default: 2000000
 
   analysis:
     description: >

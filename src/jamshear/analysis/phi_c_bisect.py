@@ -51,6 +51,7 @@ def bisect(
     hi: int,
     passes: Callable[[float], bool],
     persist: int = 1,
+    probes: list[int] | None = None,
 ) -> tuple[list[float], bool]:
     """Bisect on ``grid`` (:func:`fine_grid`) between ``lo`` (fails) and ``hi`` (passes):
     indices of the coarse bracket. ``known``: the coarse results on the grid (index ->
@@ -59,7 +60,9 @@ def bisect(
 
     Ends with adjacent lo (fails) and hi (passes) whose ``persist`` upper neighbours
     on the grid pass; where one fails, goes on between it and the next state known to
-    pass. ``passes`` is called at most once per phi.
+    pass. Where none above is known to pass, ``probes`` (grid indices, e.g. the coarse
+    states: with a quiet start the scan's own results are not reused) are run upwards
+    from the failing state until one passes. ``passes`` is called at most once per phi.
     """
     seen = dict(known)
     if seen.get(lo, False) or not seen.get(hi, False) or not lo < hi:
@@ -89,6 +92,9 @@ def bisect(
         ambiguous = True  # G is not monotonic here: the jump (for find_phi_c) lies above
         lo = failed
         above = [i for i in sorted(seen) if i > lo and seen[i]]
+        if not above:
+            up = next((i for i in sorted(probes or []) if i > lo and test(i)), None)
+            above = [] if up is None else [up]
         if not above:
             return order, ambiguous
         hi = above[0]

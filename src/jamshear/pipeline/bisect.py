@@ -111,7 +111,8 @@ def run_bisection(
     periods = run_periods(cfg, gamma0, omega)
     step = fine_step(cfg)
     T_start = bisect_T_start(cfg)
-    recheck = cfg["phi_c"].get("T_start") is not None
+    recheck = quiet_start(cfg)
+    max_steps = int(cfg["phi_c"]["T_start_max_steps"])
     phi, G, noise = coarse_points(scan_ds, mu, seed, gamma0)
     window = scan_phis(cfg, mu)
     if phi.size == 0:
@@ -129,6 +130,7 @@ def run_bisection(
         "periods": periods,
         "step": step,
         "T_start": T_start,
+        "T_start_max_steps": max_steps,
         "phi_c_coarse": pc,
         "phi_lo": lo,
         "runs": [],
@@ -140,9 +142,10 @@ def run_bisection(
     tmp = Path(tempfile.mkdtemp(prefix=f".{dest.name}.", suffix=".tmp", dir=dest.parent))
     results: dict[float, bool] = {}
 
-    def run_one(p: float, kind: str = "fine") -> bool:
+    def run_one(p: float) -> bool:
         if p in results:
             return results[p]
+        kind = "coarse recheck" if np.any(close(phi, p)) else "fine"
         state = io.load_state(comp, phi=p)
         out = tmp / run_name(p, gamma0, omega)
         res = shear(
@@ -154,13 +157,21 @@ def run_bisection(
             cfg["shear"]["measure_period"],
             cfg["shear"]["samples_per_period"],
             T_start,
+            T_start_max_steps=max_steps,
             attrs={"source": str(comp), "protocol": "phi_c bisection"},
             quiet=True,
         )
         good = bool(passes([p], [res["G_storage"]], [res["G_storage_noise"]], g_th, nf)[0])
         results[p] = good
         summary["runs"].append(
-            {"phi": p, "G_storage": res["G_storage"], "passes": good, "kind": kind}
+            {
+                "phi": p,
+                "G_storage": res["G_storage"],
+                "passes": good,
+                "kind": kind,
+                "T_at_start": res["T_at_start"],
+                "relax_steps": res["relax_steps_before_shear"],
+            }
         )
         log(
             f"phi-c-bisect mu={canon(mu)} seed={seed}: phi={canon(p)} ({kind}) "
@@ -173,9 +184,7 @@ def run_bisection(
     try:
         if recheck and math.isfinite(hi):
             coarse = sorted(float(p) for p in phi)
-            i_lo, i_hi = quiet_bracket(
-                coarse, coarse.index(float(hi)), lambda p: run_one(p, "coarse recheck")
-            )
+            i_lo, i_hi = quiet_bracket(coarse, coarse.index(float(hi)), run_one)
             lo = coarse[i_lo] if i_lo is not None else math.nan
             hi = coarse[i_hi] if i_hi is not None else math.nan
             summary["phi_lo"] = lo
@@ -193,8 +202,11 @@ def run_bisection(
                 known = {
                     grid_index(grid, p): bool(k) for p, k in zip(phi, ok, strict=True) if p >= lo
                 }
+            # with the quiet start a failed persistence check may leave no state above
+            # known to pass: then the coarse states above are run again, upwards
+            probes = [grid_index(grid, p) for p in phi if p > lo] if recheck else None
             _, amb = bisect(
-                grid, known, grid_index(grid, lo), grid_index(grid, hi), run_one, persist
+                grid, known, grid_index(grid, lo), grid_index(grid, hi), run_one, persist, probes
             )
             summary["ambiguous"] = bool(amb)
         (tmp / SUMMARY).write_text(json.dumps(summary, indent=1) + "\n", encoding="utf-8")
@@ -207,10 +219,15 @@ def run_bisection(
     return summary
 
 
+def quiet_start(cfg: Mapping[str, Any]) -> bool:
+    """Whether the bisection has its own quiet start (``phi_c.T_start``): its runs relax
+    further first, and the scan's bracket ends are run again with that start."""
+    return cfg["phi_c"]["T_start"] is not None
+
+
 def bisect_T_start(cfg: Mapping[str, Any]) -> float | None:
     """The start of the bisection's runs: ``phi_c.T_start``, else ``shear.T_start``."""
-    t = cfg["phi_c"].get("T_start")
-    return float(t) if t is not None else cfg["shear"]["T_start"]
+    return float(cfg["phi_c"]["T_start"]) if quiet_start(cfg) else cfg["shear"]["T_start"]
 
 
 def bisection_runs(dirs: list[str | os.PathLike[str]]) -> list[tuple[str, Any]]:

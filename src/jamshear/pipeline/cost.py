@@ -24,6 +24,7 @@ from typing import Any
 
 from jamshear.errors import JamshearError
 from jamshear.naming import canon
+from jamshear.pipeline.bisect import quiet_start
 from jamshear.pipeline.config import load_config
 from jamshear.pipeline.periods import run_periods
 from jamshear.pipeline.sweep import (
@@ -137,14 +138,16 @@ RECHECK_RUNS = 2
 def bisect_steps(cfg: Mapping[str, Any]) -> int:
     """Integration steps of one phi_c bisection job (its bound of runs; with
     ``phi_c.T_start`` plus the two rechecks and ``cost.quiet_start_steps`` of relaxation
-    per run)."""
+    per run, at most ``phi_c.T_start_max_steps``)."""
     from jamshear.pipeline.sweep import scan_omega
 
     runs = bisect_runs_bound(cfg)
     per_run = shear_steps(cfg, scan_omega(cfg), cfg["phi_c"]["gamma0"])
-    if runs and cfg["phi_c"].get("T_start") is not None:
+    if runs and quiet_start(cfg):
         runs += RECHECK_RUNS
-        per_run += int(cfg["cost"]["quiet_start_steps"])
+        per_run += min(
+            int(cfg["cost"]["quiet_start_steps"]), int(cfg["phi_c"]["T_start_max_steps"])
+        )
     return runs * per_run
 
 

@@ -87,6 +87,12 @@ VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
         "m0 d0^2 / tau^2",
         "the state was relaxed to T < T_start before the shear (NaN: started as saved, T < T_th)",
     ),
+    "T_at_start": (
+        ("run",),
+        "m0 d0^2 / tau^2",
+        "temperature the shear started at after that relaxation (above T_start where "
+        "phi_c.T_start_max_steps ended it; NaN: no relaxation)",
+    ),
     "run_file": (("run",), "1", "run file the entry was read from"),
 }
 
@@ -269,6 +275,7 @@ def aggregate(
         "periods": col("periods", np.int64),
         "measure_period": col("measure_period", np.int64),
         "T_start": col("T_start"),
+        "T_at_start": col("T_at_start"),
         "run_file": np.array([r[1] for r in recs], dtype=object).astype(str)
         if n
         else np.array([], dtype=str),

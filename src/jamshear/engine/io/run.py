@@ -41,6 +41,8 @@ _RUN_ATTRS: dict[str, str] = {
     "samples_per_period": "int",
     "dt": "float",
     "T_start": "float?",  # NaN when the run did not start from a thermal state
+    "T_at_start": "float?",  # the temperature reached by that relaxation (NaN: none)
+    "relax_steps_before_shear": "int",
     **CONTACT_ATTRS,
     "G_storage": "float?",
     "G_loss": "float?",

@@ -71,7 +71,9 @@ def shear(
     (the first period, the loading transient, is dropped), 1 for a one-period run.
     ``T_start``: relax further (T < T_start) before shearing, for a quieter start.
     ``restart_every``: write ``<out>.restart.h5`` every that many steps (and on SIGTERM);
-    a rerun with the same arguments resumes from it. Returns the measured moduli.
+    a rerun with the same arguments resumes from it. Returns the measured moduli
+    (with the temperature the shear started at, ``T_at_start``, and the relaxation
+    steps it took, ``relax_steps_before_shear``).
     """
     check_positive(gamma0, "gamma0")
     check_positive(omega, "omega")
@@ -191,6 +193,8 @@ def shear(
         **run_moduli(mod, measure_period),
         "pressure": float(np.mean(np.asarray(samples["pressure"])[in_p])),
         "Z": float(np.nanmean(zs)) if np.any(np.isfinite(zs)) else float("nan"),
+        "T_at_start": float(T_at_start),
+        "relax_steps_before_shear": int(relax_steps),
     }
     final = sim.to_state()
     run_attrs = {
@@ -205,9 +209,7 @@ def shear(
         "samples_per_period": int(samples_per_period),
         "dt": float(dt),
         "T_start": float(T_start) if T_start is not None else float("nan"),
-        "T_at_start": T_at_start,
         "T_start_max_steps": int(T_start_max_steps),
-        "relax_steps_before_shear": int(relax_steps),
         "n_steps": int(n_total),
         "steps_per_period": 2.0 * math.pi / (omega * dt),
         **{k: v for k, v in state.params.as_dict().items()},
