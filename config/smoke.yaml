@@ -48,6 +48,8 @@ phi_c:
   on_missing: skip      # N = 64 may not jam inside the window: skip, do not fail
   refine: true          # coarse scan (step 0.02) -> fine scan in the bracket (0.005)
   T_start: 1.0e-11       # the bisection's runs start quieter (as the default config)
+  T_start_max_steps: 100000  # below what the unjammed states need at N = 64 (up to 1.7e6):
+                             # the end-to-end test sees both ends of the relaxation
 
 analysis:
   G_th: 1.0e-3

@@ -13,6 +13,7 @@ fingerprint ``docs/smoke_fingerprint.json`` bit for bit (the promise of the READ
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -43,6 +44,7 @@ VARS = {
     "Z",
     "n_slide_gain",
     "T_start",
+    "T_at_start",
 }
 COORDS = {"mu", "phi", "gamma0", "omega", "seed", "phi_offset", "N", "period"}
 
@@ -154,6 +156,20 @@ def test_dataset_and_loops(smoke_run):
     assert from_bisection.sum() == len(fine)
     assert np.all(ds.T_start.values[from_bisection] == cfg["phi_c"]["T_start"])
     assert np.all(np.isnan(ds.T_start.values[~from_bisection]))  # smoke: shear.T_start null
+    # the relaxation ends below T_start or at phi_c.T_start_max_steps (the smoke config's
+    # cap is below what its unjammed states need: both ends occur); runs without one: NaN
+    T0, cap = cfg["phi_c"]["T_start"], cfg["phi_c"]["T_start_max_steps"]
+    t_at = ds.T_at_start.values
+    assert np.all(np.isnan(t_at[~from_bisection])) and np.all(np.isfinite(t_at[from_bisection]))
+    relax = []  # (T_at_start, relaxation steps) of every bisection run
+    for d in sorted((r / "sim").rglob("phi_c_fine/seed*/mu*")):
+        summary = json.loads((d / "bisection.json").read_text())
+        assert summary["T_start_max_steps"] == cap
+        relax += [(run["T_at_start"], run["relax_steps"]) for run in summary["runs"]]
+    assert all(0 < n <= cap and (t < T0 or n == cap) for t, n in relax)
+    capped = [t for t, n in relax if n == cap]
+    assert capped and all(t >= T0 for t in capped) and len(capped) < len(relax)
+    assert sorted(t for t, _ in relax) == sorted(t_at[from_bisection].tolist())
     n_relative = len(sweep.resolve_relative(cfg, r / "analysis" / "phi_c.csv"))
     if n_relative:
         assert np.isfinite(ds.phi_offset.values).sum() >= n_relative
@@ -164,6 +180,25 @@ def test_dataset_and_loops(smoke_run):
     assert {"gamma", "sigma"} <= set(loops.data_vars)
     scan = dataset.open_dataset(r / "dataset_scan.nc")
     assert scan.sizes["run"] == len(sweep.scan_runs(cfg))
+
+
+@pytest.mark.slow
+def test_relax_cap_script_on_the_smoke_run(smoke_run):
+    """docs/relax_cap.py (the cap's effect, state by state) on the smoke run against
+    itself: every bisection state in common, none differing, the capped ones counted."""
+    r = smoke_run / "results"
+    n = sum(
+        len(json.loads((d / "bisection.json").read_text())["runs"])
+        for d in (r / "sim").rglob("phi_c_fine/seed*/mu*")
+    )
+    out = subprocess.run(
+        [sys.executable, str(REPO / "docs" / "relax_cap.py"), str(r), str(r)],
+        capture_output=True, text=True, check=True,
+    ).stdout  # fmt: skip
+    ds = dataset.open_dataset(r / "dataset.nc")
+    n_capped = int(np.sum(ds.T_at_start.values >= ds.T_start.values))
+    assert f"{n} states run by both (0 by the reference only, 0 by the capped run only)" in out
+    assert f"; {n_capped} capped (started above T_start); threshold verdict differs on 0." in out
 
 
 @pytest.mark.slow

@@ -88,12 +88,6 @@ def test_paper_config_has_the_papers_parameters():
     assert f["fig16"]["seeds"] == [1, 2]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 10: since the quiet start of the phi_c bisection (phi_c.T_start) the default "
-    "is over its 90-minute budget: measured 93 min 17 s, cost model 94 min; the unjammed "
-    "states' relaxation to 1e-11 (up to 875,000 steps) is the excess",
-)
 def test_default_config_sizes_and_budget():
     cfg = load_config(CONFIGS["config"])
     assert cfg["system"]["N"] == 1000
@@ -110,6 +104,9 @@ def test_default_config_sizes_and_budget():
     # 42-45 ns on the Intel Xeon; README "Run time")
     est = cost.estimate(cfg, cfg["cost"]["ns_per_particle_step"])
     assert cfg["cost"]["ns_per_particle_step"] >= 40
+    # the quiet start's cap leaves every jammed state of runs A and B its full
+    # relaxation to 1e-11 (the slowest took 116,337 steps; docs/discontinuity_periods.md)
+    assert cfg["phi_c"]["T_start"] == 1e-11 and cfg["phi_c"]["T_start_max_steps"] >= 116_337
     assert est["total"] / 2 <= 90 / 60
 
 

@@ -72,6 +72,8 @@ def test_disagreement_and_overlap_are_found(tmp_path: Path, capsys) -> None:
         ("periods_measure.py", ["{missing}"]),
         ("discontinuity_periods.py", ["{missing}"]),
         ("discontinuity_periods.py", ["{missing}", "-1e-12"]),  # T_start must be > 0
+        ("relax_cap.py", ["{missing}"]),
+        ("relax_cap.py", ["{missing}", "{missing}"]),
     ],
 )
 def test_bad_input_is_one_line_and_exit_2(tmp_path: Path, script: str, args: list[str]) -> None:
