@@ -1,5 +1,5 @@
 # jamshear -- default configuration: a reduced-cost reproduction of all 17 figures of
-# Otsuki & Hayakawa, PRE 95, 062902 (2017) on a laptop (2 cores, 93 min measured; README, Run time).
+# Otsuki & Hayakawa, PRE 95, 062902 (2017) on a laptop (2 cores, 73 min measured; README, Run time).
 # Layout and every key: workflow/schemas/config.schema.yaml and docs/pipeline.md.
 # The paper's own parameters and grids are in config/paper.yaml.
 #
