@@ -91,13 +91,12 @@ def bisect(
             return order, ambiguous
         ambiguous = True  # G is not monotonic here: the jump (for find_phi_c) lies above
         lo = failed
-        above = [i for i in sorted(seen) if i > lo and seen[i]]
-        if not above:
+        up = next((i for i in sorted(seen) if i > lo and seen[i]), None)
+        if up is None:
             up = next((i for i in sorted(probes or []) if i > lo and test(i)), None)
-            above = [] if up is None else [up]
-        if not above:
+        if up is None:
             return order, ambiguous
-        hi = above[0]
+        hi = up
 
 
 def max_evaluations(n_bracket: int, persist: int) -> int:

@@ -22,6 +22,7 @@ from typing import Any
 from jamshear.errors import JamshearError
 from jamshear.naming import REL_TOL, canon, close
 from jamshear.naming import canon_float as cf
+from jamshear.pipeline.bisect import quiet_start
 from jamshear.pipeline.sweep import (
     FIGURES,
     bad_config,
@@ -321,7 +322,7 @@ def _check_semantics(cfg: dict[str, Any]) -> None:
                 )
     if pc["refine"]:
         _check_refine(cfg)
-    elif pc["T_start"] is not None:
+    elif quiet_start(cfg):
         bad_config(
             "phi_c.T_start",
             f"{pc['T_start']} is the start of the bisection's runs; it needs phi_c.refine: true",
