@@ -1,5 +1,5 @@
 # jamshear -- default configuration: a reduced-cost reproduction of all 17 figures of
-# Otsuki & Hayakawa, PRE 95, 062902 (2017) on a laptop (2 cores, 73 min measured; README, Run time).
+# Otsuki & Hayakawa, PRE 95, 062902 (2017) on a laptop (2 cores, 73 min measured; docs/performance.md).
 # Layout and every key: workflow/schemas/config.schema.yaml and docs/pipeline.md.
 # The paper's own parameters and grids are in config/paper.yaml.
 #
@@ -201,7 +201,7 @@ figures:
     description: phi_c(mu)
     phi_c_mu: *pc_mu
 
-cost:                   # measured on the 2-core dev machine (README, Run time)
+cost:                   # measured on the 2-core dev machine (docs/performance.md)
   ns_per_particle_step: 45.0
   engine_start_s: 2.0
   job_s: 1.5

@@ -593,7 +593,7 @@ properties:
           assumed mean relaxation steps from T_th to phi_c.T_start of one bisection run,
           the cost model takes at most phi_c.T_start_max_steps (N = 1000, T 1e-8 -> 1e-11
           over the 115 runs of a default run's bisections: mean 197,000 uncapped, 84,500
-          under a cap of 150,000; README, Run time)
+          under a cap of 150,000; docs/performance.md)
         type: integer
         minimum: 0
         default: 100000
