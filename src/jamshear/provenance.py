@@ -49,7 +49,9 @@ def provenance() -> dict[str, str]:
 
 
 #: attributes that legitimately differ between two otherwise identical runs
-VOLATILE_ATTRS = frozenset({"created_utc", "git_commit", "jamshear_version", "wall_time_s"})
+VOLATILE_ATTRS = frozenset(
+    {"created_utc", "git_commit", "jamshear_version", "wall_time_s", "startup_s"}
+)
 
 
 @contextlib.contextmanager

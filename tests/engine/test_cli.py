@@ -404,6 +404,9 @@ def test_moduli_table_json_and_csv(short_run: Path, tmp_path: Path) -> None:
     for k in ("G_storage", "G_loss", "G_storage_noise", "G_loss_noise", "pressure", "Z"):
         assert doc[k] == attrs[k], k  # exact: JSON floats round-trip
     assert doc["measure_period"] == 2 and doc["n"] == 64 and doc["seed"] == 1
+    # the run records its start-up (process start -> loaded kernel; in-process here, so
+    # it is the test session's age: positive, and volatile in file comparisons)
+    assert attrs["startup_s"] > 0.0 and "startup_s" in VOLATILE_ATTRS
     assert doc["gamma0"] == 1e-4 and doc["omega"] == 0.05 and doc["mu"] == 0.01
     assert doc["G_storage"] == mod["G_storage"][1]
     assert [p["period"] for p in doc["periods"]] == [1, 2]
@@ -445,7 +448,11 @@ def test_bench_prints_ns_per_particle_step(tmp_path: Path) -> None:
     r = ok(jamshear("bench", "--n", "256", "--steps", "50", "--repeats", "1", cwd=tmp_path))
     assert re.search(r"\d+(\.\d+)? ns/particle-step \(N=256\b", r.stdout), r.stdout
     lines = r.stdout.strip().splitlines()
-    assert len(lines) == 2, r.stdout
+    assert len(lines) == 3, r.stdout
     # the per-pass breakdown names every pass of a kernel step
-    for name in ("gather", "geometry", "contact_law", "scatter", "kick_drift", "post_kick"):
+    for name in ("gather", "geometry", "contact_law", "scatter", "kick_pass"):
         assert re.search(rf"\b{name} \d+\.\d", lines[1]), lines[1]
+    # and the start-up: process start -> loaded kernel, a positive time below a minute
+    # (numba's cache is warm after the other tests; a cold compile takes ~30 s)
+    m = re.search(r"start-up: (\d+\.\d+) s from process start", lines[2])
+    assert m and 0.0 < float(m.group(1)) < 120.0, lines[2]

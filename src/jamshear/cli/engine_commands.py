@@ -134,7 +134,7 @@ def cmd_shear(a: argparse.Namespace) -> None:
         )
     restart_every = a.restart_every
     if restart_every is None and not a.no_restart:
-        # about 10 minutes of work at ~60 ns per particle-step (README, Run time)
+        # about 10 minutes of work at ~60 ns per particle-step (docs/performance.md)
         restart_every = max(1000, int(600.0 / (60e-9 * st.n)))
     if a.no_restart:
         restart_every = None
@@ -303,3 +303,7 @@ def cmd_bench(a: argparse.Namespace) -> None:
     )
     parts = ", ".join(f"{k} {v:.1f}" for k, v in r["passes_ns_per_particle"].items())
     print(f"  per pass, ns/particle (timed separately): {parts}")
+    print(
+        f"  start-up: {r['startup_s']:.2f} s from process start to the loaded step kernel "
+        "(a shear job's cost before its first step)"
+    )

@@ -6,9 +6,8 @@ omega = 1e-4 for ``steps`` steps on one thread. The first (JIT-compile) call is
 excluded; the figure is the best of ``repeats`` timed calls.
 
 :func:`pass_breakdown` times the kernel's passes one by one on the same state
-(gather, geometry, contact law, scatter, kick + drift, kinetic sums, estimate +
-checks), to show
-where a step goes.
+(gather, geometry, contact law, scatter, and the particle pass: kick + drift, kinetic
+sums, velocity estimate and checks), to show where a step goes.
 """
 
 from __future__ import annotations
@@ -38,6 +37,20 @@ def machine_description() -> str:
     return f"{model}, {os.cpu_count()} cpus"
 
 
+def _startup_seconds() -> float:
+    """Seconds from the start of this process until the step kernel is loaded (what a
+    shear job spends before its first step: interpreter, numpy, numba, h5py, numba's
+    target, the cached kernels), measured on a tiny system so that no stepping counts."""
+    import jamshear.engine.io  # noqa: F401  (a shear job reads and writes HDF5)
+    from jamshear.engine.startup import since_process_start
+
+    diam = bidisperse_diameters(16)
+    box = box_length_for(diam, 0.5)
+    pos = np.random.default_rng(0).random((16, 2)) * box
+    Simulation(State.from_arrays(pos, diam, box, params=ContactParams())).load_kernels()
+    return since_process_start()
+
+
 def make_packing(n: int, phi: float, mu: float, seed: int = 1, relax_steps: int = 3000) -> State:
     """A dense random packing at phi: random positions, relaxed by the dynamics."""
     diam = bidisperse_diameters(n)
@@ -61,6 +74,7 @@ def run_benchmark(
 ) -> dict[str, float]:
     """Time the shear kernel; returns a dict with ns_per_particle_step and context
     (and, if ``passes``, the per-pass breakdown of :func:`pass_breakdown`)."""
+    startup = _startup_seconds()
     t0 = time.perf_counter()
     st = make_packing(n, phi, mu, seed)
     t_prep = time.perf_counter() - t0
@@ -88,6 +102,7 @@ def run_benchmark(
         "Z": z,
         "rebuilds_during_timing": sim.rebuilds - reb0,
         "prepare_s": t_prep,
+        "startup_s": startup,
         "machine": machine_description(),
         "numba_threads": int(os.environ.get("NUMBA_NUM_THREADS", "0") or 0),
         "kernel": "fastmath (CPU-dependent)" if fastmath_requested() else "portable",
@@ -122,9 +137,7 @@ def pass_breakdown(sim: Simulation, repeats: int = 200) -> dict[str, float]:
         "geometry": lambda: PP.geometry_pass(pairs),
         "contact_law": lambda: PP.contact_pass(pairs, delta, law, dt, 1e-8, 1e-8, False),
         "scatter": lambda: (work.fk.fill(0.0), PP.scatter_pairs(pairs, work.fk)),
-        "kick_drift": lambda: QP.kick_drift(kick, dt, 1e-8, 1e-9),
-        "kinetic": lambda: QP.kinetic_pass(kick, 0.0, 0.0),
-        "post_kick": lambda: QP.post_kick(kick, dt),
+        "kick_pass": lambda: QP.kick_pass(kick, dt, 1e-8, 1e-9, 0.0, 0.0),
     }
     out: dict[str, float] = {}
     for name, fn in cases.items():

@@ -27,7 +27,7 @@ Arguments come in named tuples (numba passes them as structs): :class:`Particles
 (the State's arrays), :class:`Verlet` (neighbour list and history), :class:`Law`,
 :class:`Stepping`, :class:`Drive` (the strain), :class:`Control` (steps, stop rule).
 
-Layout of a step (chosen by measurement, see README "Run time"; the passes are in
+Layout of a step (chosen by measurement, see docs/performance.md; the passes are in
 :mod:`jamshear.engine.pair_passes`, :mod:`jamshear.engine.particle_passes`): the half
 Verlet list is flattened into pair arrays
 (i, j, image offsets, d_ij) at every rebuild, then
@@ -40,9 +40,9 @@ Verlet list is flattened into pair arrays
   gather + law loop is latency-bound (the sqrt -> division -> Coulomb test chain
   does not overlap across pairs) and was 1.7x slower;
 * ``scatter_pairs`` adds the pair forces to the particles (Newton's third law);
-* ``kick_drift`` (vectorised) works on structure-of-arrays copies of the
-  particle data and packs the rows for the next gather;
-* ``post_kick`` writes the dashpot velocity estimate and runs the checks.
+* ``kick_pass`` works on structure-of-arrays copies of the particle data: kick +
+  drift, the kinetic sums, the dashpot velocity estimate for the next step, the
+  checks, and the packed rows for the next gather, in one loop.
 
 Arithmetic is strict IEEE everywhere (no fast-math flags: no re-association, no FMA
 contraction), so vectorised elementwise code gives the same bits for every vector
@@ -72,10 +72,9 @@ from jamshear.engine.pair_passes import (
     scatter_pairs,
 )
 from jamshear.engine.particle_passes import (
-    kick_drift,
     kick_drift_fast,
+    kick_pass,
     kinetic_energies,
-    kinetic_pass,
     make_work,
     post_kick,
 )
@@ -249,10 +248,16 @@ def advance(particles, verlet, sc, law, stepping, drive, control, out, status):
     pos = particles.pos
     delta = verlet.delta
     ke_old, kr_old = kinetic_energies(work)
+    # the strain at steps n - 1, n, n + 1: a function of the integer step alone, so each
+    # value is computed once and handed on (the same bits as computing it again)
+    step = control.step_start
+    gamma_n = strain_at(step - 1, gamma_base, gamma0, omega, shear_step0, dt)
+    gamma_np1 = strain_at(step, gamma_base, gamma0, omega, shear_step0, dt)
     for s in range(control.nsteps):
         step = control.step_start + s
         if shear_on:
-            gamma_n = strain_at(step, gamma_base, gamma0, omega, shear_step0, dt)
+            gamma_nm1 = gamma_n
+            gamma_n = gamma_np1
             gamma_np1 = strain_at(step + 1, gamma_base, gamma0, omega, shear_step0, dt)
             gdot = gamma0 * omega * trig.sin(omega * (step - shear_step0) * dt)
         else:
@@ -262,9 +267,7 @@ def advance(particles, verlet, sc, law, stepping, drive, control, out, status):
         shift = gamma_n * box
         # streaming rate at the previous half step, for the history increment
         if shear_on and step > shear_step0:
-            gdot_half = (
-                gamma_n - strain_at(step - 1, gamma_base, gamma0, omega, shear_step0, dt)
-            ) / dt
+            gdot_half = (gamma_n - gamma_nm1) / dt
         else:
             gdot_half = 0.0
         # forces at t_n
@@ -281,12 +284,11 @@ def advance(particles, verlet, sc, law, stepping, drive, control, out, status):
         dgamma = gamma_np1 - gamma_n
         if fast:
             ks = kick_drift_fast(work, dt, gdot, dgamma, ke_old, kr_old)
+            err, dmax2 = post_kick(work, dt)
         else:
-            kick_drift(work, dt, gdot, dgamma)
-            ks = kinetic_pass(work, ke_old, kr_old)
+            ks, err, dmax2 = kick_pass(work, dt, gdot, dgamma, ke_old, kr_old)
         ke_old = ks.ke
         kr_old = ks.ke_rot
-        err, dmax2 = post_kick(work, dt)
         sc[SC_STRAIN] = gamma_np1
         sc[SC_TV] += abs(dgamma)
         temp = ks.ke / n

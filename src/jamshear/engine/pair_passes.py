@@ -17,7 +17,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from jamshear.engine.contact import pair_force
+from jamshear.engine.contact import HISTORY_PAPER, HISTORY_TRUNCATE, pair_force
 from jamshear.engine.lanes import FAST_FLAGS, lane_sum
 
 
@@ -148,8 +148,9 @@ def geometry_pass(pairs):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _law_of_pair(k, pairs, delta, law, dt, gdot, gdot_half):
-    """The contact law of pair k: writes its force, history and code, returns
+def _law_of_pair(k, pairs, delta, law, dt, gdot, gdot_half, history):
+    """The contact law of pair k under the history rule ``history`` (a constant where
+    the caller inlines it): writes its force, history and code, returns
     (dx, dy, fx, fy, xi, delta used, touching, sliding with F_t v_t > 0)."""
     g = pairs.g
     geo = pairs.geo
@@ -175,7 +176,7 @@ def _law_of_pair(k, pairs, delta, law, dt, gdot, gdot_half):
         law.eta_n,
         law.eta_t,
         law.mu,
-        law.history,
+        history,
     )
     tf = 1.0 if touch else 0.0
     fx *= tf
@@ -200,7 +201,30 @@ def contact_pass(pairs, delta, law, dt, gdot, gdot_half, want_energy):
     Strict IEEE arithmetic: the loop has no floating-point reduction (each pair's
     terms go to ``pairs.part``; the counts are integers), so LLVM vectorises it
     without re-association and every vector width gives the same bits.
+
+    The loop is written once (:func:`_contact_loop`) and instantiated for each history
+    rule and energy flag with the flag a constant, so that the vectorised loop of the
+    paper rule carries neither the truncation's division nor the energy terms
+    (measured: docs/performance.md); every instance does
+    the same arithmetic on every pair, so the results are those of one loop.
     """
+    if law.history == HISTORY_TRUNCATE:
+        if want_energy:
+            nc, ns = _contact_loop(pairs, delta, law, dt, gdot, gdot_half, HISTORY_TRUNCATE, True)
+        else:
+            nc, ns = _contact_loop(pairs, delta, law, dt, gdot, gdot_half, HISTORY_TRUNCATE, False)
+    elif want_energy:
+        nc, ns = _contact_loop(pairs, delta, law, dt, gdot, gdot_half, HISTORY_PAPER, True)
+    else:
+        nc, ns = _contact_loop(pairs, delta, law, dt, gdot, gdot_half, HISTORY_PAPER, False)
+    u_el = lane_sum(pairs.part[2]) if want_energy else 0.0
+    return ContactSums(lane_sum(pairs.part[0]), lane_sum(pairs.part[1]), u_el, float(nc), float(ns))
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _contact_loop(pairs, delta, law, dt, gdot, gdot_half, history, want_energy):
+    """The loop of :func:`contact_pass` for one history rule and energy flag (inlined
+    with both as constants). Returns the touching and slide-gain counts."""
     k_n = law.k_n
     k_t = law.k_t
     psig = pairs.part[0]
@@ -210,16 +234,16 @@ def contact_pass(pairs, delta, law, dt, gdot, gdot_half, want_energy):
     nslide = 0
     for k in range(delta.shape[0]):
         dx, dy, fx, fy, xi, d0, touch, gain = _law_of_pair(
-            k, pairs, delta, law, dt, gdot, gdot_half
+            k, pairs, delta, law, dt, gdot, gdot_half, history
         )
-        tf = 1.0 if touch else 0.0
         psig[k] = -(dx * fy)
         pvir[k] = dx * fx + dy * fy
-        pu[k] = tf * (0.5 * k_n * xi * xi + 0.5 * k_t * d0 * d0) if want_energy else 0.0
+        if want_energy:
+            tf = 1.0 if touch else 0.0
+            pu[k] = tf * (0.5 * k_n * xi * xi + 0.5 * k_t * d0 * d0)
         ncontact += 1 if touch else 0
         nslide += 1 if gain else 0
-    u_el = lane_sum(pu) if want_energy else 0.0
-    return ContactSums(lane_sum(psig), lane_sum(pvir), u_el, float(ncontact), float(nslide))
+    return ncontact, nslide
 
 
 @njit(cache=True, error_model="numpy", fastmath=FAST_FLAGS)
@@ -236,7 +260,7 @@ def contact_pass_fast(pairs, delta, law, dt, gdot, gdot_half, want_energy):
     nslide = 0
     for k in range(delta.shape[0]):
         dx, dy, fx, fy, xi, d0, touch, gain = _law_of_pair(
-            k, pairs, delta, law, dt, gdot, gdot_half
+            k, pairs, delta, law, dt, gdot, gdot_half, law.history
         )
         tf = 1.0 if touch else 0.0
         sig_c -= dx * fy
@@ -252,7 +276,8 @@ def contact_pass_fast(pairs, delta, law, dt, gdot, gdot_half, want_energy):
 def scatter_pairs(pairs, fk):
     """Pass 4 (scalar scatters): add the pair forces to fk (4 per particle: fx, fy,
     sum of F_t). Every pair of particle i has the lever arm d_i / 2, so its torque is
-    -d_i / 2 times that sum (applied in :func:`kick_drift`)."""
+    -d_i / 2 times that sum (applied in the particle pass,
+    :func:`jamshear.engine.particle_passes.kick_pass`)."""
     pi = pairs.pi
     pj = pairs.pj
     fpair = pairs.fpair

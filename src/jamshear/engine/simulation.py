@@ -31,6 +31,7 @@ from jamshear.engine.neighbours import (
     wrap_positions,
 )
 from jamshear.engine.params import ContactParams, ParameterError
+from jamshear.engine.startup import load_numba_target
 from jamshear.engine.state import Neighbours, State
 from jamshear.errors import BlowUpError, JamshearError
 
@@ -81,6 +82,7 @@ class Simulation:
         velocity_mode: int = 2,
         max_step_displacement: float = 0.1,
     ) -> None:
+        load_numba_target()  # before the first kernel call: numba's target without SciPy
         st = state.copy()
         self.params: ContactParams = st.params
         self.dt = float(st.dt)
@@ -160,6 +162,18 @@ class Simulation:
             self.dt, self.velocity_mode, self.max_step_displacement, fastmath_requested()
         )
         return particles, verlet, law, stepping
+
+    def load_kernels(self) -> None:
+        """Load the compiled step kernel now (from numba's cache, or compile it) with a
+        call that does no step, so that the first real step is not charged with it
+        (``startup_s`` of a shear run, ``jamshear bench``). The state is unchanged."""
+        particles, verlet, law, stepping = self.kernel_bundles()
+        drive = K.Drive(False, 0.0, 0.0, 0.0, 0)
+        control = K.Control(self.step, 0, 0, 0.0, False)
+        out = np.empty((1, K.OUT_SIZE))
+        status = np.zeros(K.ST_SIZE, dtype=np.int64)
+        with deferred_sigint():
+            K.advance(particles, verlet, self.sc, law, stepping, drive, control, out, status)
 
     @property
     def n(self) -> int:

@@ -31,6 +31,7 @@ from jamshear.engine.protocols.restart import (
     write_restart,
 )
 from jamshear.engine.simulation import Oscillation, Simulation, chunk_steps
+from jamshear.engine.startup import since_process_start
 from jamshear.engine.state import State
 from jamshear.errors import JamshearError, Preempted
 from jamshear.naming import canon
@@ -110,6 +111,8 @@ def shear(
     if resumed is not None:
         rstate, done, sig_done, samples = resumed
         sim = Simulation(rstate)
+        sim.load_kernels()
+        startup_s = since_process_start()
         sigma = np.empty(n_total)
         sigma[:done] = sig_done
         osc = Oscillation(
@@ -120,6 +123,8 @@ def shear(
         log(f"shear: resuming from {used.name} at step {done}/{n_total}", quiet)
     else:
         sim = Simulation(state)
+        sim.load_kernels()
+        startup_s = since_process_start()  # process start -> ready for the first step
         relax_steps = 0
         T_at_start = float("nan")
         if T_start is not None:
@@ -215,6 +220,7 @@ def shear(
         **{k: v for k, v in state.params.as_dict().items()},
         **res,
         "n_slide_gain": int(sim.slide_gain),
+        "startup_s": round(float(startup_s), 3),
         "source": str((attrs or {}).get("source", "")),
     }
     ts = {
