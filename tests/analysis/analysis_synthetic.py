@@ -106,24 +106,31 @@ def make_dataset(rng=None, multiindex=False, noise=0.01):
     return ds, phi_c_true
 
 
-def scaling_runs(n_seeds=4, noise=0.02, seed=5, phi_c_err=1e-4):
+def scaling_runs(
+    n_seeds=4, noise=0.02, seed=5, phi_c_err=1e-4, b1=B1, b2=B2, a0=A0, a1=A1, seed_noise=0.0
+):
     """Eq. 17 runs of several seeds laid out as issue 10 asks (runs frame, not a dataset).
 
     mu in {1e-3, 1e-2, 1e-1}, dphi (phi_offset) from 5e-4 to 3e-2, gamma0 on a 1-2-5 grid
     from 1e-10 to 5e-3 (G_lin from gamma0 <= 1e-9, where 1 - F < 2e-4); G = G_lin F(x)
     (1 + noise n), noise estimate 0.3 % of G (every point reliable); every run's phi_c
-    known to ``phi_c_err``. Returns (runs frame, analysis settings).
+    known to ``phi_c_err``. The exponents (b1, b2, a0, a1 = c) are the paper's unless
+    given; ``seed_noise`` > 0 gives each sample its own log-normal factor on gamma_c
+    (sample-to-sample spread, drawn first: the same for every exponent at one ``seed``,
+    so two sets made with the same ``seed`` are the same samples). Returns (runs frame,
+    analysis settings).
     """
     from jamshear.analysis import analysis_settings
 
     rng = np.random.default_rng(seed)
+    shift = np.exp(seed_noise * rng.standard_normal(n_seeds)) if seed_noise else np.ones(n_seeds)
     g0s = [m * 10.0**e for e in range(-10, -2) for m in (1, 2, 5)]
     rows = []
     for s in range(1, n_seeds + 1):
         for mu in (1e-3, 1e-2, 1e-1):
             for dp in (5e-4, 1e-3, 2e-3, 5e-3, 1e-2, 3e-2):
                 for g in g0s:
-                    G = (0.2 + np.sqrt(dp)) * eq17_F(g, mu, dp)
+                    G = (0.2 + np.sqrt(dp)) * eq17_F(g / shift[s - 1], mu, dp, b1, b2, a0, a1)
                     G *= 1 + noise * rng.standard_normal()
                     rows.append(
                         dict(

@@ -1,5 +1,5 @@
 """The kernel's performance structure keeps its physics: the specialised contact loops,
-the fused particle pass, the kernel pre-load and the SciPy-free start-up.
+the particle passes, the kernel pre-load and the SciPy-free start-up.
 
 Bit-identity with the code before these changes is checked end to end by the smoke
 fingerprint (tests/pipeline/test_pipeline_e2e.py against docs/smoke_fingerprint.json,
@@ -83,27 +83,30 @@ def test_history_rules_differ_only_on_sliding_contacts(sheared: Simulation) -> N
     np.testing.assert_allclose(law.k_t * np.abs(dt_[slide]), law.mu * law.k_n * xi[slide])
 
 
-def test_fused_particle_pass_sums_its_own_terms(sheared: Simulation) -> None:
-    """kick_pass: the kinetic sums are the fixed-order sums of the per-particle terms it
-    leaves in work.part, the energies those of kinetic_energies on the new velocities,
-    the estimate v + dt/2 F/m, and the checks flag a particle whose step is too long."""
+def test_particle_passes_sum_their_own_terms(sheared: Simulation) -> None:
+    """kick_drift + kinetic_pass + post_kick (kept as three passes: one fused loop was
+    1.5x slower): the kinetic sums are the fixed-order sums of the per-particle terms,
+    the energies those of kinetic_energies on the new velocities, the estimate
+    v + dt/2 F/m, and the checks flag a particle whose step is too long."""
     particles, verlet, law, stepping = sheared.kernel_bundles()
     particles = K.Particles(*(a.copy() for a in particles))
     work, _ = K.setup(particles, K.Verlet(*verlet), sheared.box_length, stepping)
-    ks, err, dmax2 = QP.kick_pass(work, sheared.dt, 1e-4, 5e-6, 1.0, 2.0)
+    QP.kick_drift(work, sheared.dt, 1e-4, 5e-6)
+    ks = QP.kinetic_pass(work, 1.0, 2.0)
+    err, dmax2 = QP.post_kick(work, sheared.dt)
     assert err == -1 and dmax2 == np.max(work.dispx**2 + work.dispy**2)
     assert (ks.ke_old, ks.ke_rot_old) == (1.0, 2.0)
-    for value, row in ((ks.ke, 0), (ks.ke_rot, 1), (ks.sigma_k, 2), (ks.virial_k, 3)):
-        assert value == lane_sum(work.part[row].copy())
-    ke, kr = QP.kinetic_energies(work)
-    assert (ke, kr) == (ks.ke, ks.ke_rot)
+    assert ks.sigma_k == lane_sum(work.fk[3::4].copy())
+    assert ks.virial_k == lane_sum(work.pk[5::8].copy())
     m = work.mass
     np.testing.assert_array_equal(work.part[0], 0.5 * m * (work.vx * work.vx + work.vy * work.vy))
+    assert (ks.ke, ks.ke_rot) == (lane_sum(work.part[0].copy()), lane_sum(work.part[1].copy()))
     est = work.vx + work.half * work.fk[0::4] * work.inv_m
     np.testing.assert_array_equal(work.pk[2::8], est)
     # a particle moved too far in one step is reported by index
     work.fk[4 * 5] = 1e9
-    _, err, _ = QP.kick_pass(work, sheared.dt, 0.0, 0.0, 0.0, 0.0)
+    QP.kick_drift(work, sheared.dt, 0.0, 0.0)
+    err, _ = QP.post_kick(work, sheared.dt)
     assert err == 5
 
 

@@ -242,3 +242,95 @@ def test_smoke_results_reproduce_the_committed_fingerprint(smoke_run):
     mine = fingerprint.fingerprint(smoke_run / "results")
     diffs = fingerprint.compare(mine, fingerprint.read(FINGERPRINT))
     assert not diffs, "\n".join(diffs)
+
+
+#: two smoke-sized systematics variants (issue 17) over config/smoke.yaml: the baseline
+#: (fig05 + fig09 on both seeds, two more gamma0) and one with another measurement
+#: (3 periods, the mean of 2-3: tagged file names)
+SMOKE_VARIANTS = {
+    "baseline": {"systematics": {"axis": "baseline"}},
+    "periods": {
+        "systematics": {"axis": "periods", "label": "3 periods"},
+        "shear": {"periods": 3, "measure_period": 2},
+    },
+}
+
+
+@pytest.mark.slow
+def test_systematics_variants_reuse_the_smoke_run_and_fill_the_table(smoke_run, tmp_path):
+    """Run last (it adds files to the smoke run): the variants' DAGs reuse the smoke
+    run's prepare, compress and phi_c outputs, the tagged variant gets files of its own,
+    `jamshear systematics` writes the table and the summary, and the smoke report then
+    reruns with its "systematics:" lines."""
+    configs = []
+    for name, over in SMOKE_VARIANTS.items():
+        cfg = {
+            "select": {"figures": ["fig05", "fig09"]},
+            "figure_seeds": [1, 2],
+            "figures": {
+                "fig05": {
+                    "runs": [
+                        {
+                            "mu": [0.01, 0.1],
+                            "phi_offset": [0.02],
+                            "gamma0": [1.0e-6, 1.0e-5, 1.0e-4, 1.0e-3],
+                        }
+                    ]
+                }
+            },
+            **{k: v for k, v in over.items() if k != "systematics"},
+            "systematics": {"name": name, "base": "config/smoke.yaml", **over["systematics"]},
+        }
+        path = tmp_path / f"{name}.yaml"
+        path.write_text(yaml.safe_dump(cfg))
+        configs.append(path)
+        proc = snakemake(
+            ["-n", "--cores", "2", "--configfile", str(path), "--quiet", "rules"], smoke_run
+        )
+        assert proc.returncode == 0, proc.stderr[-3000:]
+        jobs = job_table(proc.stdout + proc.stderr)
+        for rule in ("prepare", "compress", "aggregate_scan", "phi_c_bisect", "phi_c"):
+            assert rule not in jobs, (name, jobs)
+        proc = snakemake(["--cores", "2", "--configfile", str(path)], smoke_run)
+        assert proc.returncode == 0, proc.stderr[-3000:]
+    r = smoke_run / "results"
+    for name in SMOKE_VARIANTS:
+        for rel in ("dataset.nc", "analysis/exponents.json", "report.md", "figures/fig05.png"):
+            assert (r / "systematics" / name / rel).is_file(), (name, rel)
+    tagged = dataset.open_dataset(r / "systematics" / "periods" / "dataset.nc")
+    assert all(f.endswith("_p3m2.h5") for f in tagged.run_file.values.tolist())
+    assert set(tagged.periods.values.tolist()) == {3}
+    plain = dataset.open_dataset(r / "systematics" / "baseline" / "dataset.nc")
+    assert set(plain.periods.values.tolist()) == {2}  # smoke's own protocol, its files
+    out = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "jamshear.cli",
+            "systematics",
+            "--configs",
+            *map(str, configs),
+            "--root",
+            str(smoke_run),
+            "--out",
+            str(tmp_path / "systematics.md"),
+        ],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+    )
+    assert out.returncode == 0, out.stderr
+    summary = json.loads((r / "systematics" / "summary.json").read_text())
+    status = {v["name"]: v["status"] for v in summary["variants"]}
+    assert status == {"baseline": "done", "periods": "done"}
+    periods = next(v for v in summary["variants"] if v["name"] == "periods")
+    assert periods["paired"] and set(periods["shift"]) == {"E1", "model_free"}
+    assert periods["measured"]["jobs"] > 0  # its own jobs' benchmarks
+    text = (tmp_path / "systematics.md").read_text()
+    assert "### Axis `periods`" in text and "## Conclusion" in text
+    # the smoke report now has the summary as an input: it (only it) reruns
+    proc = snakemake(
+        ["-n", "--cores", "2", "reproduce-paper", "--configfile", str(SMOKE), "--quiet", "rules"],
+        smoke_run,
+    )
+    assert job_table(proc.stdout + proc.stderr) == {"report": 1, "reproduce-paper": 1}

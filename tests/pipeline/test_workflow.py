@@ -22,6 +22,7 @@ from jamshear.errors import JamshearError
 from jamshear.naming import CANON_FLOAT_RE, canon, is_canon
 from jamshear.pipeline import cost, schema_doc, sweep
 from jamshear.pipeline.config import load_config, scan_config
+from jamshear.pipeline.periods import PROTOCOL_TAG_RE
 
 REPO = Path(__file__).resolve().parents[2]
 SNAKEFILE = REPO / "workflow" / "Snakefile"
@@ -253,10 +254,12 @@ def test_paths_encode_every_parameter_canonically():
     for name in ("mu", "phi", "gamma0", "omega"):
         rx = rx.replace(re.escape("{" + name + "}"), f"(?P<{name}>{CANON_FLOAT_RE})")
     rx = rx.replace(re.escape("{seed}"), r"(?P<seed>\d+)")
+    rx = rx.replace(re.escape("{proto}"), f"(?P<proto>{PROTOCOL_TAG_RE})")
     for key in sweep.fixed_runs(cfg):
         m = re.fullmatch(rx, sweep.run_path(cfg, key))
         assert m, sweep.run_path(cfg, key)
         assert all(is_canon(m.group(n)) for n in ("mu", "phi", "gamma0", "omega"))
+        assert m.group("proto") == ""  # the default protocol: no tag (issue 17)
 
 
 def test_compressions_depend_only_on_the_saved_set():

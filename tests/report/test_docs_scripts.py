@@ -74,6 +74,9 @@ def test_disagreement_and_overlap_are_found(tmp_path: Path, capsys) -> None:
         ("discontinuity_periods.py", ["{missing}", "-1e-12"]),  # T_start must be > 0
         ("relax_cap.py", ["{missing}"]),
         ("relax_cap.py", ["{missing}", "{missing}"]),
+        ("lammps_bench.py", ["many"]),  # N must be an integer
+        ("lammps_bench.py", ["63"]),  # N must be even and >= 64
+        ("lammps_bench.py", ["1000", "2000", "3"]),  # at most 2 arguments
     ],
 )
 def test_bad_input_is_one_line_and_exit_2(tmp_path: Path, script: str, args: list[str]) -> None:

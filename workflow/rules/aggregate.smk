@@ -14,7 +14,8 @@ rule resolved_config:
     benchmark:
         f"{P['benchmarks']}/{{name}}.tsv"
     wildcard_constraints:
-        name="config|config_scan",
+        # results/config and results/config_scan (a variant's own under systematics/)
+        name="|".join(re.escape(n) for n in CONFIG_TEXT),
     localrule: True
     params:
         text=lambda wildcards: CONFIG_TEXT[wildcards.name],
@@ -24,8 +25,9 @@ rule resolved_config:
 
 rule aggregate_scan:
     input:
-        runs=files(SCAN),
-        moduli=files(SCAN, "moduli"),
+        # the scan's own files (a variant with phi_c: base: its base's)
+        runs=files(SCAN, cfg=SCAN_CFG),
+        moduli=files(SCAN, "moduli", cfg=SCAN_CFG),
         config=P["config_scan"],
     output:
         dataset=P["dataset_scan"],
@@ -74,7 +76,9 @@ rule aggregate:
         relative=relative_files("run") if HAS_RELATIVE else [],
         moduli=files(FIXED, "moduli"),
         relative_moduli=relative_files("moduli") if HAS_RELATIVE else [],
-        fine=BISECT_DIRS if REFINE else [],
+        # the bisection runs are in the dataset of a config with its own phi_c (a
+        # variant with systematics.phi_c: base has its base's phi_c, not its runs)
+        fine=BISECT_DIRS if REFINE and SCAN_CFG is config else [],
         phi_c=phi_c_csv(),
         config=P["config"],
     output:

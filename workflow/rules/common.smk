@@ -5,15 +5,18 @@
 # call the jamshear CLI.
 
 import functools
+import math
 import os
+import re
 from pathlib import Path
 
 import yaml
 
 from jamshear.naming import CANON_FLOAT_RE, canon
 from jamshear.pipeline import cost, sweep
-from jamshear.pipeline.config import scan_config
-from jamshear.pipeline.periods import run_periods
+from jamshear.pipeline.config import base_config, scan_config, shares_sim_tree
+from jamshear.pipeline.paths import side_path
+from jamshear.pipeline.periods import PROTOCOL_TAG_RE, path_protocol
 
 
 wildcard_constraints:
@@ -22,35 +25,56 @@ wildcard_constraints:
     phi=CANON_FLOAT_RE,
     gamma0=CANON_FLOAT_RE,
     omega=CANON_FLOAT_RE,
+    proto=PROTOCOL_TAG_RE,
     fig=r"fig\d\d",
 
 
+#: a systematics variant's base config (config key systematics, issue 17), else None
+BASE = base_config(config)
+#: the config whose phi_c half (scan, bisections, checkpoint) this DAG runs: the base's
+#: with systematics.phi_c: base (the same files, params and config text as the base's
+#: own run, so a finished base run is reused), else this config
+SCAN_CFG = BASE if sweep.phi_c_shared(config) else config
+#: the config whose files this results/sim tree holds: a variant's base where they share
+#: it (the loader checks that they agree on the variant's own files), else this config;
+#: the untagged run files stand for its protocol, its compressions for its saved sets
+TREE_CFG = BASE if BASE is not None and shares_sim_tree(config, BASE) else config
 P = sweep.paths(config)
 FIGS = sweep.selected_figures(config)
-SCAN = sweep.scan_runs(config)
+SCAN = sweep.scan_runs(SCAN_CFG)
 FIXED = sweep.fixed_runs(config)
 FIXED_SET = set(FIXED)
 HAS_SCAN = bool(SCAN)
 HAS_RELATIVE = bool(sweep.relative_runs(config))
 #: phi_c.refine: the coarse scan brackets the jump, a bisection per (mu, seed) on the
 #: fine states inside the bracket (rule phi_c_bisect) gives phi_c (checkpoint phi_c)
-REFINE = HAS_SCAN and bool(config["phi_c"]["refine"])
+REFINE = HAS_SCAN and bool(SCAN_CFG["phi_c"]["refine"])
 BISECT_DIRS = (
     [
         P["bisect"].format(seed=s, mu=canon(mu))
-        for mu in sweep.phi_c_mus(config)
-        for s in sweep.phi_c_seeds(config)
+        for mu in sweep.phi_c_mus(SCAN_CFG)
+        for s in sweep.phi_c_seeds(SCAN_CFG)
     ]
     if REFINE
     else []
 )
+
+
+def _rel(path):
+    """A resolved config's name: its path under results/ without .yaml."""
+    return str(Path(path).relative_to(sweep.RESULTS).with_suffix(""))
+
+
 #: the validated config with its defaults (results/config.yaml) and the part of it the
-#: phi_c scan depends on (results/config_scan.yaml: editing a figure leaves it alone);
+#: phi_c scan depends on (results/config_scan.yaml: editing a figure leaves it alone),
+#: by name (path under results/ without .yaml; a variant's under systematics/<name>/);
 #: keys sorted, so the text (a rule param, watched for reruns) depends only on content
 CONFIG_TEXT = {
-    "config": yaml.safe_dump(dict(config), sort_keys=True, default_flow_style=None),
-    "config_scan": yaml.safe_dump(
-        scan_config(config), sort_keys=True, default_flow_style=None
+    _rel(P["config"]): yaml.safe_dump(
+        dict(config), sort_keys=True, default_flow_style=None
+    ),
+    _rel(P["config_scan"]): yaml.safe_dump(
+        scan_config(SCAN_CFG), sort_keys=True, default_flow_style=None
     ),
 }
 #: environment of every engine call: one thread per job (Snakemake schedules cores)
@@ -59,13 +83,12 @@ ENV1 = "NUMBA_NUM_THREADS={threads} OMP_NUM_THREADS={threads} MKL_NUM_THREADS={t
 
 def side(kind, pattern):
     """The log or benchmark file of a job: results/<kind>/<output path>.<ext>."""
-    rel = Path(pattern).relative_to(sweep.RESULTS).with_suffix("")
-    ext = ".log" if kind == "logs" else ".tsv"
-    return f"{P[kind]}/{rel}{ext}"
+    return side_path(kind, pattern)
 
 
-def files(keys, kind="run"):
-    return [sweep.run_path(config, k, kind) for k in keys]
+def files(keys, kind="run", cfg=None):
+    """The run (or moduli) files of ``keys`` under ``cfg`` (default: this config)."""
+    return [sweep.run_path(config if cfg is None else cfg, k, kind) for k in keys]
 
 
 def relative_files(kind):
@@ -100,21 +123,41 @@ def engine_runtime(rule, steps):
     return lambda wildcards, attempt: cost.runtime_minutes(config, rule, steps, attempt)
 
 
+def protocol(wildcards):
+    """The protocol of a run file: its name's tag, else TREE_CFG's periods."""
+    return path_protocol(
+        TREE_CFG, float(wildcards.gamma0), float(wildcards.omega), wildcards.proto
+    )
+
+
+def shear_periods(wildcards):
+    return protocol(wildcards).periods
+
+
+def shear_extra(wildcards):
+    """--measure-period / --T-start of a tagged run (empty for an untagged one)."""
+    return protocol(wildcards).shear_args()
+
+
 def shear_runtime(wildcards, attempt):
     """runtime (minutes) of one shear job from its own size (N x steps)."""
-    steps = cost.shear_steps(config, float(wildcards.omega), float(wildcards.gamma0))
+    p = protocol(wildcards)
+    per = 2.0 * math.pi / (float(wildcards.omega) * config["system"]["dt"])
+    steps = math.ceil(p.periods * per) + (
+        cost.start_steps(config) if p.T_start is not None else 0
+    )
     return cost.runtime_minutes(config, "shear", steps, attempt)
 
 
 def bisect_runtime(wildcards, attempt):
     """runtime (minutes) of one phi_c bisection: its bound of runs (cost model)."""
-    steps = cost.bisect_steps(config)
-    return cost.runtime_minutes(config, "shear", steps, attempt)
+    steps = cost.bisect_steps(SCAN_CFG)
+    return cost.runtime_minutes(SCAN_CFG, "shear", steps, attempt)
 
 
 def bisect_mem_mb(wildcards, attempt):
     return cost.shear_mem_mb(
-        config, sweep.scan_omega(config), config["phi_c"]["gamma0"], attempt
+        SCAN_CFG, sweep.scan_omega(SCAN_CFG), SCAN_CFG["phi_c"]["gamma0"], attempt
     )
 
 
@@ -126,7 +169,7 @@ def shear_mem_mb(wildcards, attempt):
 
 def compress_runtime(wildcards, attempt):
     """runtime (minutes) of one compression, from N x its relaxation steps."""
-    steps = cost.compress_steps(config, float(wildcards.mu))
+    steps = cost.compress_steps(TREE_CFG, float(wildcards.mu))
     return cost.runtime_minutes(config, "compress", steps, attempt)
 
 
@@ -140,7 +183,9 @@ def small_mem_mb(wildcards, attempt):
 
 
 def compress_args(wildcards):
-    spec = sweep.compression_spec(config, float(wildcards.mu))
+    """The saved set of a compression: TREE_CFG's (a variant's base's in a shared tree,
+    also for the compressions only the base's phi_c scan needs)."""
+    spec = sweep.compression_spec(TREE_CFG, float(wildcards.mu))
     args = []
     if spec["save_range"]:
         args.append("--save-range " + ":".join(canon(x) for x in spec["save_range"]))
@@ -152,17 +197,7 @@ def compress_args(wildcards):
 
 
 def compress_stop(wildcards):
-    return canon(sweep.compression_spec(config, float(wildcards.mu))["phi_stop"])
-
-
-def shear_extra():
-    sh = config["shear"]
-    args = []
-    if sh["measure_period"] is not None:
-        args.append(f"--measure-period {sh['measure_period']}")
-    if sh["T_start"] is not None:
-        args.append(f"--T-start {canon(sh['T_start'])}")
-    return " ".join(args)
+    return canon(sweep.compression_spec(TREE_CFG, float(wildcards.mu))["phi_stop"])
 
 
 def write_text(path, text, log):
@@ -184,6 +219,14 @@ def figure_inputs():
     if HAS_SCAN:
         out["phi_c"] = P["phi_c"]
     return out
+
+
+#: the systematics summary, an input of a plain config's report once it exists
+SYSTEMATICS_INPUT = (
+    [sweep.SYSTEMATICS_SUMMARY]
+    if BASE is None and os.path.exists(sweep.SYSTEMATICS_SUMMARY)
+    else []
+)
 
 
 TARGETS = (

@@ -43,6 +43,9 @@ rule report:
         **figure_inputs(),
         figures=[P["figure_png"].format(fig=f) for f in FIGS]
         + [P["figure_pdf"].format(fig=f) for f in FIGS],
+        # the systematics summary (jamshear systematics, docs/systematics.md), once it
+        # exists: its "systematics:" lines and verdicts go into the report
+        systematics=SYSTEMATICS_INPUT,
     output:
         report(P["report"], category="Report"),
     log:
@@ -59,7 +62,11 @@ rule report:
         adir=lambda wildcards, input: os.path.dirname(input.exponents),
         figdir=lambda wildcards, input: os.path.dirname(input.figures[0]),
         benchdir=P["benchmarks"],
+        systematics=lambda wildcards, input: "".join(
+            f" --systematics {p}" for p in input.systematics
+        ),
     shell:
         "jamshear report --dataset {input.dataset} --analysis-dir {params.adir}"
         " --config {input.config} --figures-dir {params.figdir}"
-        " --benchmarks-dir {params.benchdir} --out {output} > {log} 2>&1"
+        " --benchmarks-dir {params.benchdir}{params.systematics} --out {output}"
+        " > {log} 2>&1"

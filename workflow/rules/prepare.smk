@@ -1,4 +1,7 @@
 # Step 1: one relaxed random initial state per seed (phi_init, paper Sec. II).
+# The contact law's options are part of the command only for a law other than the
+# paper's (whose command, and so Snakemake's rerun triggers, stay as they were).
+from jamshear.pipeline.paths import law_options
 
 
 rule prepare:
@@ -29,4 +32,5 @@ rule prepare:
         " --seed {wildcards.seed} --T-th {params.T_th} --dt {params.dt}"
         " --k-n {params.k_n} --k-t {params.k_t} --eta-n {params.eta_n}"
         " --eta-t {params.eta_t} --history {params.history}"
-        " --out {output} > {log} 2>&1"
+        + law_options(config)
+        + " --out {output} > {log} 2>&1"

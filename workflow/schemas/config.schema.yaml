@@ -173,6 +173,20 @@ properties:
         description: tangential-spring rule while sliding (PHYSICS.md)
         enum: [paper, coulomb-truncate]
         default: paper
+      normal:
+        description: >
+          normal elastic law: hooke (k_n xi, the paper's) or hertz (k_n xi^(3/2));
+          a law other than the paper's is part of every path (docs/physics.md,
+          "Contact-law sub-models")
+        enum: [hooke, hertz]
+        default: hooke
+      tangential:
+        description: >
+          tangential stiffness: constant (k_t, the paper's) or mindlin (k_t sqrt(xi),
+          energy-conserving rescaling of the history); part of every path if not
+          constant
+        enum: [constant, mindlin]
+        default: constant
       k_n:
         description: normal spring constant (the unit of stiffness)
         unit: k_n
@@ -484,6 +498,22 @@ properties:
         type: ["number", "null"]
         exclusiveMinimum: 0
         default: null
+      scaling_dphi_min:
+        description: smallest phi - phi_c in the Eq. 17 fits; absent or null = all
+        type: ["number", "null"]
+        exclusiveMinimum: 0
+      scaling_x_max:
+        description: >
+          largest x = gamma0 / (mu dphi) (nominal b1 = b2 = 1, as the run blocks'
+          x_window) in the Eq. 17 fits; absent or null = all
+        unit: "1"
+        type: ["number", "null"]
+        exclusiveMinimum: 0
+      scaling_residuals:
+        description: >
+          residuals of the Eq. E1 fit: of ln(G/G_lin) (log, relative errors; absent or
+          null = log) or of G/G_lin itself (linear; the paper does not say which)
+        enum: [log, linear, null]
       scaling_p0:
         description: start values (b1, b2, A0, A1) of the Eq. 17 fit
         type: array
@@ -552,6 +582,78 @@ properties:
                  fig10, fig11, fig12, fig13, fig14, fig15, fig16, fig17]
       mu: {description: run only these friction coefficients, $ref: "#/$defs/mu_list"}
       seeds: {description: run only these seeds, $ref: "#/$defs/seed_list"}
+
+  systematics:
+    description: >
+      makes this config a systematics variant (issue 17, docs/systematics.md): the base
+      config (`base`) with this file's keys merged over it (mappings key by key, lists
+      and values replaced). Its simulation files stay in the shared results/sim tree
+      (the runs whose paths the change leaves alone are the base's), its dataset,
+      analysis, figures and report go to results/systematics/<name>/. Absent or null =
+      a plain config
+    type: ["object", "null"]
+    additionalProperties: false
+    required: [name, axis, base]
+    properties:
+      name:
+        description: folder name of the variant under results/systematics/ (unique)
+        type: string
+        pattern: "^[A-Za-z0-9][A-Za-z0-9._-]*$"
+      axis:
+        description: >
+          the protocol axis the variant changes (baseline for the reference variant;
+          the variants of one axis share a table in docs/systematics.md)
+        type: string
+        pattern: "^[A-Za-z0-9][A-Za-z0-9._-]*$"
+      label:
+        description: the change in words, e.g. "omega = 5e-4" (the table's row)
+        type: string
+        default: ""
+      base:
+        description: >
+          the config this one changes (a path; relative paths are taken from the
+          current folder, else from the repository root); itself a plain config
+        type: string
+      phi_c:
+        description: >
+          base = the base config's phi_c (its scan, bisections and
+          results/analysis/phi_c.csv, reused, not run again: needs the base's system,
+          compression and shear protocol); own = a phi_c of this config's own (under
+          results/systematics/<name>/: another N or history)
+        enum: [base, own]
+        default: base
+      paired:
+        description: >
+          whether the variant's samples are the baseline's (shifts paired seed by seed);
+          null = when N and the phi_init packings are the same (same N)
+        type: ["boolean", "null"]
+        default: null
+      paper:
+        description: >
+          whether this variant's setting is (closer to) the paper's protocol on its axis:
+          such shifts enter the conclusion's extrapolation to the paper's conditions
+        type: boolean
+        default: false
+      compare:
+        description: >
+          analysis settings (keys of `analysis`) applied to both this variant and the
+          baseline when their exponents are compared: a subset variant is compared with
+          the baseline on the same subset (e.g. scaling_mu: [0.01])
+        type: object
+        default: {}
+      budget_h:
+        description: >
+          the variant's wall-time budget on 2 cores beyond its base's finished run
+          (issue 17: about 1 h; 2.5 h for the paper's N = 4000 and omega = 1e-4 subsets,
+          which may run in the background); the cost model's estimate is checked
+          against it (tests/pipeline/test_systematics.py)
+        unit: h
+        $ref: "#/$defs/positive"
+        default: 1.0
+      description:
+        description: what the variant is (docs/systematics.md)
+        type: string
+        default: ""
 
   cost:
     description: >

@@ -6,7 +6,7 @@
   G0, Z0 and a
   (:mod:`~jamshear.analysis.g0`), Q_peak and crossing_mu (:mod:`~jamshear.analysis.q`);
 * :func:`analysis_runs` -- the runs frame those estimators share (one row per point,
-  with dphi);
+  with dphi); :func:`analysis_frames` -- it with its G_lin table and phi_c errors;
 * :func:`phi_c_block`, :func:`g_lin_block` -- the ``phi_c`` and ``G_lin`` blocks (the
   seed means with their intervals);
 * :func:`write_exponents_json` -- the one writer of ``exponents.json`` (strict JSON,
@@ -47,6 +47,7 @@ from jamshear.provenance import atomic_path, provenance
 
 __all__ = [
     "EXPONENTS_SCHEMA",
+    "analysis_frames",
     "analysis_runs",
     "g_lin_block",
     "phi_c_block",
@@ -70,6 +71,34 @@ def analysis_runs(ds: Any, phi_c: pd.DataFrame | None) -> pd.DataFrame:
     if len(runs):
         runs = reduce_runs(runs, ["mu", "phi", "seed", "gamma0"])
     return attach_dphi(runs, phi_c)
+
+
+def analysis_frames(
+    ds: Any,
+    pc: pd.DataFrame,
+    st: Mapping[str, Any],
+    config: Mapping[str, Any] | None,
+    computed: bool = False,
+) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
+    """(runs, G_lin table, phi_c errors): the frames every estimator of the analysis
+    starts from, with each row's phi_c error attached (issue 10).
+
+    ``computed``: phi_c was computed from ``ds`` itself, whose scan then gives its
+    resolution; a given phi_c.csv comes from a separate scan dataset, and the config's
+    scan step is used (:func:`~jamshear.analysis.phi_c.phi_c_errors`). The systematics
+    study (:mod:`jamshear.analysis.systematics`) builds its frames here too.
+    """
+    runs = analysis_runs(ds, pc)
+    scan = None
+    if computed and len(runs):
+        scan = runs[
+            close(runs["gamma0"].to_numpy(dtype=float), float(st["gamma0_phi_c"]))
+            & ~np.isfinite(runs["phi_offset"].to_numpy(dtype=float))
+        ]
+    errors = phi_c_errors(pc, scan, config)
+    runs = attach_phi_c_err(runs, errors)
+    glin = attach_phi_c_err(g_lin_table_from_settings(runs, pc, dict(st)), errors)
+    return runs, glin, errors
 
 
 def phi_c_block(pc: pd.DataFrame, errors: pd.DataFrame) -> dict[str, Any]:
@@ -223,18 +252,7 @@ def run_analysis(
         pc = phi_c.copy() if isinstance(phi_c, pd.DataFrame) else read_phi_c_csv(phi_c)
         source = "given"
 
-    runs = analysis_runs(ds, pc)
-    # the scan behind phi_c is in ds only where phi_c was computed from ds (a given
-    # phi_c.csv comes from a separate scan dataset: then the config's scan step is used)
-    scan = None
-    if source == "computed" and len(runs):
-        scan = runs[
-            close(runs["gamma0"].to_numpy(dtype=float), float(st["gamma0_phi_c"]))
-            & ~np.isfinite(runs["phi_offset"].to_numpy(dtype=float))
-        ]
-    errors = phi_c_errors(pc, scan, config)
-    runs = attach_phi_c_err(runs, errors)
-    glin = attach_phi_c_err(g_lin_table_from_settings(runs, pc, st), errors)
+    runs, glin, errors = analysis_frames(ds, pc, st, config, computed=source == "computed")
     reasons: dict[str, str] = {}
     if len(runs) == 0:
         reasons["dataset"] = "the dataset has no runs"

@@ -30,6 +30,7 @@ from jamshear.paper import RESULTS
 
 __all__ = [
     "SCALING_PARAMETERS",
+    "e1_values",
     "fit_scaling",
     "scaling_block",
     "scaling_function",
@@ -59,14 +60,18 @@ def fit_scaling(
     G_lin: Sequence[float] | np.ndarray,
     p0: Sequence[float] = (1.0, 0.9, -1.0, 1.1),
     sigma: Sequence[float] | np.ndarray | None = None,
+    residuals: str = "log",
 ) -> dict[str, Any]:
     """Fit the scaling law Eq. 17 with F of Eq. E1: returns b1, b2, A0, A1 (and c = A1).
 
     Model: ln(G/G_lin) = -ln(1 + exp(A0 + A1 ln x)), x = gamma0 / (mu^b1 dphi^b2).
-    The residuals are taken in log space because G/G_lin spans decades in the
-    nonlinear regime and the measurement errors are relative; ``sigma`` is the
-    per-point uncertainty of ln(G/G_lin), i.e. the relative error of G/G_lin
-    (default: equal weights). Levenberg-Marquardt (``least_squares(method="lm")``,
+    The residuals are taken in log space (``residuals="log"``, the default) because
+    G/G_lin spans decades in the nonlinear regime and the measurement errors are
+    relative; ``sigma`` is then the per-point uncertainty of ln(G/G_lin), i.e. the
+    relative error of G/G_lin (default: equal weights). ``residuals="linear"`` fits
+    G/G_lin - F(x) instead (``sigma``: the absolute error of G/G_lin), which weights the
+    points near F = 1 and the crossover more and the far tail less (the paper does not
+    say which it used; issue 17). Levenberg-Marquardt (``least_squares(method="lm")``,
     App. E) with the analytic Jacobian, from ``p0 = (b1, b2, A0, A1)``; standard
     errors from (J^T J)^-1 scaled by the reduced chi^2. Only points with mu > 0,
     dphi > 0, gamma0 > 0 and finite positive G/G_lin are used.
@@ -75,6 +80,8 @@ def fit_scaling(
     "success", "message"}``; ``c`` repeats A1 (App. E: c ~ A1). Raises
     :class:`JamshearError` with fewer than 5 usable points.
     """
+    if residuals not in ("log", "linear"):
+        raise JamshearError(f"fit_scaling: residuals {residuals!r} is not log or linear")
     arrs = [np.asarray(a, dtype=float).ravel() for a in (gamma0, mu, dphi, G, G_lin)]
     n0 = arrs[0].size
     if any(a.size != n0 for a in arrs):
@@ -101,17 +108,23 @@ def fit_scaling(
         )
     lg, lm, ld = np.log(g0[ok]), np.log(mu_[ok]), np.log(dp[ok])
     y, sw = np.log(ratio[ok]), s[ok]
+    r_lin = ratio[ok]
+    linear = residuals == "linear"
 
     def z_of(p: np.ndarray) -> np.ndarray:
         b1, b2, A0, A1 = p
         return A0 + A1 * (lg - b1 * lm - b2 * ld)
 
     def resid(p: np.ndarray) -> np.ndarray:
+        if linear:
+            return (r_lin - expit(-z_of(p))) / sw
         return (y + np.logaddexp(0.0, z_of(p))) / sw
 
     def jac(p: np.ndarray) -> np.ndarray:
         b1, b2, A0, A1 = p
-        e = expit(z_of(p)) / sw
+        z = z_of(p)
+        # d resid / dz: log: expit(z) = 1 - F; linear: F (1 - F)
+        e = (expit(-z) * expit(z) if linear else expit(z)) / sw
         lx = lg - b1 * lm - b2 * ld
         return np.column_stack([-A1 * lm * e, -A1 * ld * e, e, lx * e])
 
@@ -145,8 +158,10 @@ def scaling_points(
     ``scaling_gamma0_max`` (default 1e-2); with ``exclude_glin_points`` also gamma0 >
     ``glin_max_gamma0``: G_lin is made from those points (their G/G_lin = 1 by
     construction, and they would pull the fit to F = 1 at no information); then the
-    ``scaling_mu`` and ``scaling_dphi_max`` choices. The model-free estimate keeps the
-    G_lin points (``exclude_glin_points=False``): they bracket a crossing near them.
+    ``scaling_mu``, ``scaling_dphi_max`` / ``scaling_dphi_min`` and ``scaling_x_max``
+    (x = gamma0 / (mu dphi), nominal b1 = b2 = 1) choices (absent = no bound). The
+    model-free estimate keeps the G_lin points (``exclude_glin_points=False``): they
+    bracket a crossing near them.
     """
     if runs.empty or glin.empty:
         return runs.iloc[0:0].assign(G_lin=pd.Series(dtype=float))
@@ -164,18 +179,32 @@ def scaling_points(
         d = d[keep]
     if st["scaling_dphi_max"] is not None:
         d = d[d["dphi"] <= float(st["scaling_dphi_max"]) * (1 + REL_TOL)]
+    if st.get("scaling_dphi_min") is not None:
+        d = d[d["dphi"] >= float(st["scaling_dphi_min"]) * (1 - REL_TOL)]
+    if st.get("scaling_x_max") is not None:
+        x = d["gamma0"] / (d["mu"] * d["dphi"])
+        d = d[x <= float(st["scaling_x_max"]) * (1 + REL_TOL)]
     return d.reset_index(drop=True)
 
 
 def _e1_fit(d: pd.DataFrame, st: dict[str, Any]) -> dict[str, Any]:
-    """:func:`fit_scaling` on a :func:`scaling_points` frame (raises JamshearError)."""
+    """:func:`fit_scaling` on a :func:`scaling_points` frame (raises JamshearError), with
+    the settings' start and residuals (``scaling_residuals``, None = log)."""
     return fit_scaling(
-        d["gamma0"], d["mu"], d["dphi"], d["G_storage"], d["G_lin"], p0=tuple(st["scaling_p0"])
+        d["gamma0"],
+        d["mu"],
+        d["dphi"],
+        d["G_storage"],
+        d["G_lin"],
+        p0=tuple(st["scaling_p0"]),
+        residuals=st.get("scaling_residuals") or "log",
     )
 
 
-def _e1_values(d: pd.DataFrame, st: dict[str, Any]) -> dict[str, float]:
-    """The fitted values of :func:`_e1_fit`, {} where the fit fails or does not converge."""
+def e1_values(d: pd.DataFrame, st: dict[str, Any]) -> dict[str, float]:
+    """The fitted values of the E1 fit on a :func:`scaling_points` frame (b1, b2, c, A0,
+    A1), {} where the fit fails or does not converge: what every refit on a replicate of
+    the seed set (and the systematics' paired shifts) evaluates."""
     try:
         fit = _e1_fit(d, st)
     except (JamshearError, ValueError, np.linalg.LinAlgError):
@@ -183,6 +212,22 @@ def _e1_values(d: pd.DataFrame, st: dict[str, Any]) -> dict[str, float]:
     if not fit["success"]:
         return {}
     return {k: fit[k]["value"] for k in SCALING_PARAMETERS}
+
+
+def _window_text(st: dict[str, Any]) -> str:
+    """The optional bounds of :func:`scaling_points` in words ("" where none is set)."""
+    parts = [
+        f"{name} {op} {st[key]:g}"
+        for key, name, op in (
+            ("scaling_dphi_min", "dphi", ">="),
+            ("scaling_dphi_max", "dphi", "<="),
+            ("scaling_x_max", "gamma0/(mu dphi)", "<="),
+        )
+        if st.get(key) is not None
+    ]
+    if st.get("scaling_residuals") == "linear":
+        parts.append("residuals of G/G_lin (linear)")
+    return "".join(f", {p}" for p in parts)
 
 
 def scaling_block(glin: pd.DataFrame, runs: pd.DataFrame, st: dict[str, Any]) -> dict[str, Any]:
@@ -207,6 +252,7 @@ def scaling_block(glin: pd.DataFrame, runs: pd.DataFrame, st: dict[str, Any]) ->
         phi_c_shift=None,
         selection=(
             "reliable points, mu > 0, dphi > 0, glin_max_gamma0 < gamma0 < scaling_gamma0_max"
+            + _window_text(st)
         ),
         paper={k: RESULTS[k] for k in names},
         reason=None,
@@ -223,9 +269,9 @@ def scaling_block(glin: pd.DataFrame, runs: pd.DataFrame, st: dict[str, Any]) ->
         return block
     values = {k: fit[k]["value"] for k in names}
     seeds = sorted(d["seed"].unique().tolist())
-    iv = resample_intervals(values, seeds, lambda ss: _e1_values(take_seeds(d, ss), st))
+    iv = resample_intervals(values, seeds, lambda ss: e1_values(take_seeds(d, ss), st))
     shifted = {
-        sign: _e1_values(scaling_points(shift_phi_c(glin, sign), shift_phi_c(runs, sign), st), st)
+        sign: e1_values(scaling_points(shift_phi_c(glin, sign), shift_phi_c(runs, sign), st), st)
         for sign in (-1, 1)
     }
     block["phi_c_shift"] = {

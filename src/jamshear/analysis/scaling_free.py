@@ -30,7 +30,14 @@ from jamshear.errors import JamshearError
 from jamshear.naming import canon
 from jamshear.paper import RESULTS
 
-__all__ = ["fit_gamma_c", "fit_tail", "gamma_c_table", "half_crossing", "model_free_block"]
+__all__ = [
+    "fit_gamma_c",
+    "fit_tail",
+    "gamma_c_table",
+    "half_crossing",
+    "model_free_block",
+    "model_free_values",
+]
 
 #: the numbers of the block, in the order of exponents.json
 MODEL_FREE_PARAMETERS = ("b1", "b2", "c")
@@ -182,9 +189,12 @@ def _estimate(
     return out
 
 
-def _values(
+def model_free_values(
     points: pd.DataFrame, st: dict[str, Any], gc: pd.DataFrame | None = None
 ) -> dict[str, float]:
+    """b1, b2, c of the model-free estimate on a points frame (``scaling_points`` with the
+    G_lin points kept), the numbers that are defined: what every refit on a replicate of
+    the seed set (and the systematics' paired shifts) evaluates."""
     e = _estimate(points, st, gc)
     return {k: e[k][0] for k in MODEL_FREE_PARAMETERS if k in e}
 
@@ -223,10 +233,10 @@ def model_free_block(glin: pd.DataFrame, runs: pd.DataFrame, st: dict[str, Any])
     values = {k: est[k][0] for k in MODEL_FREE_PARAMETERS if k in est}
     seeds = sorted(pts["seed"].unique().tolist())
     iv = resample_intervals(
-        values, seeds, lambda ss: _values(take_seeds(pts, ss), st, take_seeds(gc, ss))
+        values, seeds, lambda ss: model_free_values(take_seeds(pts, ss), st, take_seeds(gc, ss))
     )
     shifted = {
-        sign: _values(
+        sign: model_free_values(
             scaling_points(shift_phi_c(glin, sign), shift_phi_c(runs, sign), st, False), st
         )
         for sign in (-1, 1)

@@ -21,9 +21,12 @@ __all__ = ["ANALYSIS_DEFAULTS", "analysis_settings"]
 #: the phi_c criterion (G_th, noise_factor, persist, gamma0_phi_c), the G_lin plateau
 #: (glin_*), Q_peak (Q_*, Q_window: the window follows gamma_c; Q_min_log_step: the
 #: closest gamma0 spacing a second difference is taken over), the Eq. 17 fits
-#: (scaling_*: the yielding bound scaling_gamma0_max, the tail of the model-free c) and
+#: (scaling_*: the yielding bound scaling_gamma0_max, the dphi and x windows, the E1
+#: residuals, the tail of the model-free c) and
 #: the Eq. 24 fit (glin_law_min_points). In a loaded config ``gamma0_phi_c`` is filled from
-#: ``phi_c.gamma0`` (schema default 1e-7, the paper's scan amplitude).
+#: ``phi_c.gamma0`` (schema default 1e-7, the paper's scan amplitude). The keys whose
+#: default is None have no schema default (a loaded config leaves them out, so adding one
+#: changed no existing config's text): ``scaling_residuals`` None means "log".
 ANALYSIS_DEFAULTS: dict[str, Any] = {
     "G_th": 1e-3,
     "noise_factor": 3.0,
@@ -39,6 +42,9 @@ ANALYSIS_DEFAULTS: dict[str, Any] = {
     "Q_min_log_step": 0.25,
     "scaling_mu": None,
     "scaling_dphi_max": None,
+    "scaling_dphi_min": None,
+    "scaling_x_max": None,
+    "scaling_residuals": None,
     "scaling_p0": [1.0, 0.9, -1.0, 1.1],
     "scaling_gamma0_max": 1e-2,
     "scaling_tail_dphi_max": 3e-3,

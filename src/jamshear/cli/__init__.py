@@ -1,7 +1,8 @@
 """The ``jamshear`` command line.
 
 Engine:   prepare, compress, shear, run, moduli, bench       (:mod:`.engine_commands`)
-Pipeline: aggregate, phi-c, analyze, figures, captions, report, estimate, fingerprint
+Pipeline: aggregate, phi-c, analyze, figures, captions, report, systematics, estimate,
+          fingerprint
           (:mod:`.pipeline_commands`); the parser in :mod:`.parser`, the argument
           types and checks in :mod:`.args`
 
@@ -35,6 +36,7 @@ from jamshear.cli.pipeline_commands import (
     cmd_phi_c,
     cmd_phi_c_bisect,
     cmd_report,
+    cmd_systematics,
 )
 from jamshear.errors import JamshearError, Preempted
 
@@ -54,6 +56,7 @@ COMMANDS = {
     "figures": cmd_figures,
     "captions": cmd_captions,
     "report": cmd_report,
+    "systematics": cmd_systematics,
     "estimate": cmd_estimate,
     "fingerprint": cmd_fingerprint,
 }

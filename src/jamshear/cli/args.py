@@ -12,6 +12,7 @@ import math
 from collections.abc import Iterator
 from pathlib import Path
 
+from jamshear.engine.params import NORMAL_LAWS, TANGENTIAL_LAWS
 from jamshear.errors import EXIT_USAGE, JamshearError
 
 EXIT_PREEMPTED = 143
@@ -127,6 +128,36 @@ def add_contact_args(p: argparse.ArgumentParser, mu_required: bool = False) -> N
         default="paper",
         help="tangential history rule while sliding (paper)",
     )
+    g.add_argument(
+        "--normal",
+        choices=NORMAL_LAWS,
+        default="hooke",
+        help="normal elastic law: hooke (k_n xi, the paper's) or hertz (k_n xi^1.5) (hooke)",
+    )
+    g.add_argument(
+        "--tangential",
+        choices=TANGENTIAL_LAWS,
+        default="constant",
+        help="tangential stiffness: constant (k_t, the paper's) or mindlin (k_t sqrt(xi)) "
+        "(constant)",
+    )
+
+
+def add_law_check_args(p: argparse.ArgumentParser) -> None:
+    """``--normal`` / ``--tangential`` of a command that continues a state (compress,
+    shear, run): the law is the state's, set at prepare; a value given must match it."""
+    p.add_argument(
+        "--normal",
+        choices=NORMAL_LAWS,
+        default=None,
+        help="must match the state's normal law if given (set at prepare)",
+    )
+    p.add_argument(
+        "--tangential",
+        choices=TANGENTIAL_LAWS,
+        default=None,
+        help="must match the state's tangential stiffness if given (set at prepare)",
+    )
 
 
 def check_out(path: str) -> Path:
@@ -157,4 +188,4 @@ def as_options(*names: str, **renamed: str) -> Iterator[None]:
 
 
 #: contact-law parameters and their options (prepare)
-CONTACT_OPTIONS = ("k_n", "k_t", "eta_n", "eta_t", "mu", "history")
+CONTACT_OPTIONS = ("k_n", "k_t", "eta_n", "eta_t", "mu", "history", "normal", "tangential")

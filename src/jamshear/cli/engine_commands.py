@@ -24,7 +24,9 @@ def cmd_prepare(a: argparse.Namespace) -> None:
     out = check_out(a.out)
     try:
         with as_options("n", "seed", "dt", "T_th", *CONTACT_OPTIONS, phi_init="--phi"):
-            params = ContactParams(a.k_n, a.k_t, a.eta_n, a.eta_t, a.mu, a.history)
+            params = ContactParams(
+                a.k_n, a.k_t, a.eta_n, a.eta_t, a.mu, a.history, a.normal, a.tangential
+            )
             st, info = prepare(
                 a.n,
                 a.phi,
@@ -82,6 +84,7 @@ def cmd_compress(a: argparse.Namespace) -> None:
             fine = (pts[0], pts[-1], float(a.fine.split(":")[2]))
             save += pts
         st = io.load_state(a.inp)
+        check_law(a, st)
         compress(
             st,
             out,
@@ -98,6 +101,19 @@ def cmd_compress(a: argparse.Namespace) -> None:
         )
 
 
+def check_law(a: argparse.Namespace, state) -> None:
+    """Refuse ``--normal`` / ``--tangential`` values that differ from the state's law
+    (one line): a state is continued only under the contact law it was made with."""
+    for opt, key in (("--normal", "normal"), ("--tangential", "tangential")):
+        want = getattr(a, key, None)
+        have = getattr(state.params, key)
+        if want is not None and want != have:
+            raise JamshearError(
+                f"{opt} {want} does not match the state's {key} = {have} ({a.inp}); "
+                "the contact law is set at prepare"
+            )
+
+
 def _load_for_run(a: argparse.Namespace):
     from jamshear.engine import io
 
@@ -108,7 +124,9 @@ def _load_for_run(a: argparse.Namespace):
             f"--in {a.inp} is a compression file: give --phi (saved: "
             f"{', '.join(str(x) for x in saved[:8])}{' ...' if len(saved) > 8 else ''})"
         )
-    return io.load_state(a.inp, phi=a.phi)
+    st = io.load_state(a.inp, phi=a.phi)
+    check_law(a, st)
+    return st
 
 
 def cmd_shear(a: argparse.Namespace) -> None:
@@ -291,13 +309,23 @@ def _json_default(o: object) -> object:
 def cmd_bench(a: argparse.Namespace) -> None:
     from jamshear.engine.bench import run_benchmark
 
-    r = run_benchmark(a.n, a.phi, a.mu, a.steps, a.repeats)
+    # the law goes to run_benchmark only when it is not the paper's
+    law = (
+        {}
+        if (a.normal, a.tangential) == ("hooke", "constant")
+        else {
+            "normal": a.normal,
+            "tangential": a.tangential,
+        }
+    )
+    r = run_benchmark(a.n, a.phi, a.mu, a.steps, a.repeats, **law)
     if a.json:
         print(json.dumps(r))
         return
     print(
         f"jamshear {__version__} bench: {r['ns_per_particle_step']:.1f} ns/particle-step "
-        f"(N={r['n']}, phi={r['phi']}, mu={r['mu']}, {r['steps']} shear steps, stress every "
+        f"(N={r['n']}, phi={r['phi']}, mu={r['mu']}, {a.normal}/{a.tangential}, "
+        f"{r['steps']} shear steps, stress every "
         f"step, best of {a.repeats}, 1 thread, {r['machine']}; {r['pairs_in_list'] / r['n']:.2f} "
         f"list pairs and {r['contacts'] / r['n']:.2f} contacts per particle)"
     )

@@ -11,11 +11,13 @@ from jamshear.cli.args import (
     POS,
     Parser,
     add_contact_args,
+    add_law_check_args,
     existing_dir,
     existing_file,
     float_type,
     int_type,
 )
+from jamshear.engine.params import NORMAL_LAWS, TANGENTIAL_LAWS
 
 #: the command's one-line description (``jamshear --help``)
 DESCRIPTION = "The ``jamshear`` command line."
@@ -29,7 +31,7 @@ def build_parser() -> argparse.ArgumentParser:
         required=True,
         parser_class=Parser,
         metavar="{prepare,compress,shear,run,moduli,bench,aggregate,phi-c,"
-        "analyze,figures,captions,report,estimate,fingerprint}",
+        "analyze,figures,captions,report,systematics,estimate,fingerprint}",
     )
 
     p = sub.add_parser("prepare", help="random packing at phi_init, relaxed to T < T_th")
@@ -59,6 +61,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--relax-min-steps", type=int_type("steps", 1), default=100)
     p.add_argument("--max-relax-steps", type=int_type("steps", 1), default=2_000_000)
+    add_law_check_args(p)
     p.add_argument("--out", required=True, help="compression file to write")
     p.add_argument("--quiet", action="store_true")
 
@@ -114,6 +117,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="write <out>.restart.h5 every K steps (default: ~10 min of work)",
     )
     p.add_argument("--no-restart", action="store_true", help="never write restart files")
+    add_law_check_args(p)
     p.add_argument("--out", required=True, help="run file to write")
     p.add_argument("--quiet", action="store_true")
 
@@ -123,6 +127,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--steps", type=int_type("steps", 1), required=True)
     p.add_argument("--gamma0", type=POS, default=None)
     p.add_argument("--omega", type=POS, default=None)
+    add_law_check_args(p)
     p.add_argument("--out", required=True)
     p.add_argument("--quiet", action="store_true")
 
@@ -137,6 +142,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--mu", type=NONNEG, default=0.01)
     p.add_argument("--steps", type=int_type("steps", 10), default=2000)
     p.add_argument("--repeats", type=int_type("repeats", 1), default=3)
+    p.add_argument(
+        "--normal", choices=NORMAL_LAWS, default="hooke", help="normal elastic law (hooke)"
+    )
+    p.add_argument(
+        "--tangential",
+        choices=TANGENTIAL_LAWS,
+        default="constant",
+        help="tangential stiffness (constant)",
+    )
     p.add_argument("--json", action="store_true", help="print JSON")
 
     p = sub.add_parser("aggregate", help="run files -> xarray dataset (h5netcdf)")
@@ -212,7 +226,37 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--config", type=existing_file, required=True)
     p.add_argument("--figures-dir", default=None)
     p.add_argument("--benchmarks-dir", default=None)
+    p.add_argument(
+        "--systematics",
+        type=existing_file,
+        default=None,
+        help="the systematics summary (jamshear systematics --json): a 'systematics:' line "
+        "per scaling claim",
+    )
     p.add_argument("--out", required=True)
+
+    p = sub.add_parser(
+        "systematics",
+        help="the systematics table of issue 17 (docs/systematics.md) from the finished "
+        "variant runs",
+    )
+    p.add_argument(
+        "--configs",
+        nargs="+",
+        type=existing_file,
+        default=None,
+        help="variant configs (default: config/systematics/*.yaml)",
+    )
+    p.add_argument("--root", type=existing_dir, default=".", help="folder holding results/")
+    p.add_argument("--out", default="docs/systematics.md", help="Markdown to write")
+    p.add_argument(
+        "--json",
+        default=None,
+        help="summary JSON to write (default results/systematics/summary.json under --root, "
+        "once the baseline has run)",
+    )
+    p.add_argument("--cores", type=int_type("cores", 1), default=2)
+    p.add_argument("--ns", type=POS, default=None, help="ns per particle-step (cost model)")
 
     p = sub.add_parser("estimate", help="job counts and core-hours of a config")
     p.add_argument("--config", type=existing_file, required=True)

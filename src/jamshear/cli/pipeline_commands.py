@@ -1,5 +1,5 @@
-"""Pipeline subcommands: aggregate, phi-c, analyze, figures, captions, report, estimate,
-fingerprint.
+"""Pipeline subcommands: aggregate, phi-c, analyze, figures, captions, report,
+systematics, estimate, fingerprint.
 
 Heavy modules (xarray, matplotlib) are imported lazily inside each command.
 """
@@ -141,7 +141,42 @@ def cmd_report(a: argparse.Namespace) -> None:
     extra = {}
     if a.benchmarks_dir:
         extra["benchmarks_dir"] = a.benchmarks_dir
-    write_report(a.dataset, a.analysis_dir, cfg, a.out, figures_dir=a.figures_dir, extra=extra)
+    write_report(
+        a.dataset,
+        a.analysis_dir,
+        cfg,
+        a.out,
+        figures_dir=a.figures_dir,
+        extra=extra,
+        systematics=a.systematics,
+    )
+
+
+def cmd_systematics(a: argparse.Namespace) -> None:
+    from jamshear.pipeline.paths import SYSTEMATICS_SUMMARY
+    from jamshear.pipeline.systematics import build_summary, variant_configs
+    from jamshear.provenance import atomic_path
+    from jamshear.report.systematics import render_markdown
+
+    variants = variant_configs(a.configs)
+    summary = build_summary(variants, a.root, a.ns, a.cores)
+    out = check_out(a.out)
+    summary["doc"] = str(out.resolve())  # where the report links to
+    with atomic_path(out) as tmp:
+        Path(tmp).write_text(render_markdown(summary), encoding="utf-8")
+    print(f"wrote {out}")
+    js = Path(a.json) if a.json else Path(a.root) / SYSTEMATICS_SUMMARY
+    if (summary["baseline"].get("exponents") is None) and a.json is None:
+        print(f"no {js}: the baseline has not run")
+        return
+    from jamshear.analysis.common import jsonable
+
+    js.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_path(js) as tmp:
+        Path(tmp).write_text(
+            json.dumps(jsonable(summary), indent=1, allow_nan=False) + "\n", encoding="utf-8"
+        )
+    print(f"wrote {js}")
 
 
 def cmd_estimate(a: argparse.Namespace) -> None:

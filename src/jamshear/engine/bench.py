@@ -6,8 +6,8 @@ omega = 1e-4 for ``steps`` steps on one thread. The first (JIT-compile) call is
 excluded; the figure is the best of ``repeats`` timed calls.
 
 :func:`pass_breakdown` times the kernel's passes one by one on the same state
-(gather, geometry, contact law, scatter, and the particle pass: kick + drift, kinetic
-sums, velocity estimate and checks), to show where a step goes.
+(gather, geometry, contact law, scatter, kick + drift, kinetic sums, estimate +
+checks), to show where a step goes.
 """
 
 from __future__ import annotations
@@ -51,12 +51,22 @@ def _startup_seconds() -> float:
     return since_process_start()
 
 
-def make_packing(n: int, phi: float, mu: float, seed: int = 1, relax_steps: int = 3000) -> State:
-    """A dense random packing at phi: random positions, relaxed by the dynamics."""
+def make_packing(
+    n: int,
+    phi: float,
+    mu: float,
+    seed: int = 1,
+    relax_steps: int = 3000,
+    normal: str = "hooke",
+    tangential: str = "constant",
+) -> State:
+    """A dense random packing at phi: random positions, relaxed by the dynamics under
+    the contact law (``normal``, ``tangential``: the sub-models of ContactParams)."""
     diam = bidisperse_diameters(n)
     box = box_length_for(diam, phi)
     rng = np.random.default_rng(seed)
-    st = State.from_arrays(rng.random((n, 2)) * box, diam, box, params=ContactParams(mu=mu))
+    params = ContactParams(mu=mu, normal=normal, tangential=tangential)
+    st = State.from_arrays(rng.random((n, 2)) * box, diam, box, params=params)
     sim = Simulation(st, max_step_displacement=1.0)
     sim.relax(T_th=1e-30, min_steps=relax_steps, max_steps=relax_steps)
     out = sim.to_state()
@@ -71,12 +81,14 @@ def run_benchmark(
     repeats: int = 3,
     seed: int = 1,
     passes: bool = True,
+    normal: str = "hooke",
+    tangential: str = "constant",
 ) -> dict[str, float]:
     """Time the shear kernel; returns a dict with ns_per_particle_step and context
     (and, if ``passes``, the per-pass breakdown of :func:`pass_breakdown`)."""
     startup = _startup_seconds()
     t0 = time.perf_counter()
-    st = make_packing(n, phi, mu, seed)
+    st = make_packing(n, phi, mu, seed, normal=normal, tangential=tangential)
     t_prep = time.perf_counter() - t0
     sim = Simulation(st)
     osc = Oscillation(1e-4, 1e-4, sim.step, sim.strain)
@@ -94,6 +106,8 @@ def run_benchmark(
         "n": n,
         "phi": phi,
         "mu": mu,
+        "normal": normal,
+        "tangential": tangential,
         "steps": steps,
         "ns_per_particle_step": best / (steps * n) * 1e9,
         "steps_per_s": steps / best,
@@ -137,7 +151,9 @@ def pass_breakdown(sim: Simulation, repeats: int = 200) -> dict[str, float]:
         "geometry": lambda: PP.geometry_pass(pairs),
         "contact_law": lambda: PP.contact_pass(pairs, delta, law, dt, 1e-8, 1e-8, False),
         "scatter": lambda: (work.fk.fill(0.0), PP.scatter_pairs(pairs, work.fk)),
-        "kick_pass": lambda: QP.kick_pass(kick, dt, 1e-8, 1e-9, 0.0, 0.0),
+        "kick_drift": lambda: QP.kick_drift(kick, dt, 1e-8, 1e-9),
+        "kinetic": lambda: QP.kinetic_pass(kick, 0.0, 0.0),
+        "post_kick": lambda: QP.post_kick(kick, dt),
     }
     out: dict[str, float] = {}
     for name, fn in cases.items():

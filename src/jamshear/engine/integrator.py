@@ -40,9 +40,9 @@ Verlet list is flattened into pair arrays
   gather + law loop is latency-bound (the sqrt -> division -> Coulomb test chain
   does not overlap across pairs) and was 1.7x slower;
 * ``scatter_pairs`` adds the pair forces to the particles (Newton's third law);
-* ``kick_pass`` works on structure-of-arrays copies of the particle data: kick +
-  drift, the kinetic sums, the dashpot velocity estimate for the next step, the
-  checks, and the packed rows for the next gather, in one loop.
+* ``kick_drift`` works on structure-of-arrays copies of the particle data and packs
+  the rows for the next gather, ``kinetic_pass`` takes the kinetic sums;
+* ``post_kick`` writes the dashpot velocity estimate and runs the checks.
 
 Arithmetic is strict IEEE everywhere (no fast-math flags: no re-association, no FMA
 contraction), so vectorised elementwise code gives the same bits for every vector
@@ -62,6 +62,7 @@ import numpy as np
 from numba import njit
 
 from jamshear.engine import trig
+from jamshear.engine.contact import NORMAL_HOOKE, TANGENTIAL_CONSTANT
 from jamshear.engine.neighbours import build_list, carry_history, wrap_positions
 from jamshear.engine.pair_passes import (
     contact_pass,
@@ -72,9 +73,10 @@ from jamshear.engine.pair_passes import (
     scatter_pairs,
 )
 from jamshear.engine.particle_passes import (
+    kick_drift,
     kick_drift_fast,
-    kick_pass,
     kinetic_energies,
+    kinetic_pass,
     make_work,
     post_kick,
 )
@@ -141,6 +143,8 @@ class Law(NamedTuple):
     eta_t: float
     mu: float
     history: int  # jamshear.engine.contact.HISTORY_PAPER or HISTORY_TRUNCATE
+    normal: int  # NORMAL_HOOKE or NORMAL_HERTZ
+    tangential: int  # TANGENTIAL_CONSTANT or TANGENTIAL_MINDLIN
 
 
 class Stepping(NamedTuple):
@@ -230,6 +234,8 @@ def advance(particles, verlet, sc, law, stepping, drive, control, out, status):
     skin = sc[SC_SKIN]
     dt = stepping.dt
     fast = stepping.fastmath
+    # the fast-math contact pass is the paper's law's; the other laws run the portable one
+    fast_law = fast and law.normal == NORMAL_HOOKE and law.tangential == TANGENTIAL_CONSTANT
     shear_on = drive.shear_on
     gamma_base = drive.gamma_base
     gamma0 = drive.gamma0
@@ -273,7 +279,7 @@ def advance(particles, verlet, sc, law, stepping, drive, control, out, status):
         # forces at t_n
         gather_pairs(work.pk, pairs, shift, box)
         geometry_pass(pairs)
-        if fast:
+        if fast_law:
             cs = contact_pass_fast(pairs, delta, law, dt, gdot, gdot_half, control.want_energy)
         else:
             cs = contact_pass(pairs, delta, law, dt, gdot, gdot_half, control.want_energy)
@@ -284,11 +290,14 @@ def advance(particles, verlet, sc, law, stepping, drive, control, out, status):
         dgamma = gamma_np1 - gamma_n
         if fast:
             ks = kick_drift_fast(work, dt, gdot, dgamma, ke_old, kr_old)
-            err, dmax2 = post_kick(work, dt)
         else:
-            ks, err, dmax2 = kick_pass(work, dt, gdot, dgamma, ke_old, kr_old)
+            # three passes, not one: a fused kick + sums + estimate loop measured 1.5x
+            # slower (docs/performance.md, "What limits the kernel")
+            kick_drift(work, dt, gdot, dgamma)
+            ks = kinetic_pass(work, ke_old, kr_old)
         ke_old = ks.ke
         kr_old = ks.ke_rot
+        err, dmax2 = post_kick(work, dt)
         sc[SC_STRAIN] = gamma_np1
         sc[SC_TV] += abs(dgamma)
         temp = ks.ke / n

@@ -17,7 +17,16 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from jamshear.engine.contact import HISTORY_PAPER, HISTORY_TRUNCATE, pair_force
+from jamshear.engine.contact import (
+    HISTORY_PAPER,
+    HISTORY_TRUNCATE,
+    NORMAL_HOOKE,
+    TANGENTIAL_CONSTANT,
+    TANGENTIAL_MINDLIN,
+    mindlin_increment,
+    normal_energy,
+    pair_force,
+)
 from jamshear.engine.lanes import FAST_FLAGS, lane_sum
 
 
@@ -148,9 +157,10 @@ def geometry_pass(pairs):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _law_of_pair(k, pairs, delta, law, dt, gdot, gdot_half, history):
-    """The contact law of pair k under the history rule ``history`` (a constant where
-    the caller inlines it): writes its force, history and code, returns
+def _law_of_pair(k, pairs, delta, law, dt, gdot, gdot_half, history, normal, tangential):
+    """The contact law of pair k under the history rule ``history`` and the sub-models
+    ``normal``, ``tangential`` (constants where the caller inlines them): writes its
+    force, history and code, returns
     (dx, dy, fx, fy, xi, delta used, touching, sliding with F_t v_t > 0)."""
     g = pairs.g
     geo = pairs.geo
@@ -162,7 +172,14 @@ def _law_of_pair(k, pairs, delta, law, dt, gdot, gdot_half, history):
     touch = xi >= 0.0
     ws = g[6, k]
     vt_half = -(g[4, k] + gdot_half * dy) * ny + g[5, k] * nx - ws
-    d0 = delta[k] + (dt * vt_half if pairs.code[k] == 1.0 else 0.0)
+    if tangential == TANGENTIAL_MINDLIN:
+        # with the overlap at the half step n - 1/2, xi(n) + dt/2 v_n(n - 1/2), for the
+        # stiffness of the increment (midpoint rule: second order)
+        vn_half = (g[4, k] + gdot_half * dy) * nx + g[5, k] * ny
+        inc = mindlin_increment(vt_half, xi + 0.5 * dt * vn_half, dt)
+    else:
+        inc = dt * vt_half
+    d0 = delta[k] + (inc if pairs.code[k] == 1.0 else 0.0)
     fx, fy, ft, dnew, pw, sliding = pair_force(
         nx,
         ny,
@@ -177,6 +194,8 @@ def _law_of_pair(k, pairs, delta, law, dt, gdot, gdot_half, history):
         law.eta_t,
         law.mu,
         history,
+        normal,
+        tangential,
     )
     tf = 1.0 if touch else 0.0
     fx *= tf
@@ -207,24 +226,86 @@ def contact_pass(pairs, delta, law, dt, gdot, gdot_half, want_energy):
     paper rule carries neither the truncation's division nor the energy terms
     (measured: docs/performance.md); every instance does
     the same arithmetic on every pair, so the results are those of one loop.
+    These four instances are of the paper's law (hooke + constant, passed as constants,
+    so they compile to the harmonic code alone); the other contact laws
+    (``law.normal``, ``law.tangential``) share one instance that takes the law, the
+    history rule and the energy flag at run time (measured: docs/physics.md).
     """
-    if law.history == HISTORY_TRUNCATE:
+    if law.normal != NORMAL_HOOKE or law.tangential != TANGENTIAL_CONSTANT:
+        nc, ns = _contact_loop(
+            pairs,
+            delta,
+            law,
+            dt,
+            gdot,
+            gdot_half,
+            law.history,
+            want_energy,
+            law.normal,
+            law.tangential,
+        )
+    elif law.history == HISTORY_TRUNCATE:
         if want_energy:
-            nc, ns = _contact_loop(pairs, delta, law, dt, gdot, gdot_half, HISTORY_TRUNCATE, True)
+            nc, ns = _contact_loop(
+                pairs,
+                delta,
+                law,
+                dt,
+                gdot,
+                gdot_half,
+                HISTORY_TRUNCATE,
+                True,
+                NORMAL_HOOKE,
+                TANGENTIAL_CONSTANT,
+            )
         else:
-            nc, ns = _contact_loop(pairs, delta, law, dt, gdot, gdot_half, HISTORY_TRUNCATE, False)
+            nc, ns = _contact_loop(
+                pairs,
+                delta,
+                law,
+                dt,
+                gdot,
+                gdot_half,
+                HISTORY_TRUNCATE,
+                False,
+                NORMAL_HOOKE,
+                TANGENTIAL_CONSTANT,
+            )
     elif want_energy:
-        nc, ns = _contact_loop(pairs, delta, law, dt, gdot, gdot_half, HISTORY_PAPER, True)
+        nc, ns = _contact_loop(
+            pairs,
+            delta,
+            law,
+            dt,
+            gdot,
+            gdot_half,
+            HISTORY_PAPER,
+            True,
+            NORMAL_HOOKE,
+            TANGENTIAL_CONSTANT,
+        )
     else:
-        nc, ns = _contact_loop(pairs, delta, law, dt, gdot, gdot_half, HISTORY_PAPER, False)
+        nc, ns = _contact_loop(
+            pairs,
+            delta,
+            law,
+            dt,
+            gdot,
+            gdot_half,
+            HISTORY_PAPER,
+            False,
+            NORMAL_HOOKE,
+            TANGENTIAL_CONSTANT,
+        )
     u_el = lane_sum(pairs.part[2]) if want_energy else 0.0
     return ContactSums(lane_sum(pairs.part[0]), lane_sum(pairs.part[1]), u_el, float(nc), float(ns))
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _contact_loop(pairs, delta, law, dt, gdot, gdot_half, history, want_energy):
-    """The loop of :func:`contact_pass` for one history rule and energy flag (inlined
-    with both as constants). Returns the touching and slide-gain counts."""
+def _contact_loop(pairs, delta, law, dt, gdot, gdot_half, history, want_energy, normal, tangential):
+    """The loop of :func:`contact_pass` for one history rule, energy flag and contact law
+    (inlined; constants in the harmonic instances). Returns the touching and slide-gain
+    counts."""
     k_n = law.k_n
     k_t = law.k_t
     psig = pairs.part[0]
@@ -234,13 +315,14 @@ def _contact_loop(pairs, delta, law, dt, gdot, gdot_half, history, want_energy):
     nslide = 0
     for k in range(delta.shape[0]):
         dx, dy, fx, fy, xi, d0, touch, gain = _law_of_pair(
-            k, pairs, delta, law, dt, gdot, gdot_half, history
+            k, pairs, delta, law, dt, gdot, gdot_half, history, normal, tangential
         )
         psig[k] = -(dx * fy)
         pvir[k] = dx * fx + dy * fy
         if want_energy:
             tf = 1.0 if touch else 0.0
-            pu[k] = tf * (0.5 * k_n * xi * xi + 0.5 * k_t * d0 * d0)
+            # k_t h^2 / 2 is the tangential energy under both stiffness laws
+            pu[k] = tf * (normal_energy(xi, k_n, normal) + 0.5 * k_t * d0 * d0)
         ncontact += 1 if touch else 0
         nslide += 1 if gain else 0
     return ncontact, nslide
@@ -250,7 +332,8 @@ def _contact_loop(pairs, delta, law, dt, gdot, gdot_half, history, want_energy):
 def contact_pass_fast(pairs, delta, law, dt, gdot, gdot_half, want_energy):
     """:func:`contact_pass` with fast-math sums (opt-in, results depend on the CPU):
     the sums are re-associated into vector registers of the target's width and
-    multiplies and adds may be fused."""
+    multiplies and adds may be fused. The paper's law only (hooke + constant): the
+    kernel runs the other contact laws with the portable :func:`contact_pass`."""
     k_n = law.k_n
     k_t = law.k_t
     sig_c = 0.0
@@ -260,7 +343,16 @@ def contact_pass_fast(pairs, delta, law, dt, gdot, gdot_half, want_energy):
     nslide = 0
     for k in range(delta.shape[0]):
         dx, dy, fx, fy, xi, d0, touch, gain = _law_of_pair(
-            k, pairs, delta, law, dt, gdot, gdot_half, law.history
+            k,
+            pairs,
+            delta,
+            law,
+            dt,
+            gdot,
+            gdot_half,
+            law.history,
+            NORMAL_HOOKE,
+            TANGENTIAL_CONSTANT,
         )
         tf = 1.0 if touch else 0.0
         sig_c -= dx * fy
@@ -276,8 +368,8 @@ def contact_pass_fast(pairs, delta, law, dt, gdot, gdot_half, want_energy):
 def scatter_pairs(pairs, fk):
     """Pass 4 (scalar scatters): add the pair forces to fk (4 per particle: fx, fy,
     sum of F_t). Every pair of particle i has the lever arm d_i / 2, so its torque is
-    -d_i / 2 times that sum (applied in the particle pass,
-    :func:`jamshear.engine.particle_passes.kick_pass`)."""
+    -d_i / 2 times that sum (applied in
+    :func:`jamshear.engine.particle_passes.kick_drift`)."""
     pi = pairs.pi
     pj = pairs.pj
     fpair = pairs.fpair

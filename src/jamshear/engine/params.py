@@ -5,7 +5,7 @@ Units: d0 = 1 (large-disk diameter), m0 = 1 (large-disk mass), k_n = 1, so tau =
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 from jamshear.errors import JamshearError
 
@@ -13,6 +13,17 @@ from jamshear.errors import JamshearError
 HISTORY_RULES = ("paper", "coulomb-truncate")
 #: integer codes passed to the numba kernel
 HISTORY_CODE = {"paper": 0, "coulomb-truncate": 1}
+#: normal elastic laws: k_n xi (the paper's, default) or k_n xi^(3/2) (d0 = 1)
+NORMAL_LAWS = ("hooke", "hertz")
+NORMAL_CODE = {"hooke": 0, "hertz": 1}  # jamshear.engine.contact.NORMAL_*
+#: tangential stiffness: k_t (the paper's, default) or k_t sqrt(xi)
+TANGENTIAL_LAWS = ("constant", "mindlin")
+TANGENTIAL_CODE = {"constant": 0, "mindlin": 1}  # jamshear.engine.contact.TANGENTIAL_*
+#: the contact-law sub-models, field -> (allowed values, the paper's default)
+LAW_FIELDS: dict[str, tuple[tuple[str, ...], str]] = {
+    "normal": (NORMAL_LAWS, "hooke"),
+    "tangential": (TANGENTIAL_LAWS, "constant"),
+}
 
 DIAMETER_RATIO = 1.4  # d_small = d0 / 1.4
 PHI_INIT = 0.75
@@ -46,6 +57,12 @@ class ContactParams:
     ``history`` selects how the tangential spring behaves while sliding:
     ``"paper"`` freezes delta_t (Eq. 7 as printed), ``"coulomb-truncate"`` sets
     k_t |delta_t| = mu F_n^el (the LAMMPS/Cundall-Strack variant).
+    ``normal``: the normal elastic law, ``"hooke"`` (k_n xi, the paper's) or ``"hertz"``
+    (k_n xi^(3/2)); ``tangential``: the tangential stiffness, ``"constant"`` (k_t) or
+    ``"mindlin"`` (k_t sqrt(xi), energy-conserving rescaling of the history: see
+    :mod:`jamshear.engine.contact`). mindlin with mu = 0 is allowed: the Coulomb cap
+    makes the tangential force 0 under any stiffness law, so it is the frictionless
+    model (a sweep over mu that includes 0 needs no special case).
     """
 
     k_n: float = 1.0
@@ -54,6 +71,8 @@ class ContactParams:
     eta_t: float = 1.0
     mu: float = 0.0
     history: str = "paper"
+    normal: str = "hooke"
+    tangential: str = "constant"
 
     def __post_init__(self) -> None:
         for name in ("k_n", "k_t", "eta_n", "eta_t", "mu"):
@@ -66,18 +85,44 @@ class ContactParams:
             raise ParameterError(
                 "history", self.history, f"choose one of {', '.join(HISTORY_RULES)}"
             )
+        for name in LAW_FIELDS:
+            check_law(name, getattr(self, name))
 
     @property
     def history_code(self) -> int:
         return HISTORY_CODE[self.history]
 
+    @property
+    def normal_code(self) -> int:
+        return NORMAL_CODE[self.normal]
+
+    @property
+    def tangential_code(self) -> int:
+        return TANGENTIAL_CODE[self.tangential]
+
+    @property
+    def is_paper_law(self) -> bool:
+        """True for the paper's elastic law (hooke + constant)."""
+        return all(getattr(self, k) == d for k, (_, d) in LAW_FIELDS.items())
+
+    def law_record(self) -> dict[str, str]:
+        """The sub-model fields to record in files: ``normal`` and ``tangential`` when
+        they differ from the paper's law, else nothing. Readers take a missing field as
+        the default, so files of the default law stay byte-identical to the files
+        written before the sub-models existed (and old files load unchanged)."""
+        return {} if self.is_paper_law else {k: str(getattr(self, k)) for k in LAW_FIELDS}
+
     def as_dict(self) -> dict[str, float | str]:
-        return asdict(self)
+        """The parameters as recorded in files and restart fingerprints: every field,
+        except the sub-models of the paper's law (see :meth:`law_record`)."""
+        d = asdict(self)
+        for k in LAW_FIELDS:
+            del d[k]
+        d.update(self.law_record())
+        return d
 
     def replace(self, **kw: float | str) -> ContactParams:
-        d = self.as_dict()
-        d.update(kw)
-        return ContactParams(**d)  # type: ignore[arg-type]
+        return replace(self, **kw)  # type: ignore[arg-type]
 
 
 @dataclass(frozen=True)
@@ -95,6 +140,15 @@ class Numerics:
             raise ParameterError("dt", self.dt, "must be in (0, 1) tau")
         if not (self.skin > 0 and self.skin <= 1.0):
             raise ParameterError("skin", self.skin, "must be in (0, 1] d0")
+
+
+def check_law(name: str, value: object) -> str:
+    """Validate a contact-law sub-model ``name`` (``normal`` or ``tangential``): one of
+    its allowed values (a :class:`ParameterError` naming the value and those allowed)."""
+    allowed = LAW_FIELDS[name][0]
+    if not isinstance(value, str) or value not in allowed:
+        raise ParameterError(name, value, f"choose one of {', '.join(allowed)}")
+    return value
 
 
 def check_n(n: int) -> int:

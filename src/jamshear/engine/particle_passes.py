@@ -4,11 +4,9 @@ bundle.
 :class:`Work` holds structure-of-arrays working copies of the particle data, the packed
 rows that :func:`jamshear.engine.pair_passes.gather_pairs` reads, the force accumulators
 and per-particle constants; :func:`make_work` sets it up. After the pair passes a step
-runs :func:`kick_pass`: the SLLOD kick + drift of every particle, its terms of the kinetic
-sums, the dashpot velocity estimate for the next step and the checks, in one pass. The
-kinetic sums come back as a :class:`KineticSums`, taken in fixed order
-(:func:`jamshear.engine.lanes.lane_sum`). The opt-in fast-math kernel runs
-:func:`kick_drift_fast` + :func:`post_kick` instead.
+runs :func:`kick_drift` (SLLOD kick + drift) and :func:`post_kick` (the dashpot velocity
+estimate and the checks). The kinetic sums come back as a :class:`KineticSums`, taken in
+fixed order (:func:`jamshear.engine.lanes.lane_sum`).
 """
 
 from __future__ import annotations
@@ -27,11 +25,9 @@ class Work(NamedTuple):
     ``pk`` holds 8 numbers per particle, one 64-byte row gathered by the pair pass:
     x, y, vx and vy estimated at t_n, d w(n - 1/2) / 2, d, vx and vy at n - 1/2.
     ``fk`` holds 4 accumulators per particle: fx, fy, sum of F_t (the torque after
-    the kick), and a free slot; ``pk[8i+5]`` is d at the start of a call (not read by
-    the gather); ``part`` (4, N)
-    each particle's terms of the kinetic sums: KE and rotational KE
-    (:func:`kinetic_energies`, :func:`kick_pass`), kinetic stress and virial
-    (:func:`kick_pass`). ``half`` is dt/2 for the
+    :func:`kick_drift`), and its kinetic stress term; ``pk[8i+5]`` (d at the start of
+    a call, not read by the gather) receives its kinetic virial term; ``part`` (2, N)
+    the kinetic energy terms (:func:`kinetic_energies`). ``half`` is dt/2 for the
     extrapolated velocity estimate (velocity mode 2), 0 for the half-step velocities
     (mode 0); ``lim2`` the squared largest allowed displacement of a step.
     """
@@ -57,7 +53,7 @@ class Work(NamedTuple):
 
 
 class KineticSums(NamedTuple):
-    """Sums over the particles of one kick (:func:`kick_pass`)."""
+    """Sums over the particles of one kick (:func:`kinetic_pass`)."""
 
     sigma_k: float  # kinetic shear stress times L^2 at t_n: -sum m vx vy
     virial_k: float  # sum m |v|^2 at t_n
@@ -96,7 +92,7 @@ def make_work(pos, vel, angvel, disp, diam, mass, inertia, fprev, half, max_step
         lim2,
         np.empty(8 * n),
         fk,
-        np.empty((4, n)),
+        np.empty((2, n)),
         half,
     )
     pack_rows(work)
@@ -143,11 +139,29 @@ def _kick_one(i, work, dt, gdot, dgamma):
     return vx0, vy0, w0, vx1, vy1, w1, vxn, vyn
 
 
+@njit(cache=True, error_model="numpy")
+def kick_drift(work, dt, gdot, dgamma):
+    """Kick + drift of every particle (SLLOD leapfrog), packing the next step's rows
+    (all but the velocity estimate, see :func:`post_kick`).
+
+    Turns the F_t sums of :func:`scatter_pairs` into torques (fk[4i+2] becomes the
+    torque) and leaves each particle's kinetic stress and virial terms at t_n in the
+    free slots fk[4i+3] and pk[8i+5] for :func:`kinetic_pass`. Elementwise, no
+    reduction (no new arrays either, which would stop LLVM from vectorising it):
+    strict arithmetic, the same bits for every vector width.
+    """
+    mass = work.mass
+    for i in range(mass.shape[0]):
+        m = mass[i]
+        _, _, _, _, _, _, vxn, vyn = _kick_one(i, work, dt, gdot, dgamma)
+        work.fk[4 * i + 3] = -(m * vxn * vyn)
+        work.pk[8 * i + 5] = m * (vxn * vxn + vyn * vyn)
+
+
 @njit(cache=True, error_model="numpy", fastmath=FAST_FLAGS)
 def kick_drift_fast(work, dt, gdot, dgamma, ke_old, kr_old):
-    """The kick + drift of :func:`kick_pass` with its kinetic sums in fast-math order
-    (opt-in, results depend on the CPU), without the estimate and checks
-    (:func:`post_kick`). Returns the :class:`KineticSums`."""
+    """:func:`kick_drift` + :func:`kinetic_pass` with fast-math sums (opt-in, results
+    depend on the CPU). Returns the :class:`KineticSums`."""
     mass = work.mass
     inertia = work.inertia
     sig_k = 0.0
@@ -167,11 +181,10 @@ def kick_drift_fast(work, dt, gdot, dgamma, ke_old, kr_old):
 @njit(cache=True, error_model="numpy")
 def kinetic_energies(work):
     """(KE, KE_rot) of the current half-step velocities: terms computed elementwise
-    into ``work.part``, summed by :func:`lane_sum`.
-    :func:`jamshear.engine.integrator.advance` calls it once at the start of a call;
-    :func:`kick_pass` computes the same terms with the same expressions after every
-    kick, so the energies at n - 1/2 of a call's first step are bit-identical to those
-    the previous step computed (a run cut into calls is one run)."""
+    into ``work.part``, summed by :func:`lane_sum`. :func:`kinetic_pass` calls it after
+    every kick, :func:`jamshear.engine.integrator.advance` once at the start of a call,
+    so the energies at n - 1/2 of a call's first step are bit-identical to those the
+    previous step computed (a run cut into calls is one run)."""
     vx = work.vx
     vy = work.vy
     w = work.w
@@ -185,6 +198,19 @@ def kinetic_energies(work):
     ke = lane_sum(p_ke)
     kr = lane_sum(p_kr)
     return ke, kr
+
+
+@njit(cache=True, error_model="numpy")
+def kinetic_pass(work, ke_old, kr_old):
+    """After the kick: the :class:`KineticSums`, each in the fixed order of
+    :func:`lane_sum` -- the stress and virial terms that :func:`kick_drift` left in
+    the rows, the energies at n + 1/2 from :func:`kinetic_energies`; ``ke_old`` and
+    ``kr_old`` are those at n - 1/2 (the previous step's, or :func:`kinetic_energies`
+    at the start of a call: the same function of the same velocities)."""
+    sig = lane_sum(work.fk[3::4])
+    vir = lane_sum(work.pk[5::8])
+    ke, kr = kinetic_energies(work)
+    return KineticSums(sig, vir, ke, ke_old, kr, kr_old)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -255,58 +281,3 @@ def post_kick(work, dt):
         if d2 > dmax2:
             dmax2 = d2
     return err, dmax2
-
-
-@njit(cache=True, error_model="numpy")
-def kick_pass(work, dt, gdot, dgamma, ke_old, kr_old):
-    """The particle pass of a step: kick + drift of every particle (SLLOD leapfrog,
-    :func:`_kick_one`, which also packs its row for the next gather and turns its F_t
-    sum into the torque), its terms of the kinetic sums at t_n and n + 1/2, the velocity
-    estimate at t_{n+1} for the dashpots (:func:`_estimate`) and the checks of
-    :func:`post_kick`, in one loop.
-
-    The terms (KE, rotational KE, kinetic stress -m vx vy, virial m |v|^2) are written
-    to contiguous rows of ``work.part`` and summed by
-    :func:`jamshear.engine.lanes.lane_sum`: elementwise code without a reduction,
-    strict arithmetic, so the same bits for every vector width. Until commit f2832d2
-    this was three passes (kick, kinetic sums over strided rows, estimate + checks);
-    every number is the same expression of the same operands, and the results are
-    bit-identical to theirs (docs/performance.md). Returns (:class:`KineticSums`,
-    first particle whose step exceeded its limit or is not finite, or -1, the largest
-    squared non-affine displacement since the last build).
-    """
-    mass = work.mass
-    inertia = work.inertia
-    fk = work.fk
-    pk = work.pk
-    inv_m = work.inv_m
-    half = work.half
-    dispx = work.dispx
-    dispy = work.dispy
-    lim2 = work.lim2
-    p_ke = work.part[0]
-    p_kr = work.part[1]
-    p_sig = work.part[2]
-    p_vir = work.part[3]
-    err = -1
-    dmax2 = 0.0
-    for i in range(mass.shape[0]):
-        m = mass[i]
-        _, _, _, vx1, vy1, w1, vxn, vyn = _kick_one(i, work, dt, gdot, dgamma)
-        p_sig[i] = -(m * vxn * vyn)
-        p_vir[i] = m * (vxn * vxn + vyn * vyn)
-        p_ke[i] = 0.5 * m * (vx1 * vx1 + vy1 * vy1)
-        p_kr[i] = 0.5 * inertia[i] * w1 * w1
-        pk[8 * i + 2] = _estimate(vx1, fk[4 * i], inv_m[i], half)
-        pk[8 * i + 3] = _estimate(vy1, fk[4 * i + 1], inv_m[i], half)
-        step2 = dt * dt * (vx1 * vx1 + vy1 * vy1)
-        if not (step2 <= lim2[i]):
-            if err < 0:
-                err = i
-        d2 = dispx[i] * dispx[i] + dispy[i] * dispy[i]
-        if d2 > dmax2:
-            dmax2 = d2
-    ks = KineticSums(
-        lane_sum(p_sig), lane_sum(p_vir), lane_sum(p_ke), ke_old, lane_sum(p_kr), kr_old
-    )
-    return ks, err, dmax2

@@ -156,7 +156,14 @@ class Simulation:
         )
         verlet = K.Verlet(self.start, self.nbr_j, self.kx, self.ky, self.delta, self.inc)
         law = K.Law(
-            float(p.k_n), float(p.k_t), float(p.eta_n), float(p.eta_t), float(p.mu), p.history_code
+            float(p.k_n),
+            float(p.k_t),
+            float(p.eta_n),
+            float(p.eta_t),
+            float(p.mu),
+            p.history_code,
+            p.normal_code,
+            p.tangential_code,
         )
         stepping = K.Stepping(
             self.dt, self.velocity_mode, self.max_step_displacement, fastmath_requested()

@@ -8,11 +8,16 @@
   ``config error: <key path>: <problem>``; the Snakefile calls this before any job is
   scheduled. ``config/README.md`` describes every key.
 * :func:`scan_config` -- the part of a config that the phi_c scan depends on.
+* :func:`base_config` -- the base config of a systematics variant (issue 17): a config
+  with a ``systematics`` block is its ``systematics.base`` with the variant's keys
+  merged over it (:func:`merge_over`), checked against the base where the two share
+  files (the simulation tree, the phi_c outputs).
 """
 
 from __future__ import annotations
 
 import copy
+import functools
 import os
 import re
 from collections.abc import Iterable, Mapping
@@ -26,6 +31,7 @@ from jamshear.pipeline.bisect import quiet_start
 from jamshear.pipeline.sweep import (
     FIGURES,
     bad_config,
+    compression_spec,
     fine_step,
     grid,
     is_saved,
@@ -37,7 +43,7 @@ from jamshear.pipeline.sweep import (
     window_where,
 )
 
-__all__ = ["load_config", "scan_config", "schema_path"]
+__all__ = ["base_config", "load_config", "merge_over", "scan_config", "schema_path"]
 
 _SCHEMA_REL = Path("workflow") / "schemas" / "config.schema.yaml"
 
@@ -196,6 +202,7 @@ def load_config(
             raw = {}
         if not isinstance(raw, Mapping):
             raise JamshearError(f"config error: {source}: top level must be a mapping")
+    raw = _with_base(raw)
     cfg = _coerce_numbers(raw)
     sch = _read_yaml(Path(schema) if schema is not None else schema_path())
     errors = list(_validator(sch).iter_errors(cfg))
@@ -216,7 +223,158 @@ def load_config(
         raise JamshearError(_format_error(err))
     _fill_derived(cfg)
     _check_semantics(cfg)
+    if cfg.get("systematics"):
+        _check_variant(cfg, schema)
     return cfg
+
+
+# ----------------------------------------------------------------------------- variants
+
+
+def merge_over(base: Mapping[str, Any], over: Mapping[str, Any]) -> dict[str, Any]:
+    """``over`` merged over ``base`` (new dict): mappings key by key (recursively), every
+    other value -- lists included -- replaced. Idempotent: merging the result over
+    ``base`` again gives the result."""
+    out = copy.deepcopy(dict(base))
+    for k, v in over.items():
+        if isinstance(v, Mapping) and isinstance(out.get(k), Mapping):
+            out[k] = merge_over(out[k], v)
+        else:
+            out[k] = copy.deepcopy(v)
+    return out
+
+
+def base_path(name: str) -> Path:
+    """Where ``systematics.base`` points: an absolute path, a path from the current
+    folder, else one from the repository root (the folder above workflow/)."""
+    p = Path(name)
+    if p.is_absolute() or p.is_file():
+        return p
+    root = schema_path().resolve().parents[2]
+    return root / p if (root / p).is_file() else p
+
+
+def _with_base(raw: Mapping[str, Any]) -> Mapping[str, Any]:
+    """A variant's keys merged over its base config (``systematics.base``); a plain
+    config as it is."""
+    sy = raw.get("systematics")
+    if not isinstance(sy, Mapping) or not isinstance(sy.get("base"), str):
+        return raw
+    path = base_path(sy["base"])
+    base = _read_yaml(path)
+    if not isinstance(base, Mapping):
+        bad_config("systematics.base", f"{sy['base']}: top level must be a mapping")
+    if base.get("systematics"):
+        bad_config("systematics.base", f"{sy['base']} is itself a variant: give a plain config")
+    return merge_over(base, raw)
+
+
+@functools.lru_cache(maxsize=8)
+def _load_base(path: str, mtime_ns: int, schema: str | None) -> dict[str, Any]:
+    return load_config(path, schema)
+
+
+def base_config(
+    cfg: Mapping[str, Any], schema: str | os.PathLike[str] | None = None
+) -> dict[str, Any] | None:
+    """The loaded base config of a systematics variant (a copy; cached per file
+    version), None for a plain config."""
+    sy = cfg.get("systematics")
+    if not sy:
+        return None
+    path = base_path(sy["base"])
+    try:
+        mtime = path.stat().st_mtime_ns
+    except OSError as exc:
+        raise JamshearError(
+            f"config error: systematics.base: {sy['base']}: cannot read ({exc.strerror})"
+        ) from exc
+    return copy.deepcopy(_load_base(str(path), mtime, None if schema is None else str(schema)))
+
+
+#: the shear keys whose values the untagged runs of a shared simulation tree stand for
+#: (jamshear.pipeline.periods.protocol_tag): a variant may change them only through the
+#: tagged keys measure_period and T_start (periods only together with measure_period)
+_UNTAGGED_SHEAR = ("omega", "same_averaging_time", "yield_gamma0", "yield_periods")
+
+
+def shares_sim_tree(cfg: Mapping[str, Any], base: Mapping[str, Any]) -> bool:
+    """Whether the two configs' runs live in one results/sim tree (same N, T_th,
+    history and compression step): then a run path means the same run in both."""
+    from jamshear.pipeline.paths import system_tag
+
+    return system_tag(cfg) == system_tag(base) and close(
+        cfg["compression"]["dphi"], base["compression"]["dphi"]
+    )
+
+
+def _check_variant(cfg: Mapping[str, Any], schema: Any) -> None:
+    """A variant's cross checks against its base (shared files must mean one thing)."""
+    from jamshear.analysis.settings import ANALYSIS_DEFAULTS
+    from jamshear.pipeline.paths import phi_c_shared
+    from jamshear.pipeline.sweep import compressions, relative_runs
+
+    for key in cfg["systematics"]["compare"]:
+        if key not in ANALYSIS_DEFAULTS:
+            bad_config(
+                f"systematics.compare.{key}",
+                f"unknown key (allowed here: the keys of analysis: {', '.join(ANALYSIS_DEFAULTS)})",
+            )
+    base = base_config(cfg, schema)
+    assert base is not None
+    if shares_sim_tree(cfg, base):
+        for key in ("system", "compression"):
+            if cfg[key] != base[key]:
+                bad_config(
+                    key,
+                    "differs from the base config's in a key its file names do not carry: "
+                    "a variant in the base's results/sim tree needs the same "
+                    f"{key} block (change N, T_th, history or compression.dphi instead)",
+                )
+        sh, bs = cfg["shear"], base["shear"]
+        for key in (*_UNTAGGED_SHEAR, "samples_per_period"):
+            if sh[key] != bs[key]:
+                bad_config(
+                    f"shear.{key}",
+                    f"{sh[key]!r} differs from the base's {bs[key]!r}: the untagged runs of "
+                    "the shared results/sim tree are the base's (give a run block its own "
+                    "omega, or change the protocol with shear.measure_period / T_start)",
+                )
+        if sh["periods"] != bs["periods"] and sh["measure_period"] is None:
+            bad_config(
+                "shear.periods",
+                f"{sh['periods']} differs from the base's {bs['periods']}: set "
+                "shear.measure_period too, so that these runs get their own file names",
+            )
+        for mu in sorted({mu for _, mu in compressions(cfg)}):
+            if compression_spec(cfg, mu) != compression_spec(base, mu):
+                bad_config(
+                    "compression",
+                    f"the saved states of mu={canon(mu)} differ from the base's (its "
+                    "figures ask phi_c for other mu): give the same figures' mu",
+                )
+    if phi_c_shared(cfg):
+        if not shares_sim_tree(cfg, base):
+            bad_config(
+                "systematics.phi_c",
+                "base needs the base config's results/sim tree (same N, T_th, history, "
+                "compression.dphi); give phi_c: own",
+            )
+        if cfg["phi_c"] != base["phi_c"]:
+            bad_config(
+                "phi_c",
+                "differs from the base's: with systematics.phi_c: base the base's phi_c is "
+                "used (give phi_c: own for a phi_c of this config's own)",
+            )
+        mus = phi_c_mus(base)
+        seeds = phi_c_seeds(base)
+        for k in relative_runs(cfg):
+            if not any(close(k.mu, m) for m in mus) or k.seed not in seeds:
+                bad_config(
+                    "systematics.phi_c",
+                    f"base has no phi_c for mu={canon(k.mu)}, seed={k.seed} (the base scans "
+                    f"mu {[canon(m) for m in mus]}, seeds {seeds}); give phi_c: own",
+                )
 
 
 def _fill_derived(cfg: dict[str, Any]) -> None:
@@ -430,14 +588,15 @@ def scan_config(cfg: Mapping[str, Any]) -> dict[str, Any]:
     """The part of the config the phi_c scan and its analysis depend on.
 
     The same config with no figures, ``phi_c.mu`` / ``phi_c.seeds`` set to the scanned
-    mu and seeds, and no ``select`` / ``cost``: results/config_scan.yaml, the config
-    of aggregate_scan and of the phi_c checkpoint, so that editing a figure does not
+    mu and seeds, and no ``select`` / ``cost`` / ``systematics``: results/config_scan.yaml,
+    the config of aggregate_scan and of the phi_c checkpoint, so that editing a figure does not
     rerun the checkpoint. Valid input for :func:`load_config`.
     """
     out = copy.deepcopy(dict(cfg))
     out["phi_c"]["mu"] = phi_c_mus(cfg)
     out["phi_c"]["seeds"] = phi_c_seeds(cfg) or None
     out["figures"] = {}
-    for key in ("select", "cost"):
+    # a variant's scan is a plain config (its own system; no merge over the base again)
+    for key in ("select", "cost", "systematics"):
         out.pop(key, None)
     return out

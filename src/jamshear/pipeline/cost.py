@@ -10,8 +10,14 @@
   term comes from).
 * :func:`job_counts` -- jobs per rule, exactly what ``snakemake -n`` lists.
 
+* Systematics variants (issue 17): :func:`beyond_base` -- the jobs and core-hours a
+  variant adds to its base config's finished run (the shared files reused);
+  :func:`job_counts` of a variant with ``systematics.phi_c: base`` includes the base's
+  phi_c half (what a fresh ``snakemake -n`` lists).
+
 ``python3 -m jamshear.pipeline.cost CONFIG [--ns-per-particle-step X] [--cores C]
-[--runs]`` (and ``jamshear estimate --config CONFIG``) print the table.
+[--runs]`` (and ``jamshear estimate --config CONFIG``) print the table (for a variant
+also what it adds to its base).
 """
 
 from __future__ import annotations
@@ -25,8 +31,8 @@ from typing import Any
 from jamshear.errors import JamshearError
 from jamshear.naming import canon
 from jamshear.pipeline.bisect import quiet_start
-from jamshear.pipeline.config import load_config
-from jamshear.pipeline.periods import run_periods
+from jamshear.pipeline.config import base_config, load_config, shares_sim_tree
+from jamshear.pipeline.periods import protocol_tag, run_periods
 from jamshear.pipeline.sweep import (
     FIGURES,
     absolute_runs,
@@ -37,8 +43,10 @@ from jamshear.pipeline.sweep import (
     fixed_runs,
     phi_c_mus,
     phi_c_seeds,
+    phi_c_shared,
     prepare_seeds,
     relative_runs,
+    run_path,
     scan_runs,
     selected_figures,
 )
@@ -51,6 +59,8 @@ __all__ = [
     "SERIES_BYTES_PER_STEP",
     "SHEAR_MB_PER_PARTICLE",
     "SMALL_JOB_MEM_MB",
+    "SHEAR_T_START_MAX_STEPS",
+    "beyond_base",
     "compress_mem_mb",
     "compress_steps",
     "cost",
@@ -66,6 +76,7 @@ __all__ = [
     "runtime_minutes",
     "shear_mem_mb",
     "shear_steps",
+    "start_steps",
 ]
 
 #: shortest runtime resource (minutes) asked for: schedulers round small requests up
@@ -95,6 +106,20 @@ def shear_steps(cfg: Mapping[str, Any], omega: float, gamma0: float) -> int:
     periods from :func:`jamshear.pipeline.periods.run_periods`."""
     per = 2.0 * math.pi / (float(omega) * cfg["system"]["dt"])
     return int(math.ceil(run_periods(cfg, float(gamma0), float(omega)) * per))
+
+
+#: the relaxation cap of ``jamshear shear --T-start`` (its ``--T-start-max-steps`` default),
+#: which the shear rule leaves as it is
+SHEAR_T_START_MAX_STEPS = 200_000
+
+
+def start_steps(cfg: Mapping[str, Any]) -> int:
+    """Assumed relaxation steps before each shear run with ``shear.T_start`` (the quiet
+    start of the runs themselves): ``cost.quiet_start_steps``, at most the CLI's cap;
+    0 without ``shear.T_start``."""
+    if cfg["shear"].get("T_start") is None:
+        return 0
+    return min(int(cfg["cost"]["quiet_start_steps"]), SHEAR_T_START_MAX_STEPS)
 
 
 def compress_steps(cfg: Mapping[str, Any], mu: float) -> int:
@@ -166,6 +191,7 @@ def job_counts(
     *,
     pre_checkpoint: bool = False,
     target: str = "reproduce-paper",
+    own_only: bool = False,
 ) -> dict[str, int]:
     """Jobs per rule of a fresh run of ``target`` (rule names as in the Snakefile).
 
@@ -174,7 +200,11 @@ def job_counts(
     the fine scan runs). Otherwise the relative runs are
     resolved with ``phi_c`` if given, else counted as their distinct unresolved keys
     (an upper bound: resolved keys may coincide with others). The phi_c bisections
-    (``phi_c.refine``) are one job per (mu, seed) of the phi_c scan.
+    (``phi_c.refine``) are one job per (mu, seed) of the phi_c scan. A systematics
+    variant with ``systematics.phi_c: base`` runs its base's phi_c half (scan, its
+    compressions, bisections, checkpoint) in the same DAG: those jobs are counted too
+    (a fresh run; with the base's outputs present Snakemake skips them), unless
+    ``own_only``.
     """
     n_runs = len(fixed_runs(cfg))
     if not pre_checkpoint:
@@ -182,16 +212,22 @@ def job_counts(
             n_runs = len(all_runs(cfg, phi_c))
         else:
             n_runs += len(relative_runs(cfg))
-    counts = {
-        "prepare": len(prepare_seeds(cfg)),
-        "compress": len(compressions(cfg)),
-        "shear": n_runs,
-    }
-    if scan_runs(cfg):
+    scan_cfg = base_config(cfg) if phi_c_shared(cfg) and not own_only else cfg
+    assert scan_cfg is not None
+    seeds, comps = set(prepare_seeds(cfg)), set(compressions(cfg))
+    if scan_cfg is not cfg:
+        # the base's scan runs are files of their own (untagged), unless a fixed run of
+        # the variant is the same file
+        own = {run_path(cfg, k) for k in fixed_runs(cfg)}
+        n_runs += len({run_path(scan_cfg, k) for k in scan_runs(scan_cfg)} - own)
+        seeds |= {k.seed for k in scan_runs(scan_cfg)}
+        comps |= {(k.seed, k.mu) for k in scan_runs(scan_cfg)}
+    counts = {"prepare": len(seeds), "compress": len(comps), "shear": n_runs}
+    if scan_runs(scan_cfg):
         counts["aggregate_scan"] = 1
         counts["phi_c"] = 1
-        if bisect_jobs(cfg):
-            counts["phi_c_bisect"] = bisect_jobs(cfg)
+        if bisect_jobs(scan_cfg):
+            counts["phi_c_bisect"] = bisect_jobs(scan_cfg)
             counts["aggregate_scan_fine"] = 1
     counts.update(_target_rules(cfg, target))
     return {k: v for k, v in counts.items() if v}
@@ -203,7 +239,9 @@ def cost(cfg: Mapping[str, Any], phi_c: Any = None) -> dict[str, dict[str, float
     particle_steps = N x integration steps (shear: periods x 2 pi/(omega dt); compress:
     (phi_stop - phi_init)/dphi x cost.relax_steps; prepare: cost.prepare_steps);
     fixed_s is the per-job start cost (cost.engine_start_s or cost.job_s) summed.
-    Relative runs are counted unresolved when no phi_c table is given.
+    Relative runs are counted unresolved when no phi_c table is given. A systematics
+    variant's own jobs only (not its base's phi_c half: :func:`job_counts` lists it;
+    :func:`beyond_base` is what the variant adds to a finished base run).
     """
     n = cfg["system"]["N"]
     c = cfg["cost"]
@@ -211,10 +249,11 @@ def cost(cfg: Mapping[str, Any], phi_c: Any = None) -> dict[str, dict[str, float
     rel = [] if phi_c is not None else relative_runs(cfg)
     if phi_c is not None:
         runs = all_runs(cfg, phi_c)
-    counts = job_counts(cfg, phi_c)
+    counts = job_counts(cfg, phi_c, own_only=True)
     out: dict[str, dict[str, float]] = {}
-    steps_shear = sum(shear_steps(cfg, k.omega, k.gamma0) for k in runs) + sum(
-        shear_steps(cfg, k.omega, k.gamma0) for k in rel
+    start = start_steps(cfg)
+    steps_shear = sum(shear_steps(cfg, k.omega, k.gamma0) + start for k in runs) + sum(
+        shear_steps(cfg, k.omega, k.gamma0) + start for k in rel
     )
     engine = {
         "prepare": len(prepare_seeds(cfg)) * c["prepare_steps"],
@@ -234,6 +273,106 @@ def cost(cfg: Mapping[str, Any], phi_c: Any = None) -> dict[str, dict[str, float
         else:
             out[rule] = {"jobs": jobs, "particle_steps": 0.0, "fixed_s": jobs * c["job_s"]}
     return out
+
+
+def _run_ids(cfg: Mapping[str, Any]) -> set[tuple[Any, ...]]:
+    """Every run of a config (relative runs unresolved) as (key, protocol tag, tree)."""
+    from jamshear.pipeline.paths import paths
+
+    tree = paths(cfg)["run"].split("/runs/")[0]
+    keys: list[Any] = list(fixed_runs(cfg)) + list(relative_runs(cfg))
+    return {(k, protocol_tag(cfg, k.gamma0, k.omega), tree) for k in keys}
+
+
+def beyond_base(cfg: Mapping[str, Any], ns: float | None = None) -> dict[str, Any]:
+    """What a systematics variant adds to its base config's finished run (issue 17).
+
+    ``{"rules": {rule: {"jobs", "core_h"}}, "core_h", "runs", "base_phi_c_core_h"}``:
+    the shear runs, compressions and initial states whose files the base has not made
+    (relative runs unresolved: a run at phi_c + offset is the base's if the base has the
+    same (seed, mu, offset, gamma0, omega) and protocol tag), the variant's own phi_c
+    half (``systematics.phi_c: own``), and the aggregate, analysis, figures and report
+    (``cost.job_s`` each). ``base_phi_c_core_h``: the base's phi_c half, which a variant
+    with ``phi_c: base`` runs first if the base has not. For a plain config: its cost.
+    """
+    c = cfg["cost"]
+    ns = c["ns_per_particle_step"] if ns is None else ns
+    n = cfg["system"]["N"]
+    base = base_config(cfg)
+    if base is None:
+        est = estimate(cfg, ns)
+        return {"rules": {}, "core_h": est["total"], "runs": None, "base_phi_c_core_h": 0.0}
+    same_tree = shares_sim_tree(cfg, base)
+    base_ids = _run_ids(base) if same_tree else set()
+    mine = [r for r in _run_ids(cfg) if r not in base_ids]
+    start = start_steps(cfg)
+    steps = {
+        "shear": sum(shear_steps(cfg, k.omega, k.gamma0) + start for k, _, _ in mine),
+        "compress": 0,
+        "prepare": 0,
+        "phi_c_bisect": 0,
+    }
+    base_comps = set(compressions(base)) if same_tree else set()
+    new_comps = [sm for sm in compressions(cfg) if sm not in base_comps]
+    steps["compress"] = sum(compress_steps(cfg, mu) for _, mu in new_comps)
+    base_seeds = set(prepare_seeds(base)) if same_tree else set()
+    new_seeds = [s for s in prepare_seeds(cfg) if s not in base_seeds]
+    steps["prepare"] = len(new_seeds) * c["prepare_steps"]
+    jobs = {
+        "prepare": len(new_seeds),
+        "compress": len(new_comps),
+        "shear": len(mine),
+        "phi_c_bisect": bisect_jobs(cfg),
+    }
+    steps["phi_c_bisect"] = jobs["phi_c_bisect"] * bisect_steps(cfg)
+    rules: dict[str, dict[str, float]] = {}
+    for rule, j in jobs.items():
+        if j:
+            sec = n * steps[rule] * ns * 1e-9 + j * c["engine_start_s"]
+            rules[rule] = {"jobs": j, "core_h": sec / 3600.0}
+    other = {k: v for k, v in job_counts(cfg, own_only=True).items() if k not in ENGINE_RULES}
+    if phi_c_shared(cfg):  # results/config_scan.yaml is the base's
+        other["resolved_config"] = 1
+    for rule, j in other.items():
+        cost_s = 0.0 if rule in FREE_RULES else j * c["job_s"]
+        rules[rule] = {"jobs": j, "core_h": cost_s / 3600.0}
+    base_pc = 0.0
+    if phi_c_shared(cfg):
+        scan = scan_runs(base)
+        sec = sum(
+            n * shear_steps(base, k.omega, k.gamma0) * ns * 1e-9 + c["engine_start_s"] for k in scan
+        ) + bisect_jobs(base) * (n * bisect_steps(base) * ns * 1e-9 + c["engine_start_s"])
+        base_pc = sec / 3600.0
+    return {
+        "rules": rules,
+        "core_h": sum(r["core_h"] for r in rules.values()),
+        "runs": len(mine),
+        "base_phi_c_core_h": base_pc,
+    }
+
+
+def format_beyond_base(cfg: Mapping[str, Any], ns: float | None = None, cores: int = 1) -> str:
+    """The lines of :func:`beyond_base` (empty for a plain config)."""
+    if not cfg.get("systematics"):
+        return ""
+    b = beyond_base(cfg, ns)
+    sy = cfg["systematics"]
+    lines = [
+        f"systematics variant {sy['name']} (axis {sy['axis']}) beyond its base "
+        f"{sy['base']} (the base's finished run reused):"
+    ]
+    for rule, r in b["rules"].items():
+        lines.append(f"  {rule:<18}{int(r['jobs']):>6} jobs {r['core_h']:>9.3f} core-h")
+    lines.append(
+        f"  total {b['core_h']:.3f} core-h = {b['core_h'] / cores:.3f} h on {cores} core(s), "
+        f"perfect packing ({b['runs']} new runs, relative runs unresolved)"
+    )
+    if b["base_phi_c_core_h"]:
+        lines.append(
+            f"  + the base's phi_c (scan and bisections), if the base has not run: "
+            f"{b['base_phi_c_core_h']:.3f} core-h"
+        )
+    return "\n".join(lines)
 
 
 def job_seconds(cfg: Mapping[str, Any], rule: str, steps: int = 0) -> float:
@@ -403,6 +542,10 @@ def main(argv: list[str] | None = None) -> int:
             )
         return 0
     print(format_estimate(cfg, args.ns_per_particle_step, args.cores))
+    extra = format_beyond_base(cfg, args.ns_per_particle_step, args.cores)
+    if extra:
+        print()
+        print(extra)
     print()
     print("budget per figure (shear runs; 'new' = not run for the scan or an earlier figure):")
     print(format_figure_budget(cfg, args.ns_per_particle_step))

@@ -234,6 +234,7 @@ def aggregate(
         if k1 == k2:
             raise JamshearError(f"two run files for the same run ({_key_str(k1)}): {p1} and {p2}")
     phi_c = phi_c_table(phi_c_csv) if phi_c_csv is not None else {}
+    law = _contact_law(recs)
 
     n = len(recs)
     n_period = max([int(r[2]["attrs"]["periods"]) for r in recs], default=0)
@@ -296,12 +297,36 @@ def aggregate(
     for name, (units, long_name) in COORDS.items():
         _attach(ds[name], units, long_name)
     ds.attrs.update(_root_attrs(config_text, phi_c_csv, n))
+    ds.attrs.update(law)
     _write(ds, out)
 
     if loops_out is not None:
         wanted = read_loop_keys(loop_keys) if loop_keys is not None else None
         _write_loops(recs, wanted, loops_out, config_text)
     return Path(out)
+
+
+def _contact_law(recs: list[tuple[Any, str, Any]]) -> dict[str, str]:
+    """The contact law of the runs, as root attributes: ``normal`` and ``tangential``
+    for a law other than the paper's, nothing for the paper's (as the run files record
+    it). Runs of different laws in one dataset are an error (one line)."""
+    from jamshear.engine.params import LAW_FIELDS
+
+    laws: dict[tuple[str, ...], str] = {}
+    for _, path, run in recs:
+        a = run["attrs"]
+        laws.setdefault(tuple(str(a.get(k, d)) for k, (_, d) in LAW_FIELDS.items()), path)
+    if len(laws) > 1:
+        (la, pa), (lb, pb) = list(laws.items())[:2]
+        raise JamshearError(
+            f"run files of different contact laws in one dataset: {pa} ({'/'.join(la)}) "
+            f"and {pb} ({'/'.join(lb)})"
+        )
+    if not laws:
+        return {}
+    values = dict(zip(LAW_FIELDS, next(iter(laws)), strict=True))
+    defaults = {k: d for k, (_, d) in LAW_FIELDS.items()}
+    return {} if values == defaults else values
 
 
 def _root_attrs(config_text: str | None, phi_c_csv: Any, n: int) -> dict[str, Any]:

@@ -1,12 +1,22 @@
 """The file layout under ``results/``: one pattern per pipeline output.
 
 Every sweep parameter is a wildcard in the path (canonical floats, ``0.87``, ``1e-07``),
-so a changed value gives new paths and only the jobs it affects run.
+so a changed value gives new paths and only the jobs it affects run. A run measured or
+started another way than the default (``shear.measure_period``, ``shear.T_start``) has a
+protocol tag in its name (:func:`jamshear.pipeline.periods.protocol_tag`; empty for every
+shipped config).
+
+A systematics variant (issue 17, config key ``systematics``) keeps the simulation files
+in the shared ``results/sim`` tree -- its runs are the baseline's wherever their paths
+agree -- and writes its dataset, analysis, figures and report under
+``results/systematics/<name>/``; with ``systematics.phi_c: base`` its phi_c outputs are
+its base config's (``results/analysis/phi_c.csv`` and the scan files beside it).
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from jamshear.naming import canon
@@ -16,61 +26,126 @@ if TYPE_CHECKING:
 
 #: root of every pipeline output (relative to the Snakemake working directory)
 RESULTS = "results"
+#: where the systematics variants write their own outputs (one folder per name)
+SYSTEMATICS = f"{RESULTS}/systematics"
+#: the summary the systematics table writes and the report reads (if present)
+SYSTEMATICS_SUMMARY = f"{SYSTEMATICS}/summary.json"
 
 
 def system_tag(cfg: Mapping[str, Any]) -> str:
-    """Directory of everything that depends on the initial states: N, T_th, history."""
+    """Directory of everything that depends on the initial states: N, T_th, history and
+    the contact law (:func:`law_tag`)."""
     s = cfg["system"]
-    return f"N{s['N']}_Tth{canon(s['T_th'])}_{s['history']}"
+    return f"N{s['N']}_Tth{canon(s['T_th'])}_{s['history']}{law_tag(cfg)}"
+
+
+def _law(cfg: Mapping[str, Any]) -> dict[str, str]:
+    """The sub-models of ``system`` that differ from the paper's law (hooke, constant)."""
+    from jamshear.engine.params import LAW_FIELDS
+
+    s = cfg["system"]
+    return {k: str(s[k]) for k, (_, d) in LAW_FIELDS.items() if s.get(k, d) != d}
+
+
+def law_tag(cfg: Mapping[str, Any]) -> str:
+    """``_hertz``, ``_mindlin``, ``_hertz_mindlin`` for a contact law other than the
+    paper's (``system.normal``, ``system.tangential``), empty for the paper's: every
+    file of another law has its own path, and every path of the paper's law is as
+    before the sub-models existed."""
+    return "".join(f"_{v}" for v in _law(cfg).values())
+
+
+def law_options(cfg: Mapping[str, Any]) -> str:
+    """The ``jamshear prepare`` options of the contact law (`` --normal hertz`` ...),
+    empty for the paper's law, so that its prepare command is as before."""
+    return "".join(f" --{k} {v}" for k, v in _law(cfg).items())
+
+
+def variant_name(cfg: Mapping[str, Any]) -> str | None:
+    """The systematics variant's name (``systematics.name``), None for a plain config."""
+    sy = cfg.get("systematics")
+    return str(sy["name"]) if sy else None
+
+
+def phi_c_shared(cfg: Mapping[str, Any]) -> bool:
+    """Whether the config takes its phi_c from its base config (``systematics.phi_c:
+    base``): the scan, bisections and phi_c.csv are then the base's, not run again."""
+    sy = cfg.get("systematics")
+    return bool(sy) and sy.get("phi_c", "base") == "base"
+
+
+def output_root(cfg: Mapping[str, Any]) -> str:
+    """Where the config's dataset, analysis, figures and report go."""
+    name = variant_name(cfg)
+    return f"{SYSTEMATICS}/{name}" if name else RESULTS
+
+
+def scan_root(cfg: Mapping[str, Any]) -> str:
+    """Where the config's phi_c outputs (scan config and datasets, phi_c.csv) go."""
+    return RESULTS if phi_c_shared(cfg) else output_root(cfg)
 
 
 def paths(cfg: Mapping[str, Any]) -> dict[str, str]:
     """File patterns (Snakemake wildcards in braces) of every pipeline output.
 
     The particle system (N, T_th, history) and dphi are literal directory names, the
-    sweep parameters are wildcards: a changed value gives new paths, so only the jobs
-    it affects run. Other numerics (dt, phi_init, contact constants, periods, ...) are
-    rule params, which Snakemake's params rerun trigger watches.
+    sweep parameters are wildcards (``proto``: the protocol tag, usually empty): a
+    changed value gives new paths, so only the jobs it affects run. Other numerics (dt,
+    phi_init, contact constants, periods at the default measurement, ...) are rule
+    params, which Snakemake's params rerun trigger watches.
     """
     sim = f"{RESULTS}/sim/{system_tag(cfg)}"
     cmp_ = f"{sim}/dphi{canon(cfg['compression']['dphi'])}"
-    run = "seed{seed}/mu{mu}/phi{phi}/g{gamma0}_w{omega}"
+    run = "seed{seed}/mu{mu}/phi{phi}/g{gamma0}_w{omega}{proto}"
+    out, scan = output_root(cfg), scan_root(cfg)
     return {
         "initial": f"{sim}/initial/seed{{seed}}.h5",
         "compress": f"{cmp_}/compress/seed{{seed}}/mu{{mu}}.h5",
         "run": f"{cmp_}/runs/{run}.h5",
         "moduli": f"{cmp_}/moduli/{run}.json",
-        "config": f"{RESULTS}/config.yaml",
-        "config_scan": f"{RESULTS}/config_scan.yaml",
-        "dataset_scan": f"{RESULTS}/dataset_scan.nc",
-        "dataset": f"{RESULTS}/dataset.nc",
-        "loops": f"{RESULTS}/loops.nc",
-        "phi_c": f"{RESULTS}/analysis/phi_c.csv",
+        "config": f"{out}/config.yaml",
+        "config_scan": f"{scan}/config_scan.yaml",
+        "dataset_scan": f"{scan}/dataset_scan.nc",
+        "dataset": f"{out}/dataset.nc",
+        "loops": f"{out}/loops.nc",
+        "phi_c": f"{scan}/analysis/phi_c.csv",
         "bisect": f"{cmp_}/phi_c_fine/seed{{seed}}/mu{{mu}}",
-        "dataset_scan_fine": f"{RESULTS}/dataset_scan_fine.nc",
-        "analysis_dir": f"{RESULTS}/analysis",
-        "exponents": f"{RESULTS}/analysis/exponents.json",
-        "figure_png": f"{RESULTS}/figures/{{fig}}.png",
-        "figure_pdf": f"{RESULTS}/figures/{{fig}}.pdf",
-        "report": f"{RESULTS}/report.md",
+        "dataset_scan_fine": f"{scan}/dataset_scan_fine.nc",
+        "analysis_dir": f"{out}/analysis",
+        "exponents": f"{out}/analysis/exponents.json",
+        "figure_png": f"{out}/figures/{{fig}}.png",
+        "figure_pdf": f"{out}/figures/{{fig}}.pdf",
+        "report": f"{out}/report.md",
         "logs": f"{RESULTS}/logs",
         "benchmarks": f"{RESULTS}/benchmarks",
     }
 
 
-def _wc(key: RunKey) -> dict[str, str]:
+def side_path(kind: str, output: str) -> str:
+    """The log or benchmark file of the job writing ``output`` (a path or pattern under
+    ``results/``): ``results/<kind>/<output without suffix>.log`` (``.tsv`` for
+    ``kind="benchmarks"``); the workflow's ``side`` and the systematics table share it."""
+    rel = Path(output).relative_to(RESULTS).with_suffix("")
+    ext = ".log" if kind == "logs" else ".tsv"
+    return f"{RESULTS}/{kind}/{rel}{ext}"
+
+
+def _wc(cfg: Mapping[str, Any], key: RunKey) -> dict[str, str]:
+    from jamshear.pipeline.periods import protocol_tag
+
     return {
         "seed": str(key.seed),
         "mu": canon(key.mu),
         "phi": canon(key.phi),
         "gamma0": canon(key.gamma0),
         "omega": canon(key.omega),
+        "proto": protocol_tag(cfg, key.gamma0, key.omega),
     }
 
 
 def run_path(cfg: Mapping[str, Any], key: RunKey, kind: str = "run") -> str:
-    """The file of one run (``kind`` "run" or "moduli")."""
-    return paths(cfg)[kind].format(**_wc(key))
+    """The file of one run (``kind`` "run" or "moduli"), with the config's protocol tag."""
+    return paths(cfg)[kind].format(**_wc(cfg, key))
 
 
 def compress_path(cfg: Mapping[str, Any], seed: int, mu: float) -> str:

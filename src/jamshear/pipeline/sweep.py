@@ -33,9 +33,11 @@ from jamshear.naming import REL_TOL, canon, close
 from jamshear.naming import canon_float as cf
 from jamshear.pipeline.paths import (  # the file layout, re-exported for the rules
     RESULTS,
+    SYSTEMATICS_SUMMARY,
     compress_path,
     initial_path,
     paths,
+    phi_c_shared,
     run_path,
     system_tag,
 )
@@ -43,6 +45,7 @@ from jamshear.pipeline.paths import (  # the file layout, re-exported for the ru
 __all__ = [
     "FIGURES",
     "RESULTS",
+    "SYSTEMATICS_SUMMARY",
     "RelativeKey",
     "compress_path",
     "initial_path",
@@ -65,6 +68,7 @@ __all__ = [
     "paths",
     "phi_c_mus",
     "phi_c_seeds",
+    "phi_c_shared",
     "phi_c_table",
     "prepare_seeds",
     "relative_runs",
@@ -291,7 +295,13 @@ def scan_omega(cfg: Mapping[str, Any]) -> float:
 
 
 def scan_runs(cfg: Mapping[str, Any]) -> list[RunKey]:
-    """The phi_c scan: gamma0 = phi_c.gamma0 at every scan phi, seed and phi_c mu."""
+    """The phi_c scan: gamma0 = phi_c.gamma0 at every scan phi, seed and phi_c mu.
+
+    None for a systematics variant with ``systematics.phi_c: base``: its phi_c is its
+    base config's (the base's scan, reused), not a scan of its own.
+    """
+    if phi_c_shared(cfg):
+        return []
     g0 = cf(cfg["phi_c"]["gamma0"])
     w = scan_omega(cfg)
     keys = [

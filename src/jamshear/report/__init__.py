@@ -16,7 +16,8 @@ fewer points than the claim needs. One claim per physical statement.
 Layout: :mod:`.verdict` (the rule, the tolerances, the Claim record), :mod:`.claims_data`
 (Fig. 1 and App. A claims on the dataset), :mod:`.claims_phi_c` (the jump at phi_c, the
 continuous onset, phi_c(mu)), :mod:`.claims` (claims on the fits; :func:`claims`),
-:mod:`.render` (Markdown).
+:mod:`.render` (Markdown), :mod:`.systematics` (the systematics table, docs/systematics.md,
+and its "systematics:" lines in the report).
 """
 
 from __future__ import annotations
@@ -69,13 +70,34 @@ def write_report(
     out_md,
     figures_dir=None,
     extra: dict | None = None,
+    systematics=None,
 ) -> None:
-    """Write the Markdown reproduction report to ``out_md`` atomically."""
+    """Write the Markdown reproduction report to ``out_md`` atomically.
+
+    ``systematics``: the summary JSON of ``jamshear systematics`` (a path), if any."""
     config = config or {}
     ds = open_xr(dataset_path, "dataset")
     an = load_analysis(analysis_dir)
-    cl = claims(dataset_path, analysis_dir, config, ds=ds, analysis=an)
     out_md = Path(out_md)
+    summary, link = None, None
+    if systematics is not None:
+        import os
+
+        from .systematics import read_summary
+
+        summary = read_summary(systematics)
+        if summary.get("doc"):
+            link = Path(os.path.relpath(Path(summary["doc"]).resolve(), out_md.parent.resolve()))
+            link = link.as_posix()
+    cl = claims(
+        dataset_path,
+        analysis_dir,
+        config,
+        ds=ds,
+        analysis=an,
+        systematics=summary,
+        systematics_link=link,
+    )
     text = render(cl, ds, config, analysis_dir, figures_dir, extra, out_dir=out_md.parent)
     with atomic_path(out_md) as tmp:
         tmp.write_text(text, encoding="utf-8")

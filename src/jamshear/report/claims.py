@@ -73,11 +73,13 @@ def claims_scaling(exps: dict) -> list[Claim]:
             "(gamma_c regression); decided only where the tested rows agree",
         )
         rows = []
+        c.band_range = band
         for label, blk in (("E1 fit", e1), ("model-free", mf)):
             entry = blk.get(name)
             if entry is None and name == "c":
                 entry = blk.get("A1")
             o = judge_entry(entry, band)
+            c.rows.append((label, interval_of(entry)[1], o))
             if o.verdict.startswith("not tested") and blk.get("reason"):
                 o.verdict = not_tested(str(blk["reason"]))
             n = blk.get("n_points")
@@ -301,8 +303,15 @@ def claims(
     *,
     ds=None,
     analysis: AnalysisData | None = None,
+    systematics: dict | None = None,
+    systematics_link: str | None = None,
 ) -> list[Claim]:
-    """Evaluate every claim of the paper against the dataset and analysis outputs."""
+    """Evaluate every claim of the paper against the dataset and analysis outputs.
+
+    ``systematics``: the summary of ``jamshear systematics`` (docs/systematics.md), if
+    any: the scaling claims and the continuous onset get their "systematics:" line, and
+    a "does not hold" that an axis can move into the band becomes inconclusive
+    (:func:`.systematics.apply_systematics`)."""
     config = config or {}
     if ds is None:
         ds = open_xr(dataset_path, "dataset")
@@ -318,4 +327,10 @@ def claims(
     out += claims_crossing(exps)
     out.append(claim_phi_c(an))
     out += claims_omega(ds, an, config)
+    if systematics:
+        from .systematics import apply_systematics
+
+        apply_systematics(
+            out, systematics, **({"link": systematics_link} if systematics_link else {})
+        )
     return out

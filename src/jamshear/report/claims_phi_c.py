@@ -224,10 +224,13 @@ def claim_continuous(ds: Any, an: AnalysisData, b2c: float) -> Claim:
         iv = over_seeds(per, "fit stderr")
         if iv is None:
             continue
-        o = judge(iv, Band(CONTINUOUS_S_MIN, math.inf))
+        band = Band(CONTINUOUS_S_MIN, math.inf)
+        o = judge(iv, band)
         if o.decide:
             o.decide = f"mu = {fmt(mu)}: {o.decide}"
         parts.append(o)
+        c.rows.append((f"mu = {fmt(mu)}", iv, o))
+        c.band_range, c.combine = band, "all"
         ours.append(f"s(mu = {fmt(mu)}, gamma0 = {fmt(g)}) = {iv.text()}")
         c.details.append(
             f"mu = {fmt(mu)}: gamma0 = {fmt(g)}, phi - phi_c = {fmt(x.min())} .. {fmt(x.max())}: "

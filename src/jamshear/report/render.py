@@ -228,6 +228,8 @@ def render(
         L.append(f"- Verdict: **{c.verdict}**" + (f" ({c.decide})" if c.decide else ""))
         for d in c.details:
             L.append(f"  - {d}")
+        if c.systematics:
+            L.append(f"- systematics: {c.systematics}")
     L.append("")
     L.append("## Differences from the paper")
     L.append("")

@@ -348,6 +348,14 @@ class Claim:
     criterion: str = ""
     decide: str = ""
     details: list[str] = field(default_factory=list)
+    #: the "systematics:" line (issue 17; empty without a systematics summary)
+    systematics: str = ""
+    #: what :mod:`.systematics` re-judges when an axis shifts the numbers: per row (an
+    #: estimate or a case) its label, interval and outcome; the band; how rows combine
+    #: ("estimates": :func:`combine_estimates`, "all": :func:`combine_all`)
+    rows: list[tuple[str, Interval | None, Outcome]] = field(default_factory=list)
+    band_range: Band | None = None
+    combine: str = "estimates"
 
     def set(self, out: Outcome) -> Claim:
         """Take the verdict (and what would decide it) from ``out``."""

@@ -22,6 +22,7 @@ from jamshear.engine.io.schema import (
     open_read,
     put_attrs,
     put_dataset,
+    read_law_attrs,
     read_table,
     root_attrs,
 )
@@ -123,6 +124,7 @@ def _check_run(
         raise chk.attr_error(
             "history", f"{a['history']!r} is not one of {', '.join(HISTORY_RULES)}"
         )
+    a.update(read_law_attrs(chk, attrs))  # optional: absent means hooke + constant
     if a["periods"] < 1:
         raise chk.attr_error("periods", f"must be >= 1, got {a['periods']}")
     if not 1 <= a["measure_period"] <= a["periods"]:

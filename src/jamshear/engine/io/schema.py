@@ -26,6 +26,7 @@ from typing import Any
 import h5py
 import numpy as np
 
+from jamshear.engine.params import LAW_FIELDS
 from jamshear.errors import JamshearError, SchemaError
 
 PathLike = str | Path
@@ -54,6 +55,10 @@ CONTACT_ATTRS: dict[str, str] = {
     "mu": "float",
     "history": "str",
 }
+#: optional contact-law attributes (the sub-models): written only for a law other than
+#: the paper's, a missing one means the default (hooke, constant), so that older files
+#: and the default law's files are unchanged (:meth:`ContactParams.law_record`)
+LAW_ATTRS: dict[str, str] = {"normal": "str", "tangential": "str"}
 
 # --- dataset specifications: (relative name, symbolic shape, kind, NaN allowed)
 Spec = tuple[str, tuple[str | int, ...], str, bool]
@@ -199,6 +204,21 @@ class Checker:
             k = int(np.argmax(bad))
             i, j = (int(x) for x in pairs[k])
             raise self.field_error(name, f"entry {k} = ({i}, {j}) violates 0 <= i < j < N={n}")
+
+
+def read_law_attrs(chk: Checker, attrs: Mapping[str, Any]) -> dict[str, str]:
+    """The contact-law sub-models recorded in ``attrs`` (:data:`LAW_ATTRS`), defaults for
+    the missing ones; an unknown value is a one-line :class:`SchemaError`."""
+    out: dict[str, str] = {}
+    for key, (allowed, default) in LAW_FIELDS.items():
+        if key not in attrs:
+            out[key] = default
+            continue
+        v = chk.attr_value(key, attrs[key], LAW_ATTRS[key])
+        if v not in allowed:
+            raise chk.attr_error(key, f"{v!r} is not one of {', '.join(allowed)}")
+        out[key] = v
+    return out
 
 
 def _describe(v: Any) -> str:

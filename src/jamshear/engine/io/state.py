@@ -20,6 +20,7 @@ import numpy as np
 from jamshear.engine.io.schema import (
     COMPRESSION_SCHEMA,
     CONTACT_ATTRS,
+    LAW_ATTRS,
     RUN_SCHEMA,
     STATE_SCHEMA,
     STATE_SCHEMA_VERSION,
@@ -33,6 +34,7 @@ from jamshear.engine.io.schema import (
     open_read,
     put_attrs,
     put_dataset,
+    read_law_attrs,
     root_attrs,
     schema_of,
 )
@@ -58,6 +60,8 @@ _STATE_ATTRS: dict[str, str] = {
     **CONTACT_ATTRS,
 }
 _NEIGHBOUR_ATTRS: dict[str, str] = {"strain_since_build": "float", "skin": "float"}
+#: every attribute the state layout owns: the required ones and the optional law ones
+_RESERVED_ATTRS: dict[str, str] = {**_STATE_ATTRS, **LAW_ATTRS}
 
 _PARTICLE_DATASETS: tuple[Spec, ...] = (
     ("particles/position", ("N", 2), "f", False),
@@ -106,7 +110,7 @@ def _state_records(
     for key, v in state.attrs.items():
         if key.startswith("_") or key in _PROVENANCE_KEYS or v is None:
             continue  # private in-memory data; provenance belongs to the file root
-        if key in _STATE_ATTRS:
+        if key in _RESERVED_ATTRS:
             raise JamshearError(
                 f"state.attrs[{key!r}] collides with the state-file attribute {key!r} "
                 "(set the State field instead)"
@@ -130,6 +134,7 @@ def _state_records(
         mu=np.float64(p.mu),
         history=str(p.history),
     )
+    attrs.update(p.law_record())  # the sub-models, unless the paper's law
     chk.attrs(attrs, _STATE_ATTRS)
     pairs, tdisp = _state_contacts(state)
     raw: dict[str, Any] = {
@@ -272,6 +277,7 @@ def _read_state_group(path: PathLike, g: h5py.Group) -> State:
         raise chk.attr_error(
             "history", f"{a['history']!r} is not one of {', '.join(HISTORY_RULES)}"
         )
+    law = read_law_attrs(chk, g.attrs)  # absent (older files, the paper's law): defaults
     try:
         params = ContactParams(
             k_n=a["k_n"],
@@ -280,11 +286,12 @@ def _read_state_group(path: PathLike, g: h5py.Group) -> State:
             eta_t=a["eta_t"],
             mu=a["mu"],
             history=a["history"],
+            **law,
         )
     except JamshearError as e:
         raise SchemaError(f"{path}: contact attributes of {base}: {e}") from None
 
-    extra = _extra_attrs(g.attrs, _STATE_ATTRS)
+    extra = _extra_attrs(g.attrs, _RESERVED_ATTRS)
     neighbours: Neighbours | None = None
     nb_grp = h5_get(g, "neighbours")
     if nb_grp is not None:

@@ -1,0 +1,155 @@
+"""The systematics estimate of issue 17 (jamshear.analysis.systematics) on synthetic data.
+
+The synthetic Eq. 17 runs (``analysis_synthetic.scaling_runs``) are made with chosen
+exponents; two sets made with the same generator seed are the same samples (the same
+sample-to-sample factors and measurement noise), so a variant that differs only in one
+exponent has a known paired shift. Tolerances are justified next to each assertion.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from analysis_synthetic import B1, B2, eq17_F, scaling_runs
+
+from jamshear import analysis as an
+from jamshear.analysis import systematics as sy
+from jamshear.errors import JamshearError
+
+#: a sample spread of gamma_c of 5 % per seed, 2 % measurement noise per point
+SPREAD = 0.05
+
+
+def _sample(name, n_seeds=3, seed=5, **exps):
+    runs, st = scaling_runs(n_seeds=n_seeds, seed=seed, seed_noise=SPREAD, **exps)
+    return sy.Sample(name, runs), st
+
+
+def test_a_known_paired_shift_is_recovered_within_its_interval():
+    base, st = _sample("base", b1=0.85)
+    var, _ = _sample("var", b1=0.95)
+    out = sy.shift(var, base, st, st, paired=True)
+    assert out["paired"] and out["seeds"] == [1, 2, 3]
+    s = out["shift"]["E1"]["b1"]
+    # the true shift (0.10) lies in the 68 % interval; the same noise in both sets
+    # cancels in the paired difference, so the interval is narrow (well below 0.05)
+    assert s["low"] <= 0.10 <= s["high"]
+    assert s["high"] - s["low"] < 0.05
+    assert s["method"] == "paired jackknife-seeds" and s["n_samples"] == 3
+    # baseline 0.85, paper 1.00: a positive shift moves toward the paper, and covers
+    # 100 % / 0.15 = 2/3 of the gap
+    assert s["verdict"] == sy.TOWARD
+    assert s["gap_fraction"] == pytest.approx(0.10 / 0.15, rel=0.05)
+    # the exponents the variant did not change: E1 b2 and c do not move beyond the noise
+    for q in ("b2", "c"):
+        assert out["shift"]["E1"][q]["verdict"] == sy.NOISE, q
+    # the model-free b1 sees the same shift (its grid interpolation costs a few 1e-3)
+    mf = out["shift"]["model_free"]["b1"]
+    assert mf["value"] == pytest.approx(0.10, abs=0.01)
+    # the variant's and the baseline's own exponents carry intervals over the seeds
+    assert out["exponents"]["E1"]["b1"]["value"] == pytest.approx(0.95, abs=0.01)
+    assert out["baseline_exponents"]["E1"]["b1"]["value"] == pytest.approx(0.85, abs=0.01)
+    assert out["exponents"]["E1"]["b1"]["n_samples"] == 3
+
+
+def test_directions_toward_and_away():
+    base, st = _sample("base", b1=0.85, b2=1.05)
+    away, _ = _sample("away", b1=0.75, b2=1.15)
+    out = sy.shift(away, base, st, st, paired=True)
+    # b1 below the paper's 1.00 moved further down; b2 above the paper's 0.90 moved up
+    assert out["shift"]["E1"]["b1"]["verdict"] == sy.AWAY
+    assert out["shift"]["E1"]["b2"]["verdict"] == sy.AWAY
+    toward, _ = _sample("toward", b1=0.85, b2=0.95)
+    out = sy.shift(toward, base, st, st, paired=True)
+    assert out["shift"]["E1"]["b2"]["verdict"] == sy.TOWARD
+    assert out["shift"]["E1"]["b2"]["value"] == pytest.approx(-0.10, abs=0.01)
+    assert out["shift"]["E1"]["b1"]["verdict"] == sy.NOISE
+
+
+def test_a_zero_shift_is_not_beyond_the_noise():
+    base, st = _sample("base", b1=0.85)
+    same, _ = _sample("same", b1=0.85)
+    out = sy.shift(same, base, st, st, paired=True)
+    for est in sy.ESTIMATES:
+        for q in sy.QUANTITIES:
+            s = out["shift"][est][q]
+            assert s["value"] == 0.0 and s["verdict"] == sy.NOISE, (est, q)
+            assert s["low"] <= 0.0 <= s["high"]
+
+
+def test_zero_shift_with_independent_noise_covers_zero_about_68_percent():
+    """Other samples with the same exponents (unpaired: other packings): over 6
+    independent realisations each 68 % interval holds 0 in about 4; at least 3 of 6 is
+    what a calibrated interval gives with probability 0.96 (binomial, p = 0.68)."""
+    base, st = _sample("base", seed=5)
+    hits = {q: 0 for q in ("b1", "b2", "c")}
+    for k in range(6):
+        other, _ = _sample(f"o{k}", seed=100 + k)
+        out = sy.shift(other, base, st, st, paired=False)
+        for q in hits:
+            s = out["shift"]["E1"][q]
+            assert s["method"].startswith("unpaired")
+            hits[q] += s["verdict"] == sy.NOISE
+    assert all(h >= 3 for h in hits.values()), hits
+
+
+def test_unpaired_shift_combines_the_intervals_in_quadrature():
+    v = {"value": 1.0, "low": 0.9, "high": 1.2, "n_samples": 3}
+    b = {"value": 0.8, "low": 0.7, "high": 0.84, "n_samples": 2}
+    s = sy._combined(v, b)
+    assert s["value"] == pytest.approx(0.2)
+    assert s["low"] == pytest.approx(0.2 - math.hypot(0.1, 0.04))
+    assert s["high"] == pytest.approx(0.2 + math.hypot(0.2, 0.1))
+    assert s["n_samples"] == 2
+    assert sy._combined({"value": 1.0, "low": None, "high": None}, b)["low"] is None
+
+
+def test_verdict_rule():
+    assert sy.verdict(0.1, 0.05, 0.15, 0.8, 1.0) == sy.TOWARD
+    assert sy.verdict(-0.1, -0.15, -0.05, 0.8, 1.0) == sy.AWAY
+    assert sy.verdict(0.1, -0.01, 0.2, 0.8, 1.0) == sy.NOISE
+    assert sy.verdict(0.0, 0.0, 0.0, 0.8, 1.0) == sy.NOISE
+    assert sy.verdict(0.3, 0.25, 0.35, 0.8, 1.0) == sy.TOWARD  # overshoots: still toward
+    assert sy.verdict(None, None, None, 0.8, 1.0) == "no interval"
+    assert sy.verdict(0.1, math.nan, 0.2, 0.8, 1.0) == "no interval"
+
+
+def test_one_mu_leaves_b1_undetermined():
+    base, st = _sample("base")
+    one = {**st, "scaling_mu": [0.01]}
+    est = sy.estimates(base, one)
+    assert math.isnan(est["E1.b1"]) and math.isnan(est["model_free.b1"])
+    assert est["E1.b2"] == pytest.approx(B2, abs=0.02)  # b2 and c still defined
+    assert est["E1.b2c"] == pytest.approx(est["E1.b2"] * est["E1.c"])
+
+
+def test_analysis_settings_axes_change_the_points():
+    base, st = _sample("base")
+    d_all = sy._points(base, st, 0)[0]
+    d_x = sy._points(base, {**st, "scaling_x_max": 30.0}, 0)[0]
+    x = d_x["gamma0"] / (d_x["mu"] * d_x["dphi"])
+    assert len(d_x) < len(d_all) and (x <= 30.0 * (1 + 1e-9)).all()
+    d_min = sy._points(base, {**st, "scaling_dphi_min": 1e-3}, 0)[0]
+    assert d_min["dphi"].min() >= 1e-3 * (1 - 1e-9) and len(d_min) < len(d_all)
+    # every analysis axis names known settings
+    from jamshear.analysis import ANALYSIS_DEFAULTS
+
+    for ax in sy.ANALYSIS_AXES:
+        assert set(ax.settings) <= set(ANALYSIS_DEFAULTS), ax.name
+
+
+def test_fit_scaling_linear_residuals():
+    g0 = np.logspace(-9, -2, 29)
+    mu, dp, gam = (
+        a.ravel() for a in np.meshgrid((1e-3, 1e-2, 1e-1), (5e-4, 2e-3, 1e-2), g0, indexing="ij")
+    )
+    G_lin = 0.2 + np.sqrt(dp)
+    G = G_lin * eq17_F(gam, mu, dp)
+    fit = an.fit_scaling(gam, mu, dp, G, G_lin, residuals="linear")
+    # exact data: both residuals find the generating exponents to the solver tolerance
+    assert fit["b1"]["value"] == pytest.approx(B1, abs=1e-6)
+    assert fit["b2"]["value"] == pytest.approx(B2, abs=1e-6)
+    with pytest.raises(JamshearError, match="residuals"):
+        an.fit_scaling(gam, mu, dp, G, G_lin, residuals="squared")

@@ -1,0 +1,295 @@
+"""The systematics study in the report and in docs/systematics.md (jamshear.report.systematics).
+
+On a hand-made summary with known shifts: each scaling claim gets its "systematics:"
+line; a "does not hold" that one axis's shifted interval moves into the paper's band
+becomes "inconclusive at this resolution" naming that axis, one that no axis can move
+stays; without a summary nothing changes. The Markdown has a table per axis and a
+conclusion filled from the numbers; the table command's bad input is one line, exit 2.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from jamshear.report import systematics as rs
+from jamshear.report.claims import claims_scaling
+from jamshear.report.render import render
+from jamshear.report.verdict import FAILS, INCONCLUSIVE
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def _block(v, lo, hi, n=2):
+    return {
+        "value": v,
+        "stderr": 0.01,
+        "interval": {
+            "low": lo,
+            "high": hi,
+            "level": 0.68,
+            "method": "jackknife-seeds",
+            "n_samples": n,
+            "phi_c_shift": None,
+        },
+        "n_points": 50,
+        "reason": None,
+    }
+
+
+#: b1 far below the paper's band [0.95, 1.05] in both estimates; b2 inside its band
+EXPS = {
+    "scaling": {
+        "b1": _block(0.78, 0.75, 0.81),
+        "b2": _block(0.9, 0.88, 0.92),
+        "c": _block(0.77, 0.75, 0.79),
+        "n_points": 50,
+    },
+    "scaling_model_free": {
+        "b1": _block(0.83, 0.81, 0.85),
+        "b2": _block(0.91, 0.89, 0.93),
+        "c": _block(0.70, 0.6, 0.8),
+        "n_points": 20,
+    },
+}
+
+
+def _shift(v, lo, hi, verdict):
+    return {
+        "value": v,
+        "low": lo,
+        "high": hi,
+        "n_samples": 2,
+        "method": "paired",
+        "verdict": verdict,
+        "gap_fraction": None,
+    }
+
+
+NOISE = "not beyond the noise"
+ZERO = (0.0, -0.01, 0.01, NOISE)
+
+
+def _entry(name, axis, b1, b1_mf):
+    sh = {
+        est: {"b1": _shift(*b), "b2": _shift(*ZERO), "c": _shift(*ZERO), "b2c": _shift(*ZERO)}
+        for est, b in (("E1", b1), ("model_free", b1_mf))
+    }
+    return {
+        "name": name,
+        "axis": axis,
+        "label": f"{axis} label",
+        "shift": sh,
+        "paired": True,
+        "exponents": {},
+        "baseline_exponents": {},
+        "status": "done",
+    }
+
+
+def _summary(*entries):
+    return {
+        "schema": "jamshear.systematics",
+        "schema_version": 1,
+        "variants": list(entries),
+        "analysis_axes": [],
+        "paper": {"b1": 1.0, "b2": 0.9, "c": 1.13, "b2c": 1.017},
+    }
+
+
+def _claims():
+    return {c.key: c for c in claims_scaling(copy.deepcopy(EXPS))}
+
+
+def test_claims_without_a_summary_are_unchanged():
+    before = _claims()
+    assert before["scaling_b1"].verdict == FAILS and before["scaling_b2"].verdict != FAILS
+    after = _claims()
+    rs.apply_systematics(list(after.values()), _summary())  # no shifts at all
+    for k, c in after.items():
+        assert (c.verdict, c.decide, c.systematics) == (before[k].verdict, before[k].decide, "")
+    text = render(list(after.values()), None, {}, "analysis")
+    assert "- systematics:" not in text
+
+
+def test_an_axis_that_moves_b1_into_the_band_makes_it_inconclusive():
+    big = _entry(
+        "N4000", "N", (0.20, 0.15, 0.25, "toward the paper"), (0.12, 0.10, 0.14, "toward the paper")
+    )
+    small = _entry(
+        "periods8",
+        "periods",
+        (0.01, 0.0, 0.02, "not beyond the noise"),
+        (0.01, -0.01, 0.03, "not beyond the noise"),
+    )
+    cl = _claims()
+    rs.apply_systematics(list(cl.values()), _summary(small, big))
+    b1 = cl["scaling_b1"]
+    # E1 [0.75, 0.81] + [0.15, 0.25] = [0.90, 1.06] meets the band [0.95, 1.05]
+    assert b1.verdict == INCONCLUSIVE
+    assert "N label" in b1.decide and "periods label" not in b1.decide
+    # the line names the largest shift first, both estimates, and links the doc
+    assert b1.systematics.startswith("largest shifts of b1: N label: E1 +0.200 [+0.150, +0.250]")
+    assert "(toward the paper)" in b1.systematics and rs.LINK in b1.systematics
+    assert b1.systematics.index("N label") < b1.systematics.index("periods label")
+    # c: no axis moves it (shifts of 0 +- 0.01): it still does not hold, with its line
+    assert cl["scaling_c"].verdict == FAILS and cl["scaling_c"].systematics
+    text = render(list(cl.values()), None, {}, "analysis")
+    assert "- systematics: largest shifts of b1" in text
+
+
+def test_a_shift_that_stops_short_of_the_band_keeps_does_not_hold():
+    short = _entry(
+        "omega",
+        "omega",
+        (0.05, 0.04, 0.06, "toward the paper"),
+        (0.02, 0.01, 0.03, "toward the paper"),
+    )
+    cl = _claims()
+    rs.apply_systematics(list(cl.values()), _summary(short))
+    # E1 [0.79, 0.87] and model-free [0.82, 0.88]: both still below 0.95
+    assert cl["scaling_b1"].verdict == FAILS and "omega label" in cl["scaling_b1"].systematics
+
+
+def test_the_continuous_onset_is_judged_on_every_mu_with_b2c():
+    """The onset claim (combine_all over mu, band s > 0.5): an axis whose b2 c shift
+    lifts every failing mu's interval past 0.5 makes it inconclusive."""
+    import math
+
+    from jamshear.report.verdict import Band, Claim, Interval, Outcome
+
+    def claim():
+        c = Claim("continuous_onset", "Eq. 25", "onset", "s = b2 c", verdict=FAILS)
+        c.rows = [("mu = 0.01", Interval(0.3, 0.2, 0.4, 2), Outcome(FAILS))]
+        c.band_range, c.combine = Band(0.5, math.inf), "all"
+        return c
+
+    lift = _entry("x", "N", ZERO, ZERO)
+    for est in ("E1", "model_free"):
+        lift["shift"][est]["b2c"] = _shift(0.3, 0.2, 0.4, "toward the paper")
+    c = claim()
+    rs.apply_systematics([c], _summary(lift))
+    assert c.verdict == INCONCLUSIVE and "N label" in c.decide
+    assert c.systematics.startswith("largest shifts of b2 c: N label")
+    c = claim()
+    rs.apply_systematics([c], _summary(_entry("y", "omega", ZERO, ZERO)))
+    assert c.verdict == FAILS
+
+
+def test_markdown_has_a_table_per_axis_and_a_conclusion():
+    done = _entry(
+        "N4000", "N", (0.20, 0.15, 0.25, "toward the paper"), (0.12, 0.10, 0.14, "toward the paper")
+    )
+    ex = {
+        e: {
+            q: {"value": 0.8, "low": 0.75, "high": 0.85, "n_samples": 2}
+            for q in ("b1", "b2", "c", "b2c")
+        }
+        for e in ("E1", "model_free")
+    }
+    done.update(
+        exponents=ex,
+        baseline_exponents=ex,
+        paper=True,
+        description="N = 4000.",
+        config="config/systematics/N4000.yaml",
+        cost={"wall_h": 1.7, "budget_h": 2.5},
+        measured=None,
+    )
+    pending = {
+        "name": "omega1e-4",
+        "axis": "omega",
+        "label": "omega = 1e-4",
+        "status": "not yet run",
+        "config": "config/systematics/omega1e-4.yaml",
+        "cost": {"wall_h": 1.4, "budget_h": 2.5},
+        "paired": True,
+    }
+    base = {
+        "name": "baseline",
+        "axis": "baseline",
+        "label": "default",
+        "status": "done",
+        "config": "config/systematics/baseline.yaml",
+        "cost": {"wall_h": 0.0, "budget_h": 1.0},
+    }
+    s = _summary(base, done, pending)
+    s["baseline"] = {"exponents": ex}
+    s["extrapolation"] = {
+        "axes": ["N label"],
+        "missing": ["omega = 1e-4"],
+        "E1": {q: {"value": 1.0, "low": 0.9, "high": 1.1} for q in "b1 b2 c".split()},
+        "model_free": {},
+    }
+    text = rs.render_markdown(s)
+    assert "### Axis `N`" in text and "### Axis `omega`" in text
+    assert "| shift (paired) | E1 | +0.200 [+0.150, +0.250]: **toward the paper**" in text
+    assert "Not yet run (see the commands above)." in text  # the omega axis
+    assert "- **b1 (E1)**: baseline 0.800, paper 1.000, gap +0.200." in text
+    assert "not yet run: omega = 1e-4" in text
+    assert "`N4000` (N label), E1: b1 = 0.800 [0.750, 0.850]" in text
+    assert "| `omega1e-4` | omega | omega = 1e-4 |" in text
+
+
+def test_read_summary_checks_the_schema(tmp_path):
+    p = tmp_path / "s.json"
+    p.write_text(json.dumps(_summary()))
+    assert rs.read_summary(p)["schema"] == "jamshear.systematics"
+    p.write_text(json.dumps({"schema": "other"}))
+    with pytest.raises(Exception, match="not a jamshear.systematics"):
+        rs.read_summary(p)
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["--configs", "config/config.yaml"],  # not a variant
+        ["--configs", "config/systematics/periods8.yaml"],  # no baseline
+        ["--configs", "{tmp}/missing.yaml"],
+    ],
+)
+def test_table_command_bad_input_is_one_line_and_exit_2(tmp_path, args, capsys, monkeypatch):
+    from jamshear.cli import main
+
+    monkeypatch.chdir(REPO)
+    argv = [a.format(tmp=tmp_path) for a in args]
+    with pytest.raises(SystemExit) if "missing" in args[-1] else _nothing():
+        rc = main(["systematics", *argv, "--out", str(tmp_path / "s.md")])
+        assert rc == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("jamshear systematics: error: "), err
+
+
+def _nothing():
+    import contextlib
+
+    return contextlib.nullcontext()
+
+
+def test_table_command_as_a_process(tmp_path):
+    r = subprocess.run(
+        [sys.executable, "-m", "jamshear.cli", "systematics", "--configs",
+         "config/systematics/periods8.yaml", "--out", str(tmp_path / "s.md")],
+        capture_output=True, text=True, cwd=REPO, check=False,
+    )  # fmt: skip
+    assert r.returncode == 2 and r.stdout == ""
+    assert r.stderr.strip() == (
+        "jamshear systematics: error: need exactly one baseline variant "
+        "(systematics.axis: baseline), found 0"
+    )
+
+
+def test_docs_systematics_md_is_the_table_commands_output():
+    """docs/systematics.md is what `jamshear systematics` writes from the results this
+    machine has (none: every variant "not yet run", the cost-model estimates filled in);
+    regenerate after the runs."""
+    text = (REPO / "docs" / "systematics.md").read_text()
+    assert text.startswith("# Systematics of the scaling exponents b1, b2, c (issue 17)")
+    for p in sorted((REPO / "config" / "systematics").glob("*.yaml")):
+        assert f"`{p.stem}`" in text, p.stem
+    assert "jamshear systematics" in text
