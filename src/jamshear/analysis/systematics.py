@@ -337,7 +337,8 @@ def _with_verdicts(
     return out
 
 
-def _nest(flat: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
+def nest(flat: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
+    """``{"E1.b1": v, ...}`` -> ``{"E1": {"b1": v}, ...}``, one entry per estimate."""
     out: dict[str, dict[str, Any]] = {e: {} for e in ESTIMATES}
     for key, v in flat.items():
         est, q = key.split(".")
@@ -381,8 +382,8 @@ def shift(
         base_common = {k: {"value": ex_b[k]["value"]} for k in ex_b}
         kind = "unpaired"
     return {
-        "exponents": _nest(ex_v),
-        "baseline_exponents": _nest(ex_b),
+        "exponents": nest(ex_v),
+        "baseline_exponents": nest(ex_b),
         "shift": _with_verdicts(flat, base_common),
         "paired": kind == "paired",
         "seeds": common if kind == "paired" else sorted(set(variant.seeds)),

@@ -300,6 +300,7 @@ def build_summary(
         PAPER,
         QUANTITIES,
         intervals,
+        nest,
         shift,
     )
     from jamshear.analysis.uncertainty import LEVEL
@@ -324,7 +325,7 @@ def build_summary(
     }
     if B is not None:
         ex = intervals(B, st_base)
-        out["baseline"]["exponents"] = _nested(ex, ESTIMATES)
+        out["baseline"]["exponents"] = nest(ex)
         out["baseline"]["seeds"] = B.seeds
     for (path, cfg), row in zip(variants, rows, strict=True):
         sy = cfg["systematics"]
@@ -369,14 +370,6 @@ def build_summary(
             ent["status"] = "baseline not yet run"
         out["analysis_axes"].append(ent)
     out["extrapolation"] = _extrapolate(out, ESTIMATES, QUANTITIES)
-    return out
-
-
-def _nested(flat: Mapping[str, Any], estimates: Sequence[str]) -> dict[str, dict[str, Any]]:
-    out: dict[str, dict[str, Any]] = {e: {} for e in estimates}
-    for key, v in flat.items():
-        e, q = key.split(".")
-        out[e][q] = v
     return out
 
 
