@@ -1,4 +1,4 @@
-# jamshear -- smoke configuration: the whole DAG (prepare ... 17 figures + report) on
+# jamshear -- smoke configuration: the whole DAG (prepare ... 18 figures + report) on
 # a tiny system in a few minutes on 2 cores. The numbers mean nothing physically
 # (N = 64, omega = 0.1 > the omega-independent range of App. A, two periods, coarse
 # grids); they exist so that every rule runs and every figure has data. The largest

@@ -6,7 +6,7 @@ committed copies.
 
 With a results folder: copies results/report.md -> docs/default_report.md (its figure
 links pointed at docs/gallery/), results/analysis/phi_c.csv -> docs/default_phi_c.csv,
-writes 640-pixel-wide copies of the 17 figures to docs/gallery/, the run's fingerprint to
+writes 640-pixel-wide copies of the figures to docs/gallery/, the run's fingerprint to
 docs/default_fingerprint.json, prints the per-rule table of the Snakemake benchmark files
 (jobs, wall s sum and mean, CPU s sum), and then rewrites the generated blocks.
 
@@ -225,7 +225,9 @@ def rule_of(path: Path, root: Path) -> str:
                 return rule
         return "prepare"
     if parts[0] == "figures":
-        return "fig01 ... fig17"
+        from jamshear.pipeline.sweep import FIGURES
+
+        return f"{FIGURES[0]} ... {FIGURES[-1]}"
     return "aggregate, phi_c, analyze, report, configs"
 
 

@@ -208,6 +208,59 @@ def make_dataset(path):
     return ds
 
 
+#: the omegas of :func:`omega_sweep`: two a decade, omega tau = 1e-4 ... 1
+SWEEP_OMEGAS = tuple(float(w) for w in np.logspace(-4, 0, 9))
+
+
+def omega_sweep(
+    law: str = "sqrt",
+    dz: float = 0.03,
+    omegas: tuple[float, ...] = SWEEP_OMEGAS,
+    offsets=(1e-3, 1e-2),
+    seeds=(1, 2),
+    mu: float = 1.0,
+) -> xr.Dataset:
+    """A SYNTHETIC omega sweep for App. A's open question (Tighe): runs at mu, gamma0 =
+    1e-7, the given phi - phi_c and omegas, every seed, with measured Z = 3 + dz.
+
+    ``law = "sqrt"``: |G*| = G0 max(1, (omega / dZ^2)^(1/2)), flat below dZ^2 and
+    |G*| ~ omega^(1/2) above, phase angle 45 deg above dZ^2 (G'' = G) and small below;
+    ``law = "flat"``: |G*| = G0 at every omega (phase as for "sqrt"). Seed k's |G*| carries
+    a factor omega^(0.01 (-1)^k), so that the slopes of two seeds differ by 0.02 (an
+    interval over seeds of non-zero width); every G has a noise estimate of 1e-3 of it.
+    """
+    rows = []
+    for off in offsets:
+        g0 = 0.5 * off**0.5
+        for k, seed in enumerate(seeds):
+            for om in omegas:
+                r = max(1.0, math.sqrt(om / dz**2)) if law == "sqrt" else 1.0
+                mod = g0 * r * om ** (0.01 * (-1) ** k)
+                delta = math.radians(45.0) * min(1.0, om / dz**2)
+                rows.append((off, seed, om, mod * math.cos(delta), mod * math.sin(delta)))
+    off, seed, om, G, Gl = (np.array(c) for c in zip(*rows, strict=True))
+    n = len(rows)
+    return xr.Dataset(
+        {
+            "G_storage": ("run", G),
+            "G_loss": ("run", Gl),
+            "G_storage_noise": ("run", 1e-3 * G),
+            "G_loss_noise": ("run", 1e-3 * Gl),
+            "Z": ("run", np.full(n, 3.0 + dz)),
+        },
+        coords={
+            "mu": ("run", np.full(n, mu)),
+            "phi": ("run", 0.8 + off),
+            "gamma0": ("run", np.full(n, 1e-7)),
+            "omega": ("run", om),
+            "seed": ("run", seed.astype(np.int64)),
+            "phi_offset": ("run", off),
+            "N": ("run", np.full(n, 256, dtype=np.int64)),
+        },
+        attrs={"title": "SYNTHETIC omega sweep"},
+    )
+
+
 def make_loops(path):
     th = np.linspace(0, 2 * np.pi, 200)
     items = []

@@ -12,7 +12,7 @@ The package is laid out along the data flow::
     moduli      G (storage) and G'' (loss) per period, noise estimate
     dataset     aggregation of many runs into an xarray Dataset
     analysis    phi_c(mu), scaling fits, Q, exponents
-    figures     Figs. 1-17 of the paper; report: the reproduction report
+    figures     Figs. 1-17 of the paper, 18 beyond it; report: the reproduction report
     cli         the ``jamshear`` command
 """
 

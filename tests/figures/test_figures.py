@@ -1,5 +1,8 @@
 """Figures on a small SYNTHETIC dataset (tests/synthetic_moduli.py), the FigureSpec registry,
-the generated report captions (workflow/report/*.rst) and the project's figure blocks."""
+the generated report captions (workflow/report/*.rst) and the project's figure blocks.
+
+Figs. 1-17 are the paper's, Fig. 18 goes beyond it (App. A's open question: |G*| and the
+phase angle against omega with dZ^2 marked)."""
 
 from __future__ import annotations
 
@@ -17,9 +20,11 @@ import pytest  # noqa: E402
 from jamshear import figures  # noqa: E402
 from jamshear.figures.captions import rst_caption  # noqa: E402
 from jamshear.figures.select import sel  # noqa: E402
-from synthetic_moduli import CONFIG, PC_MU, make_all  # noqa: E402
+from synthetic_moduli import CONFIG, PC_MU, make_all, omega_sweep  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
+#: every figure number: the paper's 1..17 and 18 beyond it
+ALL = list(range(1, 19))
 
 
 @pytest.fixture(scope="module")
@@ -44,7 +49,7 @@ def _assert_image(png):
 
 
 def test_all_figures_written(data, tmp_path):
-    for n in range(1, 18):
+    for n in ALL:
         out = tmp_path / f"fig{n:02d}.png"
         figures.make_figure(n, data["ds"], data["loops"], data["analysis"], CONFIG, out)
         assert out.exists() and out.with_suffix(".pdf").exists()
@@ -53,16 +58,60 @@ def test_all_figures_written(data, tmp_path):
         assert not list(tmp_path.glob(".*tmp"))  # atomic writes leave nothing behind
 
 
-@pytest.mark.parametrize("n", [1, 3, 4, 5, 9, 10, 11, 12, 13, 16])
+@pytest.mark.parametrize("n", [1, 3, 4, 5, 9, 10, 11, 12, 13, 16, 18])
 def test_figures_have_data_and_labels(data, n):
     fig = figures.build_figure(n, data["ds"], data["loops"], data["analysis"], CONFIG)
     texts = " ".join(_texts(fig))
     assert "no data" not in texts, texts
     ax = fig.axes[0]
-    assert ax.get_xlabel() and ax.get_ylabel()
+    assert (ax.get_xlabel() or fig.axes[-1].get_xlabel()) and ax.get_ylabel()
     assert ax.get_legend() is not None
     assert f"Fig. {n}" in fig._suptitle.get_text()
     assert "N = 256" in texts and "periods = 2" in texts
+
+
+def _guide(ax):
+    """The black solid guide line of a panel (:func:`jamshear.figures.plot.power_guide`)."""
+    return next(ln for ln in ax.lines if ln.get_color() == "k" and ln.get_linestyle() == "-")
+
+
+def test_fig18_gstar_and_phase_with_dz2(data):
+    """Fig. 18 (beyond the paper) on the synthetic Fig. 10 runs (CONFIG has no fig18 block):
+    |G*| on top, the phase angle below, dZ^2 = (3.2 - 3)^2 = 0.04 marked on both."""
+    fig = figures.build_figure(18, data["ds"], None, data["analysis"], CONFIG)
+    top, bottom = fig.axes
+    assert "beyond Otsuki & Hayakawa" in fig._suptitle.get_text()
+    assert top.get_yscale() == "log" and top.get_xscale() == bottom.get_xscale() == "log"
+    assert "G^*" in top.get_ylabel() and "arctan" in bottom.get_ylabel()
+    assert len([h for h in top.get_legend().legend_handles if "phi" in h.get_label()]) == 3
+    for ax in (top, bottom):
+        dz2 = [ln.get_xdata()[0] for ln in ax.lines if ln.get_gid() == "dz2"]
+        assert dz2 == pytest.approx([0.04] * 3)
+    assert any(ln.get_gid() == "phase45" for ln in bottom.lines)
+    # G = |G*| cos(delta): the synthetic G'' = omega against G ~ 0.05 .. 0.2
+    phase = [ln for ln in bottom.lines if ln.get_gid() == "filled"]
+    assert phase and all(0 <= y < 90 for ln in phase for y in ln.get_ydata())
+    # one omega (0.1) above dZ^2 spans no slope: the guide goes through every point
+    assert _guide(top).get_xdata().min() == pytest.approx(1e-4)
+    texts = " ".join(_texts(fig))
+    assert "runs of Fig. 10" in texts and "mu = 1, gamma0 = 1e-7" in texts
+
+
+def test_fig18_guide_through_the_window_above_dz2():
+    """On an omega sweep with dZ^2 = 0.01 the omega^(1/2) guide runs over omega > dZ^2."""
+    ds = omega_sweep("sqrt", dz=0.1)
+    fig10 = {"mu": [1.0], "gamma0": [1e-7], "phi_offset": [1e-3, 1e-2]}
+    cfg = figures.figure_config({"figures": {"fig10": fig10}}, 18)
+    fig = figures.FIGURES[18](ds, None, figures.AnalysisData(), cfg)
+    top, bottom = fig.axes
+    x = _guide(top).get_xdata()
+    assert x.min() == pytest.approx(10**-1.5) and x.max() == pytest.approx(1.0)
+    assert [ln.get_xdata()[0] for ln in top.lines if ln.get_gid() == "dz2"] == pytest.approx(
+        [0.01, 0.01]
+    )
+    # the phase angle reaches 45 deg (G'' = G) above dZ^2
+    ys = np.concatenate([ln.get_ydata() for ln in bottom.lines if ln.get_gid() == "filled"])
+    assert ys.max() == pytest.approx(45.0)
 
 
 def test_weak_point_drawn_open(data):
@@ -108,7 +157,7 @@ def test_missing_data_note(data, tmp_path, caplog):
     fig = figures.build_figure(1, data["ds"], None, data["analysis"], cfg)
     assert any("no data for mu = 0.5" in t for t in _texts(fig))
     # nothing at all: no dataset, no analysis dir
-    for n in (1, 5, 9, 14, 16, 17):
+    for n in (1, 5, 9, 14, 16, 17, 18):
         out = tmp_path / f"empty{n:02d}.png"
         figures.make_figure(n, None, None, None, {}, out)
         assert out.exists() and out.with_suffix(".pdf").exists()
@@ -135,10 +184,14 @@ def test_figure_config_layouts():
 
 
 def test_registry_covers_every_figure():
-    """Every figure 1..17 has one drawer: a FigureSpec or a special function, not both."""
-    assert sorted(figures.FIGURES) == list(range(1, 18))
+    """Every figure 1..18 has one drawer: a FigureSpec or a special function, not both."""
+    assert sorted(figures.FIGURES) == ALL
     assert not set(figures.SPECS) & set(figures.SPECIAL)
-    assert set(figures.SPECS) | set(figures.SPECIAL) == set(range(1, 18))
+    assert set(figures.SPECS) | set(figures.SPECIAL) == set(ALL)
+    assert sorted(figures.CAPTIONS) == sorted(figures.TITLES) == ALL
+    from jamshear.pipeline.sweep import FIGURES
+
+    assert FIGURES == tuple(f"fig{n:02d}" for n in ALL)
     for n, spec in figures.SPECS.items():
         assert spec.num == n and spec.caption == figures.CAPTIONS[n]
         assert spec.fixed and spec.x not in spec.fixed and spec.group not in spec.fixed
@@ -160,7 +213,7 @@ def test_sel_missing_coordinate_matches_nothing(data):
 
 def test_report_captions_up_to_date():
     """workflow/report/figNN.rst are generated from CAPTIONS (`jamshear captions`)."""
-    for n in range(1, 18):
+    for n in ALL:
         path = ROOT / "workflow" / "report" / f"fig{n:02d}.rst"
         assert path.exists(), f"{path} missing: run `jamshear captions --out workflow/report`"
         assert path.read_text() == rst_caption(n), (
@@ -169,12 +222,12 @@ def test_report_captions_up_to_date():
 
 
 def test_captions_cli_writes_every_figure(tmp_path):
-    """`jamshear captions --out DIR` writes the 17 captions the workflow's report uses."""
+    """`jamshear captions --out DIR` writes the 18 captions the workflow's report uses."""
     from jamshear.cli import main
 
     assert main(["captions", "--out", str(tmp_path)]) == 0
     written = sorted(p.name for p in tmp_path.glob("fig*.rst"))
-    assert written == [f"fig{n:02d}.rst" for n in range(1, 18)]
+    assert written == [f"fig{n:02d}.rst" for n in ALL]
     assert (tmp_path / "fig13.rst").read_text() == (
         ROOT / "workflow" / "report" / "fig13.rst"
     ).read_text()
@@ -206,8 +259,8 @@ def test_project_config_figure_blocks(name):
         schema=str(ROOT / "workflow" / "schemas" / "config.schema.yaml"),
     )
     blocks = cfg["figures"]
-    assert set(blocks) <= {f"fig{n:02d}" for n in range(1, 18)}, sorted(blocks)
-    for n in range(1, 18):
+    assert set(blocks) <= {f"fig{n:02d}" for n in ALL}, sorted(blocks)
+    for n in ALL:
         raw = blocks.get(f"fig{n:02d}") or {}
         assert set(raw) <= FIGURE_KEYS, (name, n, sorted(set(raw) - FIGURE_KEYS))
         fc = figures.figure_config(cfg, n)

@@ -215,7 +215,7 @@ PROTECTED = {
     "max-status-checks-per-second",
 }
 #: rules that must stay on the submit host (the Snakefile's localrules), by exact name
-#: (phi_c_bisect, an engine job, does go to SLURM), and the figure rules fig01 ... fig17
+#: (phi_c_bisect, an engine job, does go to SLURM), and the figure rules fig01 ... fig18
 LOCAL_RULES = (
     "aggregate",
     "aggregate_scan",

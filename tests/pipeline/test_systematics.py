@@ -286,3 +286,65 @@ def test_dry_run_of_a_variant_with_its_own_system(name, tmp_path):
     assert jobs == cost.job_counts(_load(name), pre_checkpoint=True)
     assert f"results/systematics/{name}/analysis/phi_c.csv" in text
     assert "N1000_Tth1e-08_paper/" not in text
+
+
+# ------------------------------------------------------- the studies beyond the paper
+
+#: issue 19's contact-law arms and omega sweep (config/beyond/, results/beyond/<name>/)
+BEYOND = sorted((REPO / "config" / "beyond").glob("*.yaml"))
+
+
+@pytest.mark.parametrize("path", BEYOND, ids=[p.stem for p in BEYOND])
+def test_beyond_studies_write_under_results_beyond(path):
+    """Each study is a variant of the default in the group beyond: its outputs (and its
+    own phi_c, for another law) under results/beyond/<name>/, never the default's."""
+    cfg = load_config(path)
+    sy = cfg["systematics"]
+    assert sy["group"] == "beyond" and sy["base"] == "config/config.yaml"
+    p = sweep.paths(cfg)
+    assert p["dataset"] == f"results/beyond/{sy['name']}/dataset.nc"
+    if sy["axis"] == "law":
+        assert sy["phi_c"] == "own" and p["phi_c"].startswith(f"results/beyond/{sy['name']}/")
+        assert sweep.system_tag(cfg) != sweep.system_tag(load_config(DEFAULT))
+
+
+def test_beyond_law_arms_are_laid_out_around_their_predicted_crossover():
+    """The Eq. 17 window of each arm uses its own predicted b2 (x = gamma0 / (mu
+    dphi^b2), jamshear.report.beyond.predicted_b2): 3/2 for hertz + constant, 1 for
+    hertz + mindlin; the linear anchors are below x = 0.1 at every (mu, dphi)."""
+    from jamshear.report.beyond import predicted_b2
+
+    arms = [load_config(p) for p in BEYOND if load_config(p)["systematics"]["axis"] == "law"]
+    assert {(c["system"]["normal"], c["system"]["tangential"]) for c in arms} == {
+        ("hertz", "constant"),
+        ("hertz", "mindlin"),
+    }
+    for cfg in arms:
+        b2 = predicted_b2(cfg["system"]["normal"], cfg["system"]["tangential"])
+        main = cfg["figures"]["fig05"]["runs"][0]
+        assert main["x_window"]["b2"] == b2
+        g_lin = cfg["analysis"]["glin_max_gamma0"]
+        for mu in main["mu"]:
+            for off in main["phi_offset"]:
+                assert g_lin / (mu * off**b2) < 0.1, (mu, off)
+
+
+def test_both_law_arms_together_fit_90_minutes_on_2_cores():
+    """Issue 19: the default cost of both arms within 90 min on 2 cores (cost model at
+    each arm's own ns per particle-step, perfect packing, relative runs unresolved)."""
+    arms = [load_config(p) for p in BEYOND if load_config(p)["systematics"]["axis"] == "law"]
+    hours = [cost.beyond_base(c)["core_h"] / 2 for c in arms]
+    assert all(h <= c["systematics"]["budget_h"] for h, c in zip(hours, arms, strict=True))
+    assert sum(hours) <= 1.5, hours
+
+
+@pytest.mark.slow
+def test_dry_run_of_the_hertz_arm(tmp_path):
+    """Its own tree (the _hertz law tag), prepare, compressions and phi_c; the DAG the
+    cost model counts; nothing written into the default's tree."""
+    path = REPO / "config" / "beyond" / "hertz.yaml"
+    jobs, text, cmds = _dry_run(path, tmp_path)
+    assert jobs == cost.job_counts(load_config(path), pre_checkpoint=True)
+    assert "results/beyond/hertz/analysis/phi_c.csv" in text
+    assert "N1000_Tth1e-08_paper/" not in text and "N1000_Tth1e-08_paper_hertz/" in text
+    assert any("--normal hertz" in c for c in cmds.values())

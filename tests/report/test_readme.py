@@ -121,7 +121,7 @@ def test_rule_table_from_benchmark_files(tmp_path: Path) -> None:
     assert lines[3:] == [
         "| compress | 1 | 5 | 5.0 | 4 |",
         "| prepare | 1 | 3 | 3.0 | 2 |",
-        "| fig01 ... fig17 | 1 | 2 | 2.0 | 1 |",
+        "| fig01 ... fig18 | 1 | 2 | 2.0 | 1 |",
     ]
     assert "(5 jobs;" in R.rule_block(rows, "abc1234")
 

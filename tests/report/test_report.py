@@ -29,6 +29,7 @@ KEYS = (
     "appD_phi_c",
     "appA_G_omega",
     "appA_loss_slope",
+    "appA_gstar_sqrt",
 )
 
 
@@ -89,6 +90,11 @@ def test_report_renders_from_todays_format(data, tmp_path):
     disc = _claim(cl, "discontinuity")
     assert "mu = 0.01: 2 of 2 tested samples jump" in disc.ours, disc.ours
     assert disc.verdict == report.INCONCLUSIVE and "mu = 1e-5: needs >= 2 samples" in disc.decide
+    # the synthetic Fig. 10 runs (the Fig. 18 set: CONFIG has no fig18 block) have
+    # Z = 3.2, dZ^2 = 0.04: one omega (0.1) above it, too few for Tighe's slope
+    gstar = _claim(cl, "appA_gstar_sqrt")
+    assert gstar.verdict.startswith("not tested (fewer than 2 omegas"), gstar.verdict
+    assert "dZ^2 = 0.04, largest omega = 0.1" in gstar.verdict
     # every inconclusive claim says what would decide it
     for c in cl:
         if c.verdict == report.INCONCLUSIVE:
@@ -107,3 +113,28 @@ def test_report_without_data(tmp_path):
         f"holds: 0, does not hold: 0, inconclusive at this resolution: 0, not tested: {len(KEYS)}."
         in text
     )
+
+
+def test_the_beyond_summary_adds_its_section(data, tmp_path):
+    """With `jamshear beyond`'s summary (here: no study run yet) the report has the
+    section "Beyond the paper" after the differences from the paper, one line per
+    study, linked to the page; without it, no such section."""
+    import json
+    from pathlib import Path
+
+    from jamshear.report import beyond
+
+    repo = Path(__file__).resolve().parents[2]
+    s = beyond.build_summary(beyond.study_configs(repo), tmp_path)
+    s["doc"] = str(tmp_path / "docs" / "beyond.md")
+    js = tmp_path / "summary.json"
+    js.write_text(json.dumps(s))
+    out = tmp_path / "out" / "report.md"
+    report.write_report(data["ds"], data["analysis"], CONFIG, out, beyond=js)
+    text = out.read_text()
+    sec = text.split("## Beyond the paper")[1].split("## Runs")[0]
+    assert text.index("## Differences from the paper") < text.index("## Beyond the paper")
+    assert "[details](../docs/beyond.md)" in sec
+    assert sec.count("not yet run") == 3, sec  # two contact laws, the omega sweep
+    report.write_report(data["ds"], data["analysis"], CONFIG, out)
+    assert "## Beyond the paper" not in out.read_text()

@@ -228,6 +228,13 @@ SYSTEMATICS_INPUT = (
     else []
 )
 
+#: the summary of the studies beyond the paper (jamshear beyond), likewise
+BEYOND_INPUT = (
+    [sweep.BEYOND_SUMMARY]
+    if BASE is None and os.path.exists(sweep.BEYOND_SUMMARY)
+    else []
+)
+
 
 TARGETS = (
     [P["dataset"], P["loops"], P["exponents"], P["report"]]

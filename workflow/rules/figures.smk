@@ -1,4 +1,4 @@
-# Step 9: one rule per figure (fig01 ... fig17; `jamshear figures` writes the PNG and
+# Step 9: one rule per figure (fig01 ... fig18; `jamshear figures` writes the PNG and
 # the PDF beside it) and the reproduction report. `snakemake --report report.html` shows
 # every figure with its caption workflow/report/figNN.rst (generated from the figure
 # registry by `jamshear captions --out workflow/report`; a test checks they are current).
@@ -46,6 +46,8 @@ rule report:
         # the systematics summary (jamshear systematics, docs/systematics.md), once it
         # exists: its "systematics:" lines and verdicts go into the report
         systematics=SYSTEMATICS_INPUT,
+        # the same for the studies beyond the paper (jamshear beyond, docs/beyond.md)
+        beyond=BEYOND_INPUT,
     output:
         report(P["report"], category="Report"),
     log:
@@ -65,8 +67,10 @@ rule report:
         systematics=lambda wildcards, input: "".join(
             f" --systematics {p}" for p in input.systematics
         ),
+        beyond=lambda wildcards, input: "".join(f" --beyond {p}" for p in input.beyond),
     shell:
         "jamshear report --dataset {input.dataset} --analysis-dir {params.adir}"
         " --config {input.config} --figures-dir {params.figdir}"
-        " --benchmarks-dir {params.benchdir}{params.systematics} --out {output}"
+        " --benchmarks-dir {params.benchdir}{params.systematics}{params.beyond}"
+        " --out {output}"
         " > {log} 2>&1"

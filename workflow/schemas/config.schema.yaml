@@ -541,8 +541,9 @@ properties:
 
   figures:
     description: >
-      the parameter sets of Figs. 1-17 (fig01 ... fig17); a missing figure needs no
-      runs of its own (it is drawn from whatever the dataset holds)
+      the parameter sets of the paper's Figs. 1-17 (fig01 ... fig17) and of Fig. 18
+      beyond it (fig18); a missing figure needs no runs of its own (it is drawn from
+      whatever the dataset holds; fig18 without runs draws those of fig10)
     type: object
     additionalProperties: false
     properties:
@@ -563,6 +564,12 @@ properties:
       fig15: {$ref: "#/$defs/figure", description: "loops at mu = 1e-6 (and mu = 0), phi = 0.87"}
       fig16: {$ref: "#/$defs/figure", description: "G vs phi for two samples, mu = 0.01, gamma0 = 1e-7"}
       fig17: {$ref: "#/$defs/figure", description: "phi_c(mu)"}
+      fig18:
+        $ref: "#/$defs/figure"
+        description: >
+          beyond the paper (App. A's open question): the modulus and phase angle of G*
+          vs omega, dZ^2 marked, for Tighe's G* ~ omega^(1/2) at omega tau > dZ^2;
+          without runs of its own the runs of fig10
 
   select:
     description: >
@@ -579,26 +586,34 @@ properties:
         uniqueItems: true
         items:
           enum: [fig01, fig02, fig03, fig04, fig05, fig06, fig07, fig08, fig09,
-                 fig10, fig11, fig12, fig13, fig14, fig15, fig16, fig17]
+                 fig10, fig11, fig12, fig13, fig14, fig15, fig16, fig17, fig18]
       mu: {description: run only these friction coefficients, $ref: "#/$defs/mu_list"}
       seeds: {description: run only these seeds, $ref: "#/$defs/seed_list"}
 
   systematics:
     description: >
-      makes this config a systematics variant (issue 17, docs/systematics.md): the base
-      config (`base`) with this file's keys merged over it (mappings key by key, lists
-      and values replaced). Its simulation files stay in the shared results/sim tree
-      (the runs whose paths the change leaves alone are the base's), its dataset,
-      analysis, figures and report go to results/systematics/<name>/. Absent or null =
-      a plain config
+      makes this config a variant (issue 17's systematics, docs/systematics.md; issue
+      19's studies beyond the paper, docs/beyond.md): the base config (`base`) with this
+      file's keys merged over it (mappings key by key, lists and values replaced). Its
+      simulation files stay in the shared results/sim tree (the runs whose paths the
+      change leaves alone are the base's), its dataset, analysis, figures and report go
+      to results/<group>/<name>/. Absent or null = a plain config
     type: ["object", "null"]
     additionalProperties: false
     required: [name, axis, base]
     properties:
       name:
-        description: folder name of the variant under results/systematics/ (unique)
+        description: folder name of the variant under results/<group>/ (unique)
         type: string
         pattern: "^[A-Za-z0-9][A-Za-z0-9._-]*$"
+      group:
+        description: >
+          the folder of the variant's outputs: systematics (results/systematics/<name>/,
+          the protocol axes of issue 17, docs/systematics.md) or beyond
+          (results/beyond/<name>/, the studies beyond the paper of issue 19: another
+          contact law, the omega sweep of App. A; docs/beyond.md)
+        enum: [systematics, beyond]
+        default: systematics
       axis:
         description: >
           the protocol axis the variant changes (baseline for the reference variant;
@@ -619,7 +634,7 @@ properties:
           base = the base config's phi_c (its scan, bisections and
           results/analysis/phi_c.csv, reused, not run again: needs the base's system,
           compression and shear protocol); own = a phi_c of this config's own (under
-          results/systematics/<name>/: another N or history)
+          results/<group>/<name>/: another N, history or contact law)
         enum: [base, own]
         default: base
       paired:

@@ -1,7 +1,8 @@
 """The ``jamshear`` command line.
 
 Engine:   prepare, compress, shear, run, moduli, bench       (:mod:`.engine_commands`)
-Pipeline: aggregate, phi-c, analyze, figures, captions, report, systematics, estimate,
+Pipeline: aggregate, phi-c, analyze, figures, captions, report, systematics, beyond,
+estimate,
           fingerprint
           (:mod:`.pipeline_commands`); the parser in :mod:`.parser`, the argument
           types and checks in :mod:`.args`
@@ -29,6 +30,7 @@ from jamshear.cli.parser import build_parser
 from jamshear.cli.pipeline_commands import (
     cmd_aggregate,
     cmd_analyze,
+    cmd_beyond,
     cmd_captions,
     cmd_estimate,
     cmd_figures,
@@ -57,6 +59,7 @@ COMMANDS = {
     "captions": cmd_captions,
     "report": cmd_report,
     "systematics": cmd_systematics,
+    "beyond": cmd_beyond,
     "estimate": cmd_estimate,
     "fingerprint": cmd_fingerprint,
 }

@@ -31,7 +31,7 @@ def build_parser() -> argparse.ArgumentParser:
         required=True,
         parser_class=Parser,
         metavar="{prepare,compress,shear,run,moduli,bench,aggregate,phi-c,"
-        "analyze,figures,captions,report,systematics,estimate,fingerprint}",
+        "analyze,figures,captions,report,systematics,beyond,estimate,fingerprint}",
     )
 
     p = sub.add_parser("prepare", help="random packing at phi_init, relaxed to T < T_th")
@@ -205,13 +205,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--phi-c", type=existing_file, default=None)
     p.add_argument("--out-dir", required=True)
 
-    p = sub.add_parser("figures", help="draw one figure of the paper")
+    p = sub.add_parser("figures", help="draw one figure (the paper's 1..17, 18 beyond it)")
     p.add_argument("--dataset", type=existing_file, required=True)
     p.add_argument("--loops", type=existing_file, default=None)
     p.add_argument("--analysis-dir", required=True)
     p.add_argument("--config", type=existing_file, required=True)
     p.add_argument(
-        "--fig", type=int_type("fig", 1), required=True, choices=range(1, 18), metavar="1..17"
+        "--fig", type=int_type("fig", 1), required=True, choices=range(1, 19), metavar="1..18"
     )
     p.add_argument("--out", required=True, help="PNG path (a PDF is written beside it)")
 
@@ -232,6 +232,13 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="the systematics summary (jamshear systematics --json): a 'systematics:' line "
         "per scaling claim",
+    )
+    p.add_argument(
+        "--beyond",
+        type=existing_file,
+        default=None,
+        help="the summary of the studies beyond the paper (jamshear beyond): a section "
+        "'Beyond the paper' with their verdicts",
     )
     p.add_argument("--out", required=True)
 
@@ -257,6 +264,26 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--cores", type=int_type("cores", 1), default=2)
     p.add_argument("--ns", type=POS, default=None, help="ns per particle-step (cost model)")
+
+    p = sub.add_parser(
+        "beyond",
+        help="the studies beyond the paper of issue 19 (docs/beyond.md): Hertzian contacts "
+        "(b2 = 3/2 or 1), G* ~ omega^(1/2), from their finished runs",
+    )
+    p.add_argument(
+        "--configs",
+        nargs="+",
+        type=existing_file,
+        default=None,
+        help="study configs (default: config/beyond/*.yaml)",
+    )
+    p.add_argument("--root", type=existing_dir, default=".", help="folder holding results/")
+    p.add_argument("--out", default="docs/beyond.md", help="Markdown to write")
+    p.add_argument(
+        "--json",
+        default=None,
+        help="summary JSON to write (default results/beyond/summary.json under --root)",
+    )
 
     p = sub.add_parser("estimate", help="job counts and core-hours of a config")
     p.add_argument("--config", type=existing_file, required=True)

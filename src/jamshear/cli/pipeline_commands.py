@@ -149,6 +149,7 @@ def cmd_report(a: argparse.Namespace) -> None:
         figures_dir=a.figures_dir,
         extra=extra,
         systematics=a.systematics,
+        beyond=a.beyond,
     )
 
 
@@ -171,6 +172,36 @@ def cmd_systematics(a: argparse.Namespace) -> None:
         return
     from jamshear.analysis.common import jsonable
 
+    js.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_path(js) as tmp:
+        Path(tmp).write_text(
+            json.dumps(jsonable(summary), indent=1, allow_nan=False) + "\n", encoding="utf-8"
+        )
+    print(f"wrote {js}")
+
+
+def cmd_beyond(a: argparse.Namespace) -> None:
+    from jamshear.analysis.common import jsonable
+    from jamshear.pipeline.config import load_config
+    from jamshear.pipeline.paths import BEYOND_SUMMARY
+    from jamshear.pipeline.systematics import repo_root
+    from jamshear.provenance import atomic_path
+    from jamshear.report.beyond import build_summary, render_markdown, study_configs
+
+    if a.configs:
+        studies = [(Path(c), load_config(c)) for c in a.configs]
+    else:
+        studies = study_configs(repo_root())
+    for path, cfg in studies:
+        if not cfg.get("systematics"):
+            raise JamshearError(f"{path}: not a study config (no systematics block)")
+    summary = build_summary(studies, a.root)
+    out = check_out(a.out)
+    summary["doc"] = str(out.resolve())
+    with atomic_path(out) as tmp:
+        Path(tmp).write_text(render_markdown(summary), encoding="utf-8")
+    print(f"wrote {out}")
+    js = Path(a.json) if a.json else Path(a.root) / BEYOND_SUMMARY
     js.parent.mkdir(parents=True, exist_ok=True)
     with atomic_path(js) as tmp:
         Path(tmp).write_text(

@@ -1,9 +1,10 @@
-"""Figures 1-17 of Otsuki & Hayakawa, PRE 95, 062902 (2017), drawn from our data.
+"""Figures 1-17 of Otsuki & Hayakawa, PRE 95, 062902 (2017), drawn from our data, and
+Fig. 18 beyond the paper (App. A's open question: |G*| against omega, :mod:`.gstar`).
 
 Public API
 ----------
 ``make_figure(fig, dataset_path, loops_path, analysis_dir, config, out_png)``
-    draws figure ``fig`` (1..17) and writes ``out_png`` and ``out_png`` with the
+    draws figure ``fig`` (1..18) and writes ``out_png`` and ``out_png`` with the
     suffix ``.pdf``, each atomically (:func:`jamshear.provenance.atomic_path`).
 ``build_figure(fig, dataset_path, loops_path, analysis_dir, config)``
     the same without writing; returns the :class:`matplotlib.figure.Figure`.
@@ -18,7 +19,7 @@ Layout: :mod:`.inputs` (files, config block), :mod:`.select` (data selection, sh
 with the report), :mod:`.derived` (offsets, G_lin, Q via :mod:`jamshear.analysis`),
 :mod:`.plot` (the plotting helper, the open-symbol rule), :mod:`.captions`,
 :mod:`.specs` + :mod:`.render` (curve figures), :mod:`.loops`, :mod:`.collapse`,
-:mod:`.tables`, :mod:`.samples` (special figures), :mod:`.registry`.
+:mod:`.tables`, :mod:`.samples`, :mod:`.gstar` (special figures), :mod:`.registry`.
 
 Selection rule: a figure selects runs by the values in its config block; a key
 that is absent falls back to the paper's value if the dataset holds it, else to
@@ -68,7 +69,7 @@ def build_figure(
     """Draw figure ``fig`` and return the matplotlib Figure (nothing written)."""
     fig = int(fig)
     if fig not in FIGURES:
-        raise JamshearError(f"figure {fig!r} is not allowed: choose 1..17")
+        raise JamshearError(f"figure {fig!r} is not allowed: choose 1..{max(FIGURES)}")
     ds = open_xr(dataset_path, "dataset")
     loops = open_xr(loops_path, "loops file") if fig in LOOP_FIGURES else None
     analysis = load_analysis(analysis_dir)
@@ -78,7 +79,7 @@ def build_figure(
 def make_figure(
     fig: int, dataset_path: Any, loops_path: Any, analysis_dir: Any, config: dict | None, out_png
 ) -> None:
-    """Draw figure ``fig`` (1..17); write ``out_png`` and its ``.pdf`` twin atomically."""
+    """Draw figure ``fig`` (1..18); write ``out_png`` and its ``.pdf`` twin atomically."""
     f = build_figure(fig, dataset_path, loops_path, analysis_dir, config)
     caption = getattr(f, "_jamshear_caption", CAPTIONS[int(fig)])
     out_png = Path(out_png)

@@ -4,17 +4,22 @@
   :func:`sel_offset` -- the runs at one (or any of several) nominal offsets
   (:func:`offset_tolerance`: how far a snapped run may lie);
 * :func:`glin_lookup` -- G_lin per (mu, phi, seed) via :func:`jamshear.analysis.g_lin_table`;
-* :func:`q_curve` -- Q of Eq. (B1) on a gamma0 grid via :func:`jamshear.analysis.Q_curve`.
+* :func:`q_curve` -- Q of Eq. (B1) on a gamma0 grid via :func:`jamshear.analysis.Q_curve`;
+* :func:`complex_modulus` -- |G*| and the phase angle per run, :func:`delta_z` -- Z - Z_iso
+  (App. A's open question, Tighe's G* ~ omega^(1/2) for omega tau > dZ^2: Fig. 18 and
+  the report's claim ``appA_gstar_sqrt``).
 """
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
 
 from jamshear.analysis import Q_curve, g_lin_rule, g_lin_table
 from jamshear.naming import canon, close, row_dim
+from jamshear.paper import RESULTS
 from jamshear.pipeline.sweep import snap_tolerance
 
 from .inputs import AnalysisData, settings
@@ -151,3 +156,56 @@ def q_curve(gamma0: np.ndarray, G: np.ndarray, cfg: dict | None = None) -> np.nd
     for xv, qv in zip(np.asarray(xq), np.asarray(qq), strict=True):
         q[close(gamma0, xv)] = qv
     return q
+
+
+#: the data variables :func:`complex_modulus` adds: |G*| and the phase angle in degrees,
+#: each with its noise estimate (the open-symbol rule of :mod:`.plot`)
+G_STAR, G_STAR_NOISE = "G_star", "G_star_noise"
+PHASE, PHASE_NOISE = "phase_deg", "phase_deg_noise"
+
+
+def complex_modulus(sub: Any) -> Any:
+    """``sub`` with |G*| = hypot(G, G'') and the phase angle delta = atan(G''/G) per run.
+
+    Added as the variables :data:`G_STAR`, :data:`PHASE` (degrees) and their noise,
+    propagated from ``G_storage_noise`` and ``G_loss_noise`` to first order
+    (d|G*| = (G dG + G'' dG'') / |G*|, d delta = (G dG'' - G'' dG) / |G*|^2), so that
+    the seed means of :func:`.select.aggregate` and the open-symbol rule apply to them as
+    to G. Without ``G_storage``/``G_loss`` (or no rows) ``sub`` is returned unchanged.
+    """
+    if sub is None or n_rows(sub) == 0 or not {"G_storage", "G_loss"} <= set(sub.variables):
+        return sub
+
+    def col(name: str) -> np.ndarray:
+        if name not in sub.variables:
+            return np.full(n_rows(sub), np.nan)
+        return np.asarray(sub[name].values, dtype=float)
+
+    g, gl = col("G_storage"), col("G_loss")
+    ng, ngl = col("G_storage_noise"), col("G_loss_noise")
+    mod = np.hypot(g, gl)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        mod_noise = np.hypot(g * ng, gl * ngl) / mod
+        phase_noise = np.degrees(np.hypot(g * ngl, gl * ng) / mod**2)
+    dim = row_dim(sub)
+    return sub.assign(
+        {
+            G_STAR: (dim, mod),
+            G_STAR_NOISE: (dim, mod_noise),
+            PHASE: (dim, np.degrees(np.arctan2(gl, g))),
+            PHASE_NOISE: (dim, phase_noise),
+        }
+    )
+
+
+def delta_z(sub: Any) -> float:
+    """dZ = Z - Z_iso: the mean measured Z of ``sub``'s runs (dataset variable ``Z``,
+    rattlers removed) minus Z_iso = 3 (:data:`jamshear.paper.RESULTS`); NaN without Z.
+
+    Tighe's G* ~ omega^(1/2) needs omega tau > dZ^2 (App. A; tau = 1 in code units).
+    """
+    if sub is None or n_rows(sub) == 0 or "Z" not in sub.variables:
+        return math.nan
+    z = np.asarray(sub["Z"].values, dtype=float)
+    z = z[np.isfinite(z)]
+    return float(np.mean(z)) - float(RESULTS["Z_iso"]) if z.size else math.nan

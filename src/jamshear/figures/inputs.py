@@ -112,6 +112,18 @@ def open_xr(path: str | Path | None, what: str) -> Any:
 
 _RUN_KEYS = ("mu", "phi", "gamma0", "phi_offset", "omega", "seeds")
 
+#: figures beyond the paper's 17 without a parameter set of their own draw another
+#: figure's runs: Fig. 18 (App. A's open question, |G*| against omega) those of Fig. 10
+RUN_SET_FALLBACK: dict[int, int] = {18: 10}
+
+
+def _names_runs(raw: Any) -> bool:
+    """Whether a raw figure block names runs of its own (a non-empty ``runs`` list or a
+    flat run key); a loaded config gives every figure an empty ``runs`` list."""
+    if not isinstance(raw, dict):
+        return False
+    return bool(raw.get("runs")) or any(raw.get(k) is not None for k in (*_RUN_KEYS, "phi_c_mu"))
+
 
 def figure_config(config: dict | None, fig: int) -> dict:
     """The figure's parameter block, normalised to flat keys.
@@ -123,7 +135,9 @@ def figure_config(config: dict | None, fig: int) -> dict:
     win), ``phi_c_mu`` supplies ``mu`` where no run block does. Global defaults go
     into ``_omega_default`` (``shear.omega``), ``_seeds_default``
     (``figure_seeds``), ``_phi_c_gamma0`` / ``_phi_c_omega`` (``phi_c`` block);
-    ``_global`` holds the whole config.
+    ``_global`` holds the whole config. A figure of :data:`RUN_SET_FALLBACK` whose block
+    names no runs (:func:`_names_runs`) gets the block of the figure it falls back on;
+    ``_run_set`` says whose runs the block selects.
     """
     config = config or {}
     sect = config.get("figures", config) or {}
@@ -132,7 +146,10 @@ def figure_config(config: dict | None, fig: int) -> dict:
         if isinstance(sect, dict) and key in sect:
             raw = sect[key]
             break
+    if fig in RUN_SET_FALLBACK and not _names_runs(raw):
+        return figure_config(config, RUN_SET_FALLBACK[fig])
     block = dict(raw or {})
+    block["_run_set"] = fig
     runs = block.get("runs")
     if isinstance(runs, list) and runs:
         for key in _RUN_KEYS:

@@ -21,7 +21,7 @@ import numpy as np
 
 from jamshear.naming import close
 
-from .captions import CAPTIONS, OPEN_NOTE, TITLES
+from .captions import CAPTIONS, OPEN_NOTE, heading
 from .select import Series, fmt, n_rows, values
 
 log = logging.getLogger("jamshear.figures")
@@ -46,15 +46,22 @@ def weak_mask(s: Series, log_y: bool) -> np.ndarray:
 
 
 class Plot:
-    """A figure under construction: axes, legend handles, notes, caption."""
+    """A figure under construction: axes, legend handles, notes, caption.
 
-    def __init__(self, num: int, figsize: tuple[float, float] = (6.4, 5.6)):
+    ``rows`` > 1 stacks that many panels sharing the x axis (:attr:`axes`, top first;
+    :attr:`ax` is the top one, which gets the legend).
+    """
+
+    def __init__(self, num: int, figsize: tuple[float, float] = (6.4, 5.6), rows: int = 1):
         from matplotlib.figure import Figure
 
         self.num = num
         self.fig = Figure(figsize=figsize, dpi=100)
-        self.fig.subplots_adjust(left=0.14, right=0.96, top=0.86, bottom=0.21)
-        self.ax = self.fig.add_subplot(1, 1, 1)
+        self.fig.subplots_adjust(left=0.14, right=0.96, top=0.86, bottom=0.21, hspace=0.08)
+        self.ax = self.fig.add_subplot(rows, 1, 1)
+        self.axes = [self.ax] + [
+            self.fig.add_subplot(rows, 1, i + 1, sharex=self.ax) for i in range(1, rows)
+        ]
         self.notes: list[str] = []
         self.missing: list[str] = []
         self.params: list[str] = []
@@ -74,8 +81,12 @@ class Plot:
         colors: list | None = None,
         markers: list | None = None,
         floor: float | None = None,
+        legend: bool = True,
     ) -> None:
-        """Draw curves: a line through all points, filled/open markers, error bars."""
+        """Draw curves: a line through all points, filled/open markers, error bars.
+
+        ``legend``: add a legend handle per curve (off for a second panel of the same
+        curves)."""
         from matplotlib.lines import Line2D
 
         if log_y and floor is None:
@@ -142,9 +153,10 @@ class Plot:
                     ax.errorbar(
                         x[fin], y[fin], yerr=e[fin], fmt="none", ecolor=c, elinewidth=0.7, capsize=2
                     )
-            self.handles.append(
-                Line2D([], [], color=c, marker=m, linestyle=linestyle, label=s.label)
-            )
+            if legend:
+                self.handles.append(
+                    Line2D([], [], color=c, marker=m, linestyle=linestyle, label=s.label)
+                )
 
     def no_data(self, ax, what: str) -> None:
         """A visible note for absent data, and a warning on stderr."""
@@ -161,12 +173,18 @@ class Plot:
             gid="no_data",
         )
         log.warning("Fig. %d: no data for %s", self.num, what)
-        self.notes.append(f"No data for {what}.")
+        self.note(f"No data for {what}.")
+
+    def note(self, text: str) -> None:
+        """A note for the caption, once (two panels of one figure may find the same)."""
+        if text not in self.notes:
+            self.notes.append(text)
 
     def missing_note(self, what: str) -> None:
         """One requested curve without data: named in the corner note and the caption."""
-        self.missing.append(what)
-        log.warning("Fig. %d: no data for %s", self.num, what)
+        if what not in self.missing:
+            self.missing.append(what)
+            log.warning("Fig. %d: no data for %s", self.num, what)
 
     def param_line(self, *subs, extra: Iterable[str] = ()) -> None:
         """N, omega, periods of the runs actually used, plus figure-specific items."""
@@ -238,9 +256,7 @@ class Plot:
                 kw = {"fontsize": 7, "frameon": False}
                 kw.update(legend_kw or {})
                 ax.legend(handles=handles, **kw)
-        self.fig.suptitle(
-            f"Fig. {self.num} (Otsuki & Hayakawa 2017): {TITLES[self.num]}", fontsize=10, y=0.985
-        )
+        self.fig.suptitle(heading(self.num), fontsize=10, y=0.985)
         self.fig.text(0.5, 0.935, "; ".join(self.params), ha="center", fontsize=7, gid="params")
         cap = self.caption()
         self.fig.text(

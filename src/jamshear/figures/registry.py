@@ -11,6 +11,7 @@ from collections.abc import Callable
 from typing import Any
 
 from .collapse import fig05, fig09
+from .gstar import fig18
 from .inputs import AnalysisData
 from .loops import fig02, fig15
 from .render import render
@@ -40,9 +41,10 @@ SPECIAL: dict[int, Callable] = {
     15: fig15,
     16: fig16,
     17: fig17,
+    18: fig18,
 }
 
-#: every figure, 1..17
+#: every figure: the paper's 1..17 and 18 (beyond it: App. A's open question)
 FIGURES: dict[int, Callable] = dict(
     sorted({**{n: _drawn_by_spec(s) for n, s in SPECS.items()}, **SPECIAL}.items())
 )

@@ -1,14 +1,18 @@
-"""The one renderer of the curve figures: a :class:`~.specs.FigureSpec` plus data -> Figure."""
+"""The one renderer of the curve figures: a :class:`~.specs.FigureSpec` plus data -> Figure.
+
+:func:`render` draws a one-panel figure; :func:`draw` the curves of one spec into one
+panel of a figure under construction (a figure of several panels calls it per panel).
+"""
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from jamshear.analysis.q import common_gamma0
-from jamshear.paper import FIGURE_PARAMETERS
 
 from .derived import offset_match_any, offset_tolerance, offsets, q_curve, sel_offset
 from .inputs import AnalysisData, cfg_omega, cfg_seeds
@@ -27,9 +31,9 @@ from .select import (
 from .specs import FigureSpec
 
 
-def _paper_scalar(num: int, key: str) -> Any:
-    """The paper's single value of ``key`` for figure ``num`` (first of a list; None)."""
-    v = FIGURE_PARAMETERS[num].get(key)
+def _paper_scalar(spec: FigureSpec, key: str) -> Any:
+    """The paper's single value of ``key`` for ``spec`` (first of a list; None)."""
+    v = spec.paper_parameters.get(key)
     return v[0] if isinstance(v, (list, tuple)) else v
 
 
@@ -48,7 +52,7 @@ def _select(spec: FigureSpec, ds: Any, analysis: AnalysisData, cfg: dict, notes:
     at = ds
     for i, key in enumerate(spec.fixed):
         src = cfg_omega(cfg) if key == "omega" else cfg.get(key)
-        fixed[key] = pick_scalar(at, key, src, _paper_scalar(spec.num, key), notes)
+        fixed[key] = pick_scalar(at, key, src, _paper_scalar(spec, key), notes)
         if i < len(spec.fixed) - 1:
             at = sel(at, **{key: fixed[key]})
     last = spec.fixed[-1]
@@ -59,7 +63,7 @@ def _select(spec: FigureSpec, ds: Any, analysis: AnalysisData, cfg: dict, notes:
         seed = np.asarray(base["seed"].values)
         keep = offset_match_any(o, as_list(cfg["phi_offset"]), seed, _offset_tol(cfg, base))
         base = base.isel(run=np.flatnonzero(keep))
-    paper = FIGURE_PARAMETERS[spec.num].get(spec.group)
+    paper = spec.paper_parameters.get(spec.group)
     if spec.group == "phi_offset":
         groups = as_list(cfg.get("phi_offset")) or paper
     else:
@@ -94,13 +98,43 @@ def _curve(spec: FigureSpec, sub: Any, label: str, cfg: dict) -> Series | None:
     return Series(label, s.x, q, np.full_like(q, np.nan), weak=wq)
 
 
+@dataclass
+class Drawn:
+    """What :func:`draw` put into a panel: the fixed values, the curves, their runs and
+    their group values (one entry per curve drawn)."""
+
+    fixed: dict[str, float | None]
+    series: list[Series]
+    subs: list[Any]
+    groups: list[Any]
+
+    def shown(self) -> str:
+        """The fixed values for the parameter line (omega has its own entry there)."""
+        return ", ".join(f"{k} = {fmt(v)}" for k, v in self.fixed.items() if k != "omega")
+
+
 def render(spec: FigureSpec, ds: Any, analysis: AnalysisData, cfg: dict):
     """Draw the curve figure ``spec`` from ``ds`` with the figure's config block ``cfg``."""
     p = Plot(spec.num)
-    ax = p.ax
+    d = draw(spec, p, p.ax, ds, analysis, cfg)
+    p.param_line(*d.subs, extra=[d.shown()])
+    return p.finish()
+
+
+def draw(
+    spec: FigureSpec,
+    p: Plot,
+    ax: Any,
+    ds: Any,
+    analysis: AnalysisData,
+    cfg: dict,
+    legend: bool = True,
+) -> Drawn:
+    """Draw the curves of ``spec`` into the panel ``ax`` of ``p``: selection, curves,
+    scales, guide, phi_c line, labels, notes (``legend``: legend handles for the curves)."""
     notes: list[str] = []
     fixed, base, groups = _select(spec, ds, analysis, cfg, notes)
-    series, subs = [], []
+    series, subs, drawn = [], [], []
     for g in groups:
         if spec.group == "phi_offset":
             sub = sel_offset(base, analysis, float(g), _offset_tol(cfg, base))
@@ -116,7 +150,9 @@ def render(spec: FigureSpec, ds: Any, analysis: AnalysisData, cfg: dict):
             continue
         series.append(s)
         subs.append(sub)
-    p.notes += notes
+        drawn.append(g)
+    for n in notes:
+        p.note(n)
     if spec.xscale != "linear":
         ax.set_xscale(spec.xscale)
     if spec.yscale != "linear":
@@ -124,7 +160,7 @@ def render(spec: FigureSpec, ds: Any, analysis: AnalysisData, cfg: dict):
     if spec.zero_line:
         ax.axhline(0.0, color="k", lw=0.8)
     if series:
-        p.series(ax, series, log_y=spec.yscale == "log")
+        p.series(ax, series, log_y=spec.yscale == "log", legend=legend)
         if spec.guide_slope is not None:
             power_guide(p, ax, series, spec.guide_slope, spec.guide_label, spec.guide_points)
     else:
@@ -141,6 +177,4 @@ def render(spec: FigureSpec, ds: Any, analysis: AnalysisData, cfg: dict):
             p.handles.append(Line2D([], [], color="0.5", ls=":", label=rf"$\phi_c$ = {pc:.4f}"))
     ax.set_xlabel(spec.xlabel)
     ax.set_ylabel(spec.ylabel)
-    shown = ", ".join(f"{k} = {fmt(v)}" for k, v in fixed.items() if k != "omega")
-    p.param_line(*subs, extra=[shown])
-    return p.finish()
+    return Drawn(fixed, series, subs, drawn)

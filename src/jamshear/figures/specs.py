@@ -11,6 +11,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from jamshear.paper import FIGURE_PARAMETERS
+
 from .captions import CAPTIONS, TITLES
 from .plot import G_LABEL
 
@@ -19,7 +21,7 @@ from .plot import G_LABEL
 class FigureSpec:
     """How to draw one curve figure (see the module docstring)."""
 
-    #: the paper's figure number (1..17)
+    #: the figure's number (1..17: the paper's; 18: beyond it)
     num: int
     #: the coordinate on the x axis; runs sharing it are averaged over seeds
     x: str
@@ -61,6 +63,15 @@ class FigureSpec:
     guide_slope: float | None = None
     guide_label: str = ""
     guide_points: int = 50
+    #: the figure whose paper parameters (:data:`jamshear.paper.FIGURE_PARAMETERS`) a
+    #: silent config falls back on; None: ``num`` (a figure beyond the paper: the one it
+    #: draws the runs of)
+    paper_num: int | None = None
+
+    @property
+    def paper_parameters(self) -> dict:
+        """The paper's parameter set the figure falls back on (see :attr:`paper_num`)."""
+        return FIGURE_PARAMETERS[self.paper_num or self.num]
 
     @property
     def caption(self) -> str:

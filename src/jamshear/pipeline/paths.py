@@ -9,7 +9,8 @@ shipped config).
 A systematics variant (issue 17, config key ``systematics``) keeps the simulation files
 in the shared ``results/sim`` tree -- its runs are the baseline's wherever their paths
 agree -- and writes its dataset, analysis, figures and report under
-``results/systematics/<name>/``; with ``systematics.phi_c: base`` its phi_c outputs are
+``results/systematics/<name>/`` (``results/beyond/<name>/`` for the studies beyond the
+paper, ``systematics.group: beyond``); with ``systematics.phi_c: base`` its phi_c outputs are
 its base config's (``results/analysis/phi_c.csv`` and the scan files beside it).
 """
 
@@ -28,6 +29,13 @@ if TYPE_CHECKING:
 RESULTS = "results"
 #: where the systematics variants write their own outputs (one folder per name)
 SYSTEMATICS = f"{RESULTS}/systematics"
+#: where the studies beyond the paper (issue 19: other contact laws, the omega sweep of
+#: App. A) write theirs: variants of ``systematics.group: beyond``
+BEYOND = f"{RESULTS}/beyond"
+#: the summary ``jamshear beyond`` writes and the report reads (if present)
+BEYOND_SUMMARY = f"{BEYOND}/summary.json"
+#: the output folder of each ``systematics.group``
+GROUPS = {"systematics": SYSTEMATICS, "beyond": BEYOND}
 #: the summary the systematics table writes and the report reads (if present)
 SYSTEMATICS_SUMMARY = f"{SYSTEMATICS}/summary.json"
 
@@ -75,9 +83,13 @@ def phi_c_shared(cfg: Mapping[str, Any]) -> bool:
 
 
 def output_root(cfg: Mapping[str, Any]) -> str:
-    """Where the config's dataset, analysis, figures and report go."""
+    """Where the config's dataset, analysis, figures and report go: ``results/`` for a
+    plain config, ``results/<group>/<name>/`` for a variant (``systematics.group``:
+    systematics or beyond)."""
     name = variant_name(cfg)
-    return f"{SYSTEMATICS}/{name}" if name else RESULTS
+    if not name:
+        return RESULTS
+    return f"{GROUPS[cfg['systematics'].get('group') or 'systematics']}/{name}"
 
 
 def scan_root(cfg: Mapping[str, Any]) -> str:

@@ -28,7 +28,7 @@ before any job runs; a bad value stops with one line
 
 Units: d0 = m0 = k_n = tau = 1 (disk diameter, mass, normal spring constant, time
 unit); an empty unit means dimensionless or a count. `a[]` is an entry of the list `a`; `<figNN>`
-stands for each of `fig01` ... `fig17`. Keys without a default are required where
+stands for each of `fig01` ... `fig18`. Keys without a default are required where
 their section is given, or optional without a value (see the allowed column).
 
 Shipped configs: `config.yaml` (default, reduced: ~1 h on 2 cores), `smoke.yaml`
@@ -104,14 +104,14 @@ def rows(schema: Mapping[str, Any]) -> Iterator[tuple[str, str, str, str, str]]:
         figures = [k for k in props if k.startswith("fig") and k[3:].isdigit()]
         for name, raw in props.items():
             if name in figures[1:]:
-                continue  # fig01 ... fig17 share one definition: listed once
+                continue  # fig01 ... fig18 share one definition: listed once
             node = _resolve(raw, schema)
             key = "<figNN>" if name in figures else name
             path = f"{prefix}{key}"
             meaning = _meaning(node, raw)
             if name in figures:
                 meaning = (
-                    "; ".join(f"`{f}`: {props[f].get(_DESCRIPTION, '')}" for f in figures)
+                    "; ".join(f"`{f}`: {_meaning({}, props[f])}" for f in figures)
                     + ". "
                     + _meaning(_resolve({"$ref": raw["$ref"]}, schema), {})
                 )

@@ -32,6 +32,7 @@ from jamshear.errors import JamshearError
 from jamshear.naming import REL_TOL, canon, close
 from jamshear.naming import canon_float as cf
 from jamshear.pipeline.paths import (  # the file layout, re-exported for the rules
+    BEYOND_SUMMARY,
     RESULTS,
     SYSTEMATICS_SUMMARY,
     compress_path,
@@ -43,6 +44,7 @@ from jamshear.pipeline.paths import (  # the file layout, re-exported for the ru
 )
 
 __all__ = [
+    "BEYOND_SUMMARY",
     "FIGURES",
     "RESULTS",
     "SYSTEMATICS_SUMMARY",
@@ -83,8 +85,9 @@ __all__ = [
     "window_where",
 ]
 
-#: the figure keys of the configuration, one Snakemake rule / target each
-FIGURES: tuple[str, ...] = tuple(f"fig{k:02d}" for k in range(1, 18))
+#: the figure keys of the configuration, one Snakemake rule / target each: the paper's
+#: Figs. 1-17 and Fig. 18 beyond it (App. A's open question, |G*| against omega)
+FIGURES: tuple[str, ...] = tuple(f"fig{k:02d}" for k in range(1, 19))
 
 
 class RunKey(NamedTuple):
@@ -238,7 +241,7 @@ def scan_phis(cfg: Mapping[str, Any], mu: float) -> list[float]:
 
 
 def selected_figures(cfg: Mapping[str, Any]) -> list[str]:
-    """The figures the pipeline builds (``select.figures`` or all 17)."""
+    """The figures the pipeline builds (``select.figures`` or all of :data:`FIGURES`)."""
     sel = cfg.get("select", {}).get("figures")
     return [f for f in FIGURES if not sel or f in sel]
 

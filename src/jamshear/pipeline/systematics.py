@@ -124,7 +124,7 @@ def cost_rows(
                 "name": sy["name"],
                 "axis": sy["axis"],
                 "label": sy["label"],
-                "config": _rel(path),
+                "config": rel_path(path),
                 "runs": b["runs"],
                 "core_h": b["core_h"],
                 "wall_h": wall,
@@ -136,7 +136,9 @@ def cost_rows(
     return rows
 
 
-def _rel(path: Path) -> str:
+def rel_path(path: Path) -> str:
+    """``path`` relative to the repository root where it lies inside it (as written in
+    docs and tables), else as given."""
     try:
         return str(Path(path).resolve().relative_to(repo_root()))
     except ValueError:
@@ -319,7 +321,7 @@ def build_summary(
         "level": LEVEL,
         "paper": dict(PAPER),
         "ns_per_particle_step": ns if ns is not None else base_cfg["cost"]["ns_per_particle_step"],
-        "baseline": {"name": base_cfg["systematics"]["name"], "config": _rel(base_path)},
+        "baseline": {"name": base_cfg["systematics"]["name"], "config": rel_path(base_path)},
         "variants": [],
         "analysis_axes": [],
     }
@@ -334,7 +336,7 @@ def build_summary(
             "axis": sy["axis"],
             "label": sy["label"],
             "kind": "simulation",
-            "config": _rel(path),
+            "config": rel_path(path),
             "description": " ".join(str(sy.get("description", "")).split()),
             "paper": bool(sy["paper"]),
             "paired": _paired(cfg, base_cfg),
@@ -468,7 +470,8 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument(
         "--snakemake-args",
         default="",
-        help="more snakemake options, one string (e.g. '--keep-going --rerun-triggers mtime')",
+        help="more snakemake options, one string (e.g. '--keep-going --rerun-triggers "
+        "mtime'); a single option needs the '=' form: --snakemake-args=--keep-going",
     )
     a = ap.parse_args(argv)
     try:

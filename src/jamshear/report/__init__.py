@@ -71,24 +71,22 @@ def write_report(
     figures_dir=None,
     extra: dict | None = None,
     systematics=None,
+    beyond=None,
 ) -> None:
     """Write the Markdown reproduction report to ``out_md`` atomically.
 
-    ``systematics``: the summary JSON of ``jamshear systematics`` (a path), if any."""
+    ``systematics``: the summary JSON of ``jamshear systematics`` (a path), if any;
+    ``beyond``: that of ``jamshear beyond`` (a path; its section "Beyond the paper")."""
     config = config or {}
     ds = open_xr(dataset_path, "dataset")
     an = load_analysis(analysis_dir)
     out_md = Path(out_md)
     summary, link = None, None
     if systematics is not None:
-        import os
-
         from .systematics import read_summary
 
         summary = read_summary(systematics)
-        if summary.get("doc"):
-            link = Path(os.path.relpath(Path(summary["doc"]).resolve(), out_md.parent.resolve()))
-            link = link.as_posix()
+        link = _link(summary.get("doc"), out_md)
     cl = claims(
         dataset_path,
         analysis_dir,
@@ -98,6 +96,25 @@ def write_report(
         systematics=summary,
         systematics_link=link,
     )
-    text = render(cl, ds, config, analysis_dir, figures_dir, extra, out_dir=out_md.parent)
+    lines = None
+    if beyond is not None:
+        from .beyond import read_summary as read_beyond
+        from .beyond import report_lines
+
+        b = read_beyond(beyond)
+        blink = _link(b.get("doc"), out_md)
+        lines = report_lines(b, blink)
+    text = render(
+        cl, ds, config, analysis_dir, figures_dir, extra, out_dir=out_md.parent, beyond=lines
+    )
     with atomic_path(out_md) as tmp:
         tmp.write_text(text, encoding="utf-8")
+
+
+def _link(doc: str | None, out_md: Path) -> str | None:
+    """The relative link from the report to a summary's page (its ``doc``), if any."""
+    import os
+
+    if not doc:
+        return None
+    return Path(os.path.relpath(Path(doc).resolve(), out_md.parent.resolve())).as_posix()

@@ -16,13 +16,23 @@ import numpy as np
 
 from jamshear.analysis import fit_power_law, g_lin, g_lin_rule
 from jamshear.analysis.frame import reliable
-from jamshear.figures.derived import offset_match, offset_tolerance, offsets
+from jamshear.figures.derived import (
+    G_STAR,
+    G_STAR_NOISE,
+    PHASE,
+    complex_modulus,
+    delta_z,
+    offset_match,
+    offset_tolerance,
+    offsets,
+)
 from jamshear.figures.inputs import AnalysisData, cfg_omega, figure_config, settings
 from jamshear.figures.plot import NOISE_FACTOR
-from jamshear.figures.select import aggregate, fmt, n_rows, sel, values
+from jamshear.figures.select import Series, aggregate, fmt, n_rows, sel, values
 from jamshear.naming import close
 
 from .verdict import (
+    GSTAR_SLOPE_TOL,
     LOSS_SLOPE_TOL,
     MIN_MU_TREND,
     MIN_NONLINEAR,
@@ -281,9 +291,12 @@ def _merge(c: Claim, at: Any, have: list[float], pos: list[float], st: dict) -> 
 # --------------------------------------------------------------------------- App. A
 
 
-def _omega_groups(ds: Any, an: AnalysisData, config: dict) -> tuple[list, str]:
-    """(phi - phi_c, seed, runs) with >= 2 omegas of the Fig. 10 set; or [] and why."""
-    fc = figure_config(config, 10)
+def _omega_groups(ds: Any, an: AnalysisData, config: dict, fig: int = 10) -> tuple[list, str]:
+    """(phi - phi_c, seed, runs) with >= 2 omegas of the Fig. ``fig`` set; or [] and why.
+
+    ``fig = 18``: the runs of Fig. 18 (its own block, else Fig. 10's: :func:`figure_config`).
+    """
+    fc = figure_config(config, fig)
     mu = float(first(fc.get("mu", [1.0])))
     g0 = float(first(fc.get("gamma0", [1e-7])))
     base = sel(ds, mu=mu, gamma0=g0)
@@ -306,9 +319,17 @@ def _omega_groups(ds: Any, an: AnalysisData, config: dict) -> tuple[list, str]:
 
 
 def _per_offset(
-    c: Claim, groups: list, stat: Callable[[Any], tuple[float, float]], band: Band, label: str
+    c: Claim,
+    groups: list,
+    stat: Callable[[Any], tuple[float, float]],
+    band: Band,
+    label: str,
+    none_why: str = "",
 ) -> None:
-    """Judge ``stat`` (per seed) at each phi - phi_c; every phi - phi_c must hold."""
+    """Judge ``stat`` (per seed) at each phi - phi_c; every phi - phi_c must hold.
+
+    ``none_why``: the "not tested" reason where no group gives a number (default: no
+    ``label`` computable)."""
     by_off: dict[float, dict[int, tuple[float, float]]] = {}
     for off, s, sub in groups:
         v = stat(sub)
@@ -326,7 +347,7 @@ def _per_offset(
             f"phi - phi_c = {fmt(off)}: {o.verdict}" + (f" ({o.decide})" if o.decide else "")
         )
     if not parts:
-        c.verdict = not_tested(f"no {label} computable (>= 2 omegas with data)")
+        c.verdict = not_tested(none_why or f"no {label} computable (>= 2 omegas with data)")
         return
     c.ours = "; ".join(ours)
     c.set(combine_all(parts))
@@ -345,20 +366,114 @@ def _flat_stat(sub: Any) -> tuple[float, float]:
     return float((y[hi] - y[lo]) / mean), float(math.hypot(nz[hi], nz[lo]) / mean)
 
 
+def _slope(s: Series, keep: np.ndarray | None = None) -> tuple[float, float]:
+    """:func:`fit_power` of the positive points of ``s`` (and ``keep``), weighted by their
+    noise where every one has a positive noise; NaN with fewer than 2 points."""
+    ok = np.isfinite(s.y) & (s.y > 0)
+    if keep is not None:
+        ok &= keep
+    if ok.sum() < 2:
+        return math.nan, math.nan
+    nz = s.noise[ok]
+    sig = nz if np.isfinite(nz).all() and (nz > 0).all() else None
+    return fit_power(s.x[ok], s.y[ok], sig)
+
+
 def _loss_stat(sub: Any) -> tuple[float, float]:
     if "G_loss" not in sub.variables:
         return math.nan, math.nan
-    sl = aggregate(sub, "omega", var="G_loss", noise_var="G_loss_noise")
-    ok = np.isfinite(sl.y) & (sl.y > 0)
-    if ok.sum() < 2:
+    return _slope(aggregate(sub, "omega", var="G_loss", noise_var="G_loss_noise"))
+
+
+def _gstar_curve(sub: Any) -> Series:
+    """|G*| against omega of one seed's runs (:func:`complex_modulus`)."""
+    return aggregate(complex_modulus(sub), "omega", var=G_STAR, noise_var=G_STAR_NOISE)
+
+
+def _gstar_stat(sub: Any) -> tuple[float, float]:
+    """Slope of ln |G*| on ln omega over Tighe's window omega tau > dZ^2 (tau = 1), with dZ
+    from the same runs' measured Z; NaN with fewer than 2 omegas there."""
+    if "G_loss" not in sub.variables:
         return math.nan, math.nan
-    nz = sl.noise[ok]
-    sig = nz if np.isfinite(nz).all() and (nz > 0).all() else None
-    return fit_power(sl.x[ok], sl.y[ok], sig)
+    dz = delta_z(sub)
+    if not math.isfinite(dz):
+        return math.nan, math.nan
+    s = _gstar_curve(sub)
+    return _slope(s, s.x > dz * dz)
+
+
+def _tighe_seed(sub: Any) -> tuple[float, list[float], float, float]:
+    """One seed's runs: (dZ, the omegas with omega tau > dZ^2, the largest omega, the phase
+    angle atan(G''/G) there in degrees); NaN where absent."""
+    dz = delta_z(sub)
+    ph = aggregate(complex_modulus(sub), "omega", var=PHASE, noise_var=None)
+    ok = np.isfinite(ph.y)
+    if not ok.any():
+        return dz, [], math.nan, math.nan
+    used = [float(w) for w in ph.x[ok & (ph.x > dz * dz)]] if math.isfinite(dz) else []
+    return dz, used, float(ph.x[ok][-1]), float(ph.y[ok][-1])
+
+
+def _nanmean(v: list[float]) -> float:
+    """The mean of the finite values of ``v`` (NaN if none)."""
+    f = [x for x in v if math.isfinite(x)]
+    return float(np.mean(f)) if f else math.nan
+
+
+def _tighe_lines(groups: list) -> tuple[list[str], str]:
+    """Per phi - phi_c: dZ, dZ^2, the omegas above dZ^2 and the phase angle at the largest
+    omega (means over seeds, :func:`_tighe_seed`); and the "not tested" reason naming dZ^2
+    and the largest omega of each phi - phi_c."""
+    by_off: dict[float, list[tuple[float, list[float], float, float]]] = {}
+    for off, _seed, sub in groups:
+        by_off.setdefault(off, []).append(_tighe_seed(sub))
+    lines, why = [], []
+    for off, seeds in sorted(by_off.items()):
+        dz = _nanmean([t[0] for t in seeds])
+        dz2 = pm(dz * dz, math.nan)
+        used = sorted({w for t in seeds for w in t[1]})
+        w_max = max((t[2] for t in seeds if math.isfinite(t[2])), default=math.nan)
+        phase = _nanmean([t[3] for t in seeds])
+        lines.append(
+            f"phi - phi_c = {fmt(off)}: dZ = {pm(dz, math.nan)}, dZ^2 = {dz2} (mean over "
+            f"{len(seeds)} seed(s)); omegas > dZ^2: {', '.join(fmt(w) for w in used) or 'none'}; "
+            f"phase angle atan(G''/G) at the largest omega ({fmt(w_max)}): "
+            + (f"{phase:.3g} deg" if math.isfinite(phase) else "n/a")
+        )
+        why.append(f"dphi = {fmt(off)}: dZ^2 = {dz2}, largest omega = {fmt(w_max)}")
+    reason = "fewer than 2 omegas with omega tau > dZ^2 at every phi - phi_c (" + "; ".join(why)
+    return lines, reason + ")"
+
+
+def claim_gstar(groups: list) -> Claim:
+    """App. A's open question (Tighe, beyond the paper): |G*| ~ omega^(1/2) for omega tau
+    > dZ^2, judged on ``groups`` (:func:`_omega_groups` of the Fig. 18 run set)."""
+    c = Claim(
+        "appA_gstar_sqrt",
+        "App. A (Tighe, beyond the paper)",
+        "|G*| ~ omega^(1/2) for omega tau > dZ^2",
+        "slope d ln |G*| / d ln omega = 1/2 for omega tau > dZ^2",
+        band=f"slope in [{0.5 - GSTAR_SLOPE_TOL:g}, {0.5 + GSTAR_SLOPE_TOL:g}]",
+        criterion="per phi - phi_c of the Fig. 18 set (figures.fig18, else Fig. 10's) and "
+        "per seed, modulus = hypot(G, G'') and dZ = mean measured Z of the runs - Z_iso "
+        "(Z_iso = 3); slope of ln modulus on ln omega (analysis.fit_power_law, weights from "
+        "the noise propagated from G_storage_noise, G_loss_noise) over the omegas with "
+        "omega tau > dZ^2 (tau = 1; >= 2 such omegas); interval over seeds; band "
+        f"1/2 ± {GSTAR_SLOPE_TOL:g}; every tested phi - phi_c must hold",
+    )
+    if not groups:
+        return c
+    lines, why = _tighe_lines(groups)
+    c.details += lines
+    _per_offset(
+        c, groups, _gstar_stat, Band(0.5 - GSTAR_SLOPE_TOL, 0.5 + GSTAR_SLOPE_TOL), "slope", why
+    )
+    return c
 
 
 def claims_omega(ds: Any, an: AnalysisData, config: dict) -> list[Claim]:
-    """App. A: G flat in omega below 1e-2 (Fig. 10), G'' proportional to omega (Fig. 11)."""
+    """App. A: G flat in omega below 1e-2 (Fig. 10), G'' proportional to omega (Fig. 11),
+    and its open question |G*| ~ omega^(1/2) for omega tau > dZ^2 (Fig. 18's runs)."""
     flat = Claim(
         "appA_G_omega",
         "App. A, Fig. 10",
@@ -380,12 +495,17 @@ def claims_omega(ds: Any, an: AnalysisData, config: dict) -> list[Claim]:
         f"set; interval over seeds; band 1 ± {LOSS_SLOPE_TOL:g}; every phi - phi_c must hold",
     )
     if ds is None or n_rows(ds) == 0:
-        flat.verdict = loss.verdict = not_tested("no dataset")
-        return [flat, loss]
+        gstar = claim_gstar([])
+        flat.verdict = loss.verdict = gstar.verdict = not_tested("no dataset")
+        return [flat, loss, gstar]
     groups, why = _omega_groups(ds, an, config)
+    gstar_groups, gstar_why = _omega_groups(ds, an, config, 18)
+    gstar = claim_gstar(gstar_groups)
+    if not gstar_groups:
+        gstar.verdict = not_tested(gstar_why)
     if not groups:
         flat.verdict = loss.verdict = not_tested(why)
-        return [flat, loss]
+        return [flat, loss, gstar]
     _per_offset(flat, groups, _flat_stat, Band(-math.inf, OMEGA_FLAT_RTOL), "spread")
     _per_offset(loss, groups, _loss_stat, Band(1 - LOSS_SLOPE_TOL, 1 + LOSS_SLOPE_TOL), "slope")
-    return [flat, loss]
+    return [flat, loss, gstar]

@@ -179,8 +179,10 @@ def render(
     figures_dir=None,
     extra: dict | None = None,
     out_dir: Path | None = None,
+    beyond: list[str] | None = None,
 ) -> str:
-    """The report text."""
+    """The report text; ``beyond``: the lines of the section "Beyond the paper"
+    (:func:`jamshear.report.beyond.report_lines`), after the differences from the paper."""
     import yaml
 
     prov = provenance()
@@ -245,6 +247,9 @@ def render(
         L.append("Set-up (paper Sec. II vs this run):")
         L.append("")
         L.extend(setup)
+    if beyond:
+        L.append("")
+        L.extend(beyond)
     L.append("")
     L.append("## Runs")
     L.append("")
@@ -281,7 +286,7 @@ def render(
     L.append("## Figures")
     L.append("")
     fdir = Path(figures_dir) if figures_dir else None
-    for n in range(1, 18):
+    for n in sorted(CAPTIONS):
         cap, png = _figure_caption(n, fdir)
         if png is not None:
             rel = png

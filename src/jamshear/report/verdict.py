@@ -70,6 +70,11 @@ OMEGA_FLAT_MAX = 1e-2
 OMEGA_FLAT_RTOL = 0.10
 #: App. A: "G'' almost proportional to omega": slope 1 +- 0.1
 LOSS_SLOPE_TOL = 0.10
+#: App. A's open question (Tighe, beyond the paper): |G*| ~ omega^(1/2) for omega tau >
+#: dZ^2: slope 1/2 +- 0.1, the resolution of the G'' slope above (a log-log slope over
+#: the one or two decades of omega above dZ^2); it keeps 1/2 apart from the neighbouring
+#: regimes, a flat |G*| (slope 0, G dominant) and |G*| ~ G'' ~ omega (slope 1)
+GSTAR_SLOPE_TOL = 0.10
 #: Abstract: G(mu -> 0+) and G(mu = 0) "almost identical" in the nonlinear regime:
 #: mean relative difference within 20 % (the spread of the paper's Fig. 1 curves there)
 NONLINEAR_RTOL = 0.20
@@ -108,6 +113,11 @@ TOLERANCES: list[tuple[str, str, str]] = [
         "'almost independent' in App. A",
     ),
     ("G'' slope (App. A)", f"1 +- {LOSS_SLOPE_TOL:g}", "'almost proportional' in App. A"),
+    (
+        "|G*| slope (App. A, Tighe)",
+        f"1/2 +- {GSTAR_SLOPE_TOL:g} over omega tau > dZ^2",
+        "the G'' slope's resolution; apart from slopes 0 and 1",
+    ),
     (
         "nonlinear merge (Abstract)",
         f"|mean relative difference| <= {NONLINEAR_RTOL:g} over "

@@ -1,0 +1,431 @@
+"""Beyond the paper (issue 19): the questions the paper leaves open, answered by the
+same pipeline and judged by the same rule (:mod:`.verdict`).
+
+* **Hertzian contacts (Sec. V).** The paper's argument gamma_c ~ delta_c ~ mu F_n / k_t
+  with F_n ~ dphi^alpha and k_t ~ dphi^beta gives b2 = alpha - beta (:func:`predicted_b2`,
+  the mean overlap xi ~ dphi for every law): alpha = 1 (hooke), 3/2 (hertz); beta = 0
+  (constant k_t), 1/2 (Mindlin's k_t sqrt(xi)). So the paper's conjecture b2 = 3/2 is the
+  hertz + constant arm (config/beyond/hertz.yaml), and hertz + mindlin predicts b2 = 1
+  (config/beyond/hertz-mindlin.yaml). Each arm's b2 (E1 fit and model-free, intervals
+  over samples: exponents.json) is judged against its prediction +- EXPONENT_TOL, the
+  two estimates combined as the paper's claims are (:func:`combine_estimates`); b1, c,
+  a (G_lin - G0 ~ dphi^a) and phi_c(mu) are reported beside it without a prediction.
+  The default run (hooke + constant, prediction b2 = 1) is the reference row.
+* **G* ~ omega^(1/2) above omega tau = dZ^2 (App. A, Tighe).** The omega sweep of
+  config/beyond/omega.yaml, judged by the App. A claims of the report
+  (:func:`jamshear.report.claims_data.claims_omega`) per mu of the sweep.
+
+:func:`build_summary` reads the finished studies (a study not yet run is "not yet run",
+never a number), :func:`render_markdown` writes docs/beyond.md; ``jamshear beyond`` does
+both and writes ``results/beyond/summary.json``.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from jamshear.naming import canon
+
+from .verdict import (
+    EXPONENT_TOL,
+    Band,
+    Outcome,
+    combine_estimates,
+    interval_of,
+    judge_entry,
+    not_tested,
+)
+
+__all__ = [
+    "ALPHA",
+    "BETA",
+    "CONFIG_DIR",
+    "SUMMARY_SCHEMA",
+    "build_summary",
+    "predicted_b2",
+    "render_markdown",
+    "study_configs",
+]
+
+#: schema and version of results/beyond/summary.json
+SUMMARY_SCHEMA = ("jamshear.beyond", 1)
+#: where the studies' configs live (relative to the repository root)
+CONFIG_DIR = "config/beyond"
+#: exponent of dphi in the elastic normal force F_n ~ xi^alpha, xi ~ dphi
+ALPHA = {"hooke": 1.0, "hertz": 1.5}
+#: exponent of dphi in the tangential stiffness k_t ~ xi^beta
+BETA = {"constant": 0.0, "mindlin": 0.5}
+#: the estimates of exponents.json, as the report labels them
+ESTIMATES = (("E1 fit", "scaling"), ("model-free", "scaling_model_free"))
+
+
+def predicted_b2(normal: str, tangential: str) -> float:
+    """b2 of the paper's Sec. V argument for a contact law: delta_c = mu F_n / k_t with
+    F_n ~ dphi^ALPHA[normal], k_t ~ dphi^BETA[tangential] (hooke + constant: 1, the
+    paper's model; hertz + constant: 3/2, its conjecture; hertz + mindlin: 1)."""
+    return ALPHA[normal] - BETA[tangential]
+
+
+def study_configs(root: str | Path = ".") -> list[tuple[Path, dict[str, Any]]]:
+    """(path, loaded config) of every study in config/beyond/: the contact laws in the
+    order of :data:`ALPHA` and :data:`BETA` (the paper's conjecture first), then the rest
+    by file name."""
+    from jamshear.pipeline.config import load_config
+
+    found = [(p, load_config(p)) for p in sorted((Path(root) / CONFIG_DIR).glob("*.yaml"))]
+
+    def order(pc: tuple[Path, dict[str, Any]]) -> tuple[int, int, str]:
+        s = pc[1]["system"]
+        return (
+            list(ALPHA).index(s.get("normal", "hooke")),
+            list(BETA).index(s.get("tangential", "constant")),
+            pc[0].name,
+        )
+
+    return sorted(found, key=order)
+
+
+def _read_json(path: Path) -> dict[str, Any] | None:
+    if not path.is_file():
+        return None
+    return json.loads(path.read_text(encoding="utf-8"))
+
+
+def _block(entry: Any) -> dict[str, Any] | None:
+    """An exponents.json interval block as {value, low, high, n_samples}, None if absent."""
+    v, iv, e, reason = interval_of(entry)
+    if not math.isfinite(v):
+        return None
+    out = {"value": v, "stderr": e if math.isfinite(e) else None}
+    if iv is not None:
+        out.update(low=iv.low, high=iv.high, n_samples=iv.n_samples)
+    return out
+
+
+def judge_b2(exps: Mapping[str, Any], prediction: float) -> tuple[Outcome, list[str]]:
+    """b2's two estimates against ``prediction`` +- EXPONENT_TOL, combined as the
+    paper's b2 claim is: decided only where the tested estimates agree."""
+    band = Band(prediction - EXPONENT_TOL, prediction + EXPONENT_TOL)
+    rows, lines = [], []
+    for label, key in ESTIMATES:
+        blk = exps.get(key) or {}
+        o = judge_entry(blk.get("b2"), band)
+        if o.verdict.startswith("not tested") and blk.get("reason"):
+            o.verdict = not_tested(str(blk["reason"]))
+        lines.append(
+            f"{label}: {o.ours or 'n/a'} -> {o.verdict}" + (f" ({o.decide})" if o.decide else "")
+        )
+        rows.append(o)
+    return combine_estimates(rows), lines
+
+
+def law_arm(cfg: Mapping[str, Any], exps: Mapping[str, Any] | None) -> dict[str, Any]:
+    """One contact law's row: its prediction, and once its analysis exists the exponents
+    (both estimates), a, G0 and phi_c per mu, and the verdict on b2."""
+    s = cfg["system"]
+    normal, tangential = str(s.get("normal", "hooke")), str(s.get("tangential", "constant"))
+    arm: dict[str, Any] = {
+        "normal": normal,
+        "tangential": tangential,
+        "b2_predicted": predicted_b2(normal, tangential),
+        "status": "not yet run" if exps is None else "done",
+    }
+    if exps is None:
+        return arm
+    arm["exponents"] = {
+        key: {q: _block((exps.get(key) or {}).get(q)) for q in ("b1", "b2", "c")}
+        for _, key in ESTIMATES
+    }
+    a = exps.get("a") or {}
+    arm["a"] = {
+        "overall": _block(a.get("overall")),
+        "per_mu": {m: _block(e) for m, e in (a.get("per_mu") or {}).items()},
+    }
+    arm["G0"] = {m: _block(e) for m, e in (exps.get("G0") or {}).items()}
+    arm["phi_c"] = {m: _block(e) for m, e in (exps.get("phi_c") or {}).items()}
+    out, lines = judge_b2(exps, arm["b2_predicted"])
+    arm["verdict"], arm["decide"], arm["details"] = out.verdict, out.decide, lines
+    return arm
+
+
+def omega_study(cfg: Mapping[str, Any], root: Path) -> dict[str, Any]:
+    """The App. A claims on the omega sweep's dataset, per mu of its Fig. 10 block."""
+    from jamshear.figures.inputs import load_analysis, open_xr
+    from jamshear.pipeline.paths import paths
+
+    from .claims_data import claims_omega
+
+    p = paths(cfg)
+    ds_path, ex_path = root / p["dataset"], root / p["exponents"]
+    if not (ds_path.is_file() and ex_path.is_file()):
+        return {"status": "not yet run"}
+    ds, an = open_xr(ds_path, "dataset"), load_analysis(ex_path.parent)
+    out: dict[str, Any] = {"status": "done", "per_mu": {}}
+    block = ((cfg.get("figures") or {}).get("fig10") or {}).get("runs") or []
+    mus = sorted({float(m) for b in block for m in b.get("mu", [])}, reverse=True)
+    for mu in mus:
+        # the claims judge the first mu of the Fig. 10 block (Fig. 18's, where it has
+        # runs of its own): one mu at a time
+        one = copy.deepcopy(dict(cfg))
+        for fig in ("fig10", "fig18"):
+            for b in (one["figures"].get(fig) or {}).get("runs") or []:
+                b["mu"] = [mu]
+        out["per_mu"][canon(mu)] = [
+            {
+                "key": c.key,
+                "statement": c.statement,
+                "verdict": c.verdict,
+                "decide": c.decide,
+                "ours": c.ours,
+                "details": list(c.details),
+            }
+            for c in claims_omega(ds, an, one)
+        ]
+    return out
+
+
+def build_summary(
+    studies: Sequence[tuple[Path, Mapping[str, Any]]],
+    root: str | Path = ".",
+    reference: str | Path | None = "results/analysis/exponents.json",
+) -> dict[str, Any]:
+    """The summary of the studies beyond the paper (schema :data:`SUMMARY_SCHEMA`): per
+    contact-law study its :func:`law_arm`, the omega sweep's claims, and the default
+    run's arm (``reference``: its exponents.json, where it exists) for comparison."""
+    from jamshear.pipeline.cost import beyond_base
+    from jamshear.pipeline.paths import paths
+    from jamshear.pipeline.systematics import rel_path
+    from jamshear.provenance import provenance
+
+    root = Path(root)
+    out: dict[str, Any] = {
+        "schema": SUMMARY_SCHEMA[0],
+        "schema_version": SUMMARY_SCHEMA[1],
+        **provenance(),
+        "exponent_tol": EXPONENT_TOL,
+        "laws": {},
+        "omega": None,
+        "reference": None,
+    }
+    for path, cfg in studies:
+        sy = cfg["systematics"]
+        cost = beyond_base(cfg)
+        info = {
+            "config": rel_path(Path(path)),
+            "label": sy.get("label", ""),
+            "description": sy.get("description", ""),
+            "estimate_h_2cores": cost["core_h"] / 2.0,
+        }
+        if sy["axis"] == "law":
+            exps = _read_json(root / paths(cfg)["exponents"])
+            out["laws"][sy["name"]] = {**info, **law_arm(cfg, exps)}
+        elif sy["axis"] == "omega":
+            out["omega"] = {**info, **omega_study(cfg, root)}
+    if reference is not None:
+        from jamshear.pipeline.config import load_config
+
+        exps = _read_json(root / reference)
+        if exps is not None:
+            base = load_config(Path(studies[0][1]["systematics"]["base"])) if studies else None
+            if base is not None:
+                out["reference"] = {
+                    "config": str(studies[0][1]["systematics"]["base"]),
+                    **law_arm(base, exps),
+                }
+    return out
+
+
+# --------------------------------------------------------------------------- Markdown
+
+
+def _num(b: Mapping[str, Any] | None, digits: int = 3) -> str:
+    """``value [low, high] (n)`` of a :func:`_block`, ``value ± stderr`` without an
+    interval, "-" where absent."""
+    if not b:
+        return "-"
+    v = f"{b['value']:.{digits}g}"
+    if b.get("low") is not None and b.get("high") is not None:
+        return f"{v} [{b['low']:.{digits}g}, {b['high']:.{digits}g}] (n = {b.get('n_samples')})"
+    return f"{v} ± {b['stderr']:.2g}" if b.get("stderr") else v
+
+
+def _law_rows(summary: Mapping[str, Any]) -> list[tuple[str, Mapping[str, Any]]]:
+    rows = [(name, arm) for name, arm in summary["laws"].items()]
+    if summary.get("reference"):
+        rows.insert(0, ("default (reference)", summary["reference"]))
+    return rows
+
+
+def _law_section(summary: Mapping[str, Any]) -> list[str]:
+    tol = summary["exponent_tol"]
+    out = [
+        "## Hertzian contacts (Sec. V): b2 = 3/2 for a constant k_t, b2 = 1 for Mindlin's",
+        "",
+        "The paper's argument, gamma_c ~ delta_c ~ mu F_n / k_t with F_n ~ dphi^alpha and "
+        "k_t ~ dphi^beta (mean overlap xi ~ dphi), gives b2 = alpha - beta: alpha = 1 "
+        "(hooke, F_n = k_n xi), 3/2 (hertz, F_n = k_n xi^(3/2), units d0 = 1); beta = 0 "
+        "(constant k_t), 1/2 (Mindlin, k_t sqrt(xi)). The conjecture of Sec. V is the "
+        "hertz + constant arm. Verdict on b2 by the rule of the paper's claims: each "
+        f"estimate's interval over samples against the prediction ± {tol:g}, decided only "
+        "where the E1 fit and the model-free estimate agree.",
+        "",
+        "| law | config | b2 predicted | b2 (E1) | b2 (model-free) | verdict "
+        "| estimate (h on 2 cores) |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for name, arm in _law_rows(summary):
+        ex = arm.get("exponents") or {}
+        law = f"{arm['normal']} + {arm['tangential']}"
+        verdict = arm.get("verdict", arm["status"])
+        if arm.get("decide"):
+            verdict += f" ({arm['decide']})"
+        est = arm.get("estimate_h_2cores")
+        out.append(
+            f"| {law} ({name}) | `{arm.get('config', '-')}` | {arm['b2_predicted']:g} | "
+            f"{_num((ex.get('scaling') or {}).get('b2'))} | "
+            f"{_num((ex.get('scaling_model_free') or {}).get('b2'))} | {verdict} | "
+            f"{'-' if est is None else f'{est:.2f}'} |"
+        )
+    out += [
+        "",
+        "Beside b2, without a prediction (b1, c of Eq. 20; a of G_lin - G0 ~ dphi^a; "
+        "phi_c per mu):",
+        "",
+        "| law | b1 (E1) | b1 (model-free) | c (E1) | c (model-free) | a | phi_c(mu) |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for name, arm in _law_rows(summary):
+        if arm["status"] != "done":
+            out.append(
+                f"| {arm['normal']} + {arm['tangential']} ({name}) | "
+                + " | ".join(["not yet run"] + ["-"] * 5)
+                + " |"
+            )
+            continue
+        ex = arm["exponents"]
+        pc = "; ".join(f"mu = {m}: {_num(b, 4)}" for m, b in arm["phi_c"].items()) or "-"
+        out.append(
+            f"| {arm['normal']} + {arm['tangential']} ({name}) | "
+            + " | ".join(
+                _num(ex[k].get(q)) for q in ("b1", "c") for k in ("scaling", "scaling_model_free")
+            )
+            + f" | {_num(arm['a']['overall'])} | {pc} |"
+        )
+    return out
+
+
+def _omega_section(summary: Mapping[str, Any]) -> list[str]:
+    om = summary.get("omega")
+    out = ["## G* ~ omega^(1/2) for omega tau > dZ^2 (App. A, Tighe)", ""]
+    if om is None:
+        return out + [f"No omega study in {CONFIG_DIR}/.", ""]
+    out += [
+        f"{om.get('description', '').strip()} Config: `{om['config']}`; estimate "
+        f"{om['estimate_h_2cores']:.2f} h on 2 cores beyond the default's run.",
+        "",
+    ]
+    if om["status"] != "done":
+        return out + [
+            "Not yet run: `snakemake --cores 2 --configfile " + om["config"] + "`,"
+            " then `jamshear beyond`.",
+            "",
+        ]
+    out += ["| mu | claim | ours | verdict |", "|---|---|---|---|"]
+    for mu, claims in om["per_mu"].items():
+        for c in claims:
+            v = c["verdict"] + (f" ({c['decide']})" if c.get("decide") else "")
+            out.append(f"| {mu} | {c['statement']} | {c['ours'] or '-'} | {v} |")
+    out.append("")
+    for mu, claims in om["per_mu"].items():
+        for c in claims:
+            for d in c["details"]:
+                out.append(f"- mu = {mu}, {c['key']}: {d}")
+    return out + [""]
+
+
+def render_markdown(summary: Mapping[str, Any]) -> str:
+    """docs/beyond.md: the two studies, their commands, estimates and verdicts."""
+    out = [
+        "# Beyond the paper: Hertzian contacts and G* ~ omega^(1/2) (issue 19)",
+        "",
+        "<!-- generated by `jamshear beyond` (jamshear.report.beyond); do not edit by hand -->",
+        "",
+        "Two questions the paper leaves open, run by the same pipeline on configs of their "
+        f"own ({CONFIG_DIR}/: variants of the default config, outputs under "
+        "results/beyond/<name>/) and judged by the same three-verdict rule as the paper's "
+        "claims. A study not yet run says so; no number here is typed in by hand.",
+        "",
+        "```sh",
+        "snakemake --cores 2 reproduce-paper                                 # the reference",
+    ]
+    cfgs = [a["config"] for a in summary["laws"].values()]
+    if summary.get("omega"):
+        cfgs.append(summary["omega"]["config"])
+    out += [f"snakemake --cores 2 --configfile {c}" for c in cfgs]
+    out += [
+        "jamshear beyond                                                      # this page",
+        "```",
+        "",
+    ]
+    out += _law_section(summary) + [""] + _omega_section(summary)
+    out += [
+        f"Provenance: jamshear {summary.get('jamshear_version', '?')}, "
+        f"git {str(summary.get('git_commit', '?'))[:12]}.",
+        "",
+    ]
+    return "\n".join(out)
+
+
+def read_summary(path: str | Path) -> dict[str, Any]:
+    """results/beyond/summary.json, checked for its schema (one line if it is not one)."""
+    from jamshear.errors import JamshearError
+
+    try:
+        s = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise JamshearError(f"{path}: cannot read the beyond summary ({exc})") from None
+    if not isinstance(s, dict) or (s.get("schema"), s.get("schema_version")) != SUMMARY_SCHEMA:
+        raise JamshearError(
+            f"{path}: not a jamshear beyond summary (schema {SUMMARY_SCHEMA[0]} "
+            f"v{SUMMARY_SCHEMA[1]} expected)"
+        )
+    return s
+
+
+def report_lines(summary: Mapping[str, Any], link: str | None = None) -> list[str]:
+    """The report's section "Beyond the paper": one line per contact law (prediction, b2
+    of both estimates, verdict) and per mu of the omega sweep (its G* claim), with a link
+    to the page (docs/beyond.md) that has the rest."""
+    out = ["## Beyond the paper", ""]
+    where = f" ([details]({link}))" if link else ""
+    out.append(
+        "Questions the paper leaves open, run by this pipeline (`jamshear beyond`)" + where + ":"
+    )
+    out.append("")
+    for name, arm in _law_rows(summary):
+        ex = arm.get("exponents") or {}
+        head = f"- Hertzian contacts, {arm['normal']} + {arm['tangential']} ({name}): "
+        head += f"b2 = {arm['b2_predicted']:g} predicted"
+        if arm["status"] != "done":
+            out.append(f"{head}: not yet run (`{arm.get('config', '-')}`)")
+            continue
+        e1 = _num((ex.get("scaling") or {}).get("b2"))
+        mf = _num((ex.get("scaling_model_free") or {}).get("b2"))
+        out.append(f"{head}; ours E1 {e1}, model-free {mf}: **{arm['verdict']}**")
+    om = summary.get("omega")
+    if om is not None and om["status"] != "done":
+        out.append(f"- G* ~ omega^(1/2) above omega tau = dZ^2: not yet run (`{om['config']}`)")
+    elif om is not None:
+        for mu, claims in om["per_mu"].items():
+            for c in claims:
+                if c["key"] == "appA_gstar_sqrt":
+                    out.append(
+                        f"- G* ~ omega^(1/2) above omega tau = dZ^2, mu = {mu}: "
+                        f"{c['ours'] or '-'}: **{c['verdict']}**"
+                    )
+    return out + [""]
