@@ -4,11 +4,12 @@
 # friction and large omega tau. This sweep: mu = 1 (and mu = 0.01 as the contrast,
 # where dZ ~ 1 keeps dZ^2 out of reach), the states closest to phi_c the default's
 # compressions save (phi - phi_c = 2e-4, 1e-3, 3e-3), omega tau from 1e-3 to 1 (tau =
-# sqrt(m / k_n) = 1), gamma0 = 1e-7 (x = gamma0 / (mu dphi) <= 0.05: linear), the
+# sqrt(m / k_n) = 1), gamma0 in the linear regime (x = gamma0 / (mu dphi) <= 0.05), the
 # same-averaging-time rule (omega > 2e-3: more periods, the same measured time; below:
 # 3 periods, G of periods 2-3). The states, compressions and phi_c are the default's
 # (systematics.phi_c: base): after `snakemake --cores 2 reproduce-paper` only the 84
-# sweep runs are new. |G*| = hypot(G, G''), the phase angle atan(G''/G), the local
+# sweep runs are new (and the 6 of mu = 0.01 at
+# gamma0 = 1e-7 below omega = 1e-2 that the default has). |G*| = hypot(G, G''), the phase angle atan(G''/G), the local
 # slope d ln |G*| / d ln omega above dZ^2 against 1/2: the report's App. A claims and
 # Fig. 18.
 #   python3 -m jamshear.pipeline.cost config/beyond/omega.yaml --cores 2
@@ -30,12 +31,18 @@ select:
   mu: [0.01, 1.0]
 figures:
   fig10:
-    runs:
-      - &tighe
-        mu: [1.0, 0.01]
-        phi_offset: [2.0e-4, 1.0e-3, 3.0e-3]
+    runs: &tighe
+      # mu = 1: gamma0 = 1e-5, x = gamma0 / (mu dphi) <= 0.05 (linear), 100x the signal
+      # of the paper's 1e-7, which next to phi_c is below 3x its noise at most omegas
+      # (from T_th = 1e-8 starts: docs/beyond.md, first run)
+      - mu: [1.0]
+        phi_offset: &tighe_offsets [2.0e-4, 1.0e-3, 3.0e-3]
+        gamma0: [1.0e-5]
+        omega: &tighe_omegas [1.0e-3, 3.0e-3, 1.0e-2, 3.0e-2, 0.1, 0.3, 1.0]
+      # mu = 0.01: gamma_c ~ mu dphi = 2e-6 at dphi = 2e-4: gamma0 = 1e-7 (x = 0.05)
+      - mu: [0.01]
+        phi_offset: *tighe_offsets
         gamma0: [1.0e-7]
-        omega: [1.0e-3, 3.0e-3, 1.0e-2, 3.0e-2, 0.1, 0.3, 1.0]
+        omega: *tighe_omegas
   fig11:
-    runs:
-      - *tighe
+    runs: *tighe

@@ -100,3 +100,21 @@ def test_tolerance_is_listed():
     assert GSTAR_SLOPE_TOL == 0.10
     row = next(r for r in TOLERANCES if r[0].startswith("|G*| slope"))
     assert row[1] == "1/2 +- 0.1 over omega tau > dZ^2"
+
+
+def test_points_below_three_times_their_noise_enter_no_slope():
+    """The project's one rule (analysis.frame.reliable): a |G*| within 3x its noise of 0
+    is not counted. A sqrt sweep with every point's noise 0.3 of its value (reliable) and
+    the largest omega replaced by a noise-dominated outlier (|G*| 100x too small, noise
+    0.5 of it: weights comparable with the others') still holds: the outlier is dropped;
+    counted, it pulls the slope to -0.28 (checked with the mask removed)."""
+    ds = omega_sweep("sqrt", dz=0.1)
+    top = ds["omega"].values == ds["omega"].values.max()
+    for v in ("G_storage", "G_loss"):
+        ds[f"{v}_noise"].values[:] = 0.3 * np.abs(ds[v].values)
+        ds[v].values[top] *= 1e-2
+        ds[f"{v}_noise"].values[top] = 0.5 * np.abs(ds[v].values[top])
+    c = _gstar(ds)
+    assert c.verdict == report.HOLDS, (c.verdict, c.ours)
+    slope = float(c.ours.split("slope = ")[1].split(" ")[0])
+    assert slope == pytest.approx(0.5, abs=0.005)

@@ -170,11 +170,16 @@ def omega_study(cfg: Mapping[str, Any], root: Path) -> dict[str, Any]:
     mus = sorted({float(m) for b in block for m in b.get("mu", [])}, reverse=True)
     for mu in mus:
         # the claims judge the first mu of the Fig. 10 block (Fig. 18's, where it has
-        # runs of its own): one mu at a time
+        # runs of its own): one mu at a time, with the run blocks of that mu only (their
+        # gamma0 is the one the claims select)
         one = copy.deepcopy(dict(cfg))
         for fig in ("fig10", "fig18"):
-            for b in (one["figures"].get(fig) or {}).get("runs") or []:
+            blk = one["figures"].get(fig) or {}
+            runs = [b for b in blk.get("runs") or [] if _has(b.get("mu", []), mu)]
+            for b in runs:
                 b["mu"] = [mu]
+            if blk.get("runs"):
+                blk["runs"] = runs
         out["per_mu"][canon(mu)] = [
             {
                 "key": c.key,
@@ -187,6 +192,12 @@ def omega_study(cfg: Mapping[str, Any], root: Path) -> dict[str, Any]:
             for c in claims_omega(ds, an, one)
         ]
     return out
+
+
+def _has(values: Sequence[float], x: float) -> bool:
+    from jamshear.naming import close
+
+    return any(close(float(v), x) for v in values)
 
 
 def build_summary(

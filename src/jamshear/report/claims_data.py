@@ -399,7 +399,9 @@ def _gstar_stat(sub: Any) -> tuple[float, float]:
     if not math.isfinite(dz):
         return math.nan, math.nan
     s = _gstar_curve(sub)
-    return _slope(s, s.x > dz * dz)
+    # the project's one rule for points within their error of 0 (analysis.frame.reliable):
+    # a |G*| below NOISE_FACTOR x its noise enters no slope
+    return _slope(s, (s.x > dz * dz) & reliable(s.y, s.noise, NOISE_FACTOR))
 
 
 def _tighe_seed(sub: Any) -> tuple[float, list[float], float, float]:
@@ -458,7 +460,8 @@ def claim_gstar(groups: list) -> Claim:
         "per seed, modulus = hypot(G, G'') and dZ = mean measured Z of the runs - Z_iso "
         "(Z_iso = 3); slope of ln modulus on ln omega (analysis.fit_power_law, weights from "
         "the noise propagated from G_storage_noise, G_loss_noise) over the omegas with "
-        "omega tau > dZ^2 (tau = 1; >= 2 such omegas); interval over seeds; band "
+        f"omega tau > dZ^2 (tau = 1) and |G*| > {NOISE_FACTOR:g} x its noise (>= 2 such "
+        "omegas); interval over seeds; band "
         f"1/2 ± {GSTAR_SLOPE_TOL:g}; every tested phi - phi_c must hold",
     )
     if not groups:
