@@ -8,6 +8,7 @@ systematics:
   axis: periods
   label: "8 periods, mean of 4-8"
   base: config/config.yaml
+  paper: null   # the paper does not say how many periods it runs and measures
   description: >
     Every run of the Eq. 17 set 8 periods long, G the mean of periods 4-8.
 select:

@@ -293,3 +293,20 @@ def test_docs_systematics_md_is_the_table_commands_output():
     for p in sorted((REPO / "config" / "systematics").glob("*.yaml")):
         assert f"`{p.stem}`" in text, p.stem
     assert "jamshear systematics" in text
+
+
+def test_an_axis_away_from_the_papers_protocol_cannot_make_it_inconclusive():
+    """The same shift as N4000's above, from an axis whose setting is not the paper's
+    (``paper: false``, e.g. a narrower x window or the coulomb-truncate rule): b1 keeps
+    "does not hold", its line still names the shift; with ``paper: null`` (a setting the
+    paper does not state) it may decide, as with ``paper: true``."""
+    for paper, verdict in ((False, FAILS), (None, INCONCLUSIVE), (True, INCONCLUSIVE)):
+        e = _entry(
+            "x_max30", "x_window", (0.20, 0.15, 0.25, "toward the paper"),
+            (0.12, 0.10, 0.14, "toward the paper"),
+        )  # fmt: skip
+        e["paper"] = paper
+        cl = _claims()
+        rs.apply_systematics(list(cl.values()), _summary(e))
+        assert cl["scaling_b1"].verdict == verdict, paper
+        assert "x_window label" in cl["scaling_b1"].systematics

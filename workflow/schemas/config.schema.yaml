@@ -645,9 +645,11 @@ properties:
         default: null
       paper:
         description: >
-          whether this variant's setting is (closer to) the paper's protocol on its axis:
-          such shifts enter the conclusion's extrapolation to the paper's conditions
-        type: boolean
+          whether this variant's setting is the paper's protocol on its axis (true: its
+          shift enters the conclusion's extrapolation to the paper's conditions; null:
+          the paper does not state it); an axis with false cannot turn a "does not hold"
+          of the report into "inconclusive" (jamshear.report.systematics.can_decide)
+        type: ["boolean", "null"]
         default: false
       compare:
         description: >

@@ -94,7 +94,8 @@ class AnalysisAxis:
     axis: str
     label: str
     settings: Mapping[str, Any]
-    paper: bool = False
+    #: True: the paper's setting; None: one the paper does not state; False: neither
+    paper: bool | None = False
     description: str = ""
 
 
@@ -105,6 +106,7 @@ ANALYSIS_AXES: tuple[AnalysisAxis, ...] = (
         "residuals",
         "E1 residuals of G/G_lin (linear)",
         {"scaling_residuals": "linear"},
+        paper=None,  # the paper does not say in which space it fits Eq. E1
         description="the Eq. E1 fit on G/G_lin - F(x) instead of ln(G/G_lin) + ln(1 + e^z)",
     ),
     AnalysisAxis(

@@ -338,7 +338,7 @@ def build_summary(
             "kind": "simulation",
             "config": rel_path(path),
             "description": " ".join(str(sy.get("description", "")).split()),
-            "paper": bool(sy["paper"]),
+            "paper": sy["paper"] if sy["paper"] is None else bool(sy["paper"]),
             "paired": _paired(cfg, base_cfg),
             "compare": dict(sy.get("compare") or {}),
             "cost": row,

@@ -126,6 +126,16 @@ def _shifted(iv: Interval, s: Mapping[str, Any]) -> Interval | None:
     return Interval(iv.value + d, iv.low + lo, iv.high + hi, iv.n_samples, iv.method)
 
 
+def can_decide(entry: Mapping[str, Any]) -> bool:
+    """Whether an axis may turn a "does not hold" into "inconclusive": its setting is the
+    paper's (``paper`` true: N = 4000, omega = 1e-4, the paper's offsets, G_lin by
+    extrapolation) or one the paper does not state (``paper`` null: the E1 residuals,
+    the periods measured). An axis that departs further from the paper's protocol (a
+    history rule, a start quieter than its T_th, a window narrower than its data) cannot
+    explain a disagreement with the paper, however wide its shift's interval."""
+    return entry.get("paper") is not False
+
+
 def _moves_into_band(claim: Claim, entry: Mapping[str, Any], q: str) -> bool:
     """Whether this axis's shift, applied to every row, makes the claim not fail."""
     if claim.band_range is None or not claim.rows:
@@ -179,7 +189,7 @@ def apply_systematics(
             )
         if c.verdict != FAILS:
             continue
-        movers = [e for e in entries if _moves_into_band(c, e, q)]
+        movers = [e for e in entries if can_decide(e) and _moves_into_band(c, e, q)]
         if movers:
             names = ", ".join(str(e.get("label") or e["name"]) for e in movers)
             c.verdict = INCONCLUSIVE
