@@ -60,6 +60,8 @@ CONFIG_DIR = "config/beyond"
 ALPHA = {"hooke": 1.0, "hertz": 1.5}
 #: exponent of dphi in the tangential stiffness k_t ~ xi^beta
 BETA = {"constant": 0.0, "mindlin": 0.5}
+#: the omega study's Fig. 18 as docs/beyond.md shows it (relative to docs/)
+FIG18_DOC = "gallery/fig18_omega_study.png"
 #: the estimates of exponents.json, as the report labels them
 ESTIMATES = (("E1 fit", "scaling"), ("model-free", "scaling_model_free"))
 
@@ -236,7 +238,7 @@ def build_summary(
             exps = _read_json(root / paths(cfg)["exponents"])
             out["laws"][sy["name"]] = {**info, **law_arm(cfg, exps)}
         elif sy["axis"] == "omega":
-            out["omega"] = {**info, **omega_study(cfg, root)}
+            out["omega"] = {**info, "name": sy["name"], **omega_study(cfg, root)}
     if reference is not None:
         from jamshear.pipeline.config import load_config
 
@@ -346,7 +348,19 @@ def _omega_section(summary: Mapping[str, Any]) -> list[str]:
             " then `jamshear beyond`.",
             "",
         ]
-    out += ["| mu | claim | ours | verdict |", "|---|---|---|---|"]
+    out += [
+        f"![Fig. 18 of the omega study]({FIG18_DOC}) (`results/beyond/{om.get('name', 'omega')}"
+        "/figures/fig18.png`, copied to docs/ by hand after the run)",
+        "",
+        "The three App. A claims of the report on this sweep, per mu. The first two are "
+        "the paper's statements judged here over omega up to 1, beyond the paper's range "
+        "(<= 0.1): their verdicts on the paper's range are the default report's. The "
+        "third is Tighe's prediction, with dZ = Z - Z_iso from the runs' measured Z "
+        "(rattlers removed, Z_iso = 3) and only points above 3x their noise.",
+        "",
+        "| mu | claim | ours | verdict |",
+        "|---|---|---|---|",
+    ]
     for mu, claims in om["per_mu"].items():
         for c in claims:
             v = c["verdict"] + (f" ({c['decide']})" if c.get("decide") else "")
