@@ -247,20 +247,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="the systematics table of issue 17 (docs/systematics.md) from the finished "
         "variant runs",
     )
-    p.add_argument(
-        "--configs",
-        nargs="+",
-        type=existing_file,
-        default=None,
-        help="variant configs (default: config/systematics/*.yaml)",
-    )
-    p.add_argument("--root", type=existing_dir, default=".", help="folder holding results/")
-    p.add_argument("--out", default="docs/systematics.md", help="Markdown to write")
-    p.add_argument(
-        "--json",
-        default=None,
-        help="summary JSON to write (default results/systematics/summary.json under --root, "
-        "once the baseline has run)",
+    _summary_args(
+        p,
+        "variant configs (default: config/systematics/*.yaml)",
+        "docs/systematics.md",
+        "default results/systematics/summary.json under --root, once the baseline has run",
     )
     p.add_argument("--cores", type=int_type("cores", 1), default=2)
     p.add_argument("--ns", type=POS, default=None, help="ns per particle-step (cost model)")
@@ -270,19 +261,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="the studies beyond the paper of issue 19 (docs/beyond.md): Hertzian contacts "
         "(b2 = 3/2 or 1), G* ~ omega^(1/2), from their finished runs",
     )
-    p.add_argument(
-        "--configs",
-        nargs="+",
-        type=existing_file,
-        default=None,
-        help="study configs (default: config/beyond/*.yaml)",
-    )
-    p.add_argument("--root", type=existing_dir, default=".", help="folder holding results/")
-    p.add_argument("--out", default="docs/beyond.md", help="Markdown to write")
-    p.add_argument(
-        "--json",
-        default=None,
-        help="summary JSON to write (default results/beyond/summary.json under --root)",
+    _summary_args(
+        p,
+        "study configs (default: config/beyond/*.yaml)",
+        "docs/beyond.md",
+        "default results/beyond/summary.json under --root",
     )
 
     p = sub.add_parser("estimate", help="job counts and core-hours of a config")
@@ -304,3 +287,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="relative tolerance on the numbers of exponents.json (default 1e-6; 0: identical)",
     )
     return ap
+
+
+def _summary_args(p: argparse.ArgumentParser, configs: str, out: str, json_default: str) -> None:
+    """The options of a command that builds a summary page from finished variant runs
+    (``systematics``, ``beyond``): its configs, the results root, the page, the JSON."""
+    p.add_argument("--configs", nargs="+", type=existing_file, default=None, help=configs)
+    p.add_argument("--root", type=existing_dir, default=".", help="folder holding results/")
+    p.add_argument("--out", default=out, help="Markdown to write")
+    p.add_argument("--json", default=None, help=f"summary JSON to write ({json_default})")

@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+from collections.abc import Callable
 from pathlib import Path
 
 from jamshear.cli.args import check_out
@@ -156,21 +157,34 @@ def cmd_report(a: argparse.Namespace) -> None:
 def cmd_systematics(a: argparse.Namespace) -> None:
     from jamshear.pipeline.paths import SYSTEMATICS_SUMMARY
     from jamshear.pipeline.systematics import build_summary, variant_configs
-    from jamshear.provenance import atomic_path
     from jamshear.report.systematics import render_markdown
 
     variants = variant_configs(a.configs)
     summary = build_summary(variants, a.root, a.ns, a.cores)
-    out = check_out(a.out)
-    summary["doc"] = str(out.resolve())  # where the report links to
-    with atomic_path(out) as tmp:
-        Path(tmp).write_text(render_markdown(summary), encoding="utf-8")
-    print(f"wrote {out}")
+    _write_page(a.out, summary, render_markdown)
     js = Path(a.json) if a.json else Path(a.root) / SYSTEMATICS_SUMMARY
     if (summary["baseline"].get("exponents") is None) and a.json is None:
         print(f"no {js}: the baseline has not run")
         return
+    _write_summary(js, summary)
+
+
+def _write_page(out_arg: str, summary: dict, render: Callable[[dict], str]) -> None:
+    """The Markdown page of a summary (atomic); ``summary["doc"]`` records where it is,
+    for the report's link to it."""
+    from jamshear.provenance import atomic_path
+
+    out = check_out(out_arg)
+    summary["doc"] = str(out.resolve())
+    with atomic_path(out) as tmp:
+        Path(tmp).write_text(render(summary), encoding="utf-8")
+    print(f"wrote {out}")
+
+
+def _write_summary(js: Path, summary: dict) -> None:
+    """A summary as strict JSON (NaN as null), atomically."""
     from jamshear.analysis.common import jsonable
+    from jamshear.provenance import atomic_path
 
     js.parent.mkdir(parents=True, exist_ok=True)
     with atomic_path(js) as tmp:
@@ -181,11 +195,9 @@ def cmd_systematics(a: argparse.Namespace) -> None:
 
 
 def cmd_beyond(a: argparse.Namespace) -> None:
-    from jamshear.analysis.common import jsonable
     from jamshear.pipeline.config import load_config
     from jamshear.pipeline.paths import BEYOND_SUMMARY
     from jamshear.pipeline.systematics import repo_root
-    from jamshear.provenance import atomic_path
     from jamshear.report.beyond import build_summary, render_markdown, study_configs
 
     if a.configs:
@@ -196,18 +208,8 @@ def cmd_beyond(a: argparse.Namespace) -> None:
         if not cfg.get("systematics"):
             raise JamshearError(f"{path}: not a study config (no systematics block)")
     summary = build_summary(studies, a.root)
-    out = check_out(a.out)
-    summary["doc"] = str(out.resolve())
-    with atomic_path(out) as tmp:
-        Path(tmp).write_text(render_markdown(summary), encoding="utf-8")
-    print(f"wrote {out}")
-    js = Path(a.json) if a.json else Path(a.root) / BEYOND_SUMMARY
-    js.parent.mkdir(parents=True, exist_ok=True)
-    with atomic_path(js) as tmp:
-        Path(tmp).write_text(
-            json.dumps(jsonable(summary), indent=1, allow_nan=False) + "\n", encoding="utf-8"
-        )
-    print(f"wrote {js}")
+    _write_page(a.out, summary, render_markdown)
+    _write_summary(Path(a.json) if a.json else Path(a.root) / BEYOND_SUMMARY, summary)
 
 
 def cmd_estimate(a: argparse.Namespace) -> None:
