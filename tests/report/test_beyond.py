@@ -131,5 +131,5 @@ def test_a_file_that_is_not_a_summary_is_refused(tmp_path):
 
     p = tmp_path / "s.json"
     p.write_text(json.dumps({"schema": "jamshear.systematics", "schema_version": 1}))
-    with pytest.raises(JamshearError, match="not a jamshear beyond summary"):
+    with pytest.raises(JamshearError, match="not a jamshear.beyond summary"):
         beyond.read_summary(p)

@@ -307,6 +307,7 @@ def build_summary(
     )
     from jamshear.analysis.uncertainty import LEVEL
     from jamshear.provenance import provenance
+    from jamshear.report.systematics import SUMMARY_SCHEMA
 
     rows = cost_rows(variants, ns, cores)
     base_path, base_cfg = next(
@@ -315,8 +316,8 @@ def build_summary(
     B = load_sample(base_cfg, root)
     st_base = _settings(base_cfg)
     out: dict[str, Any] = {
-        "schema": "jamshear.systematics",
-        "schema_version": 1,
+        "schema": SUMMARY_SCHEMA[0],
+        "schema_version": SUMMARY_SCHEMA[1],
         **provenance(),
         "level": LEVEL,
         "paper": dict(PAPER),

@@ -31,6 +31,7 @@ from typing import Any
 
 from jamshear.naming import canon
 
+from .summary_file import read_summary_file
 from .verdict import (
     EXPONENT_TOL,
     Band,
@@ -408,18 +409,7 @@ def render_markdown(summary: Mapping[str, Any]) -> str:
 
 def read_summary(path: str | Path) -> dict[str, Any]:
     """results/beyond/summary.json, checked for its schema (one line if it is not one)."""
-    from jamshear.errors import JamshearError
-
-    try:
-        s = json.loads(Path(path).read_text(encoding="utf-8"))
-    except (OSError, ValueError) as exc:
-        raise JamshearError(f"{path}: cannot read the beyond summary ({exc})") from None
-    if not isinstance(s, dict) or (s.get("schema"), s.get("schema_version")) != SUMMARY_SCHEMA:
-        raise JamshearError(
-            f"{path}: not a jamshear beyond summary (schema {SUMMARY_SCHEMA[0]} "
-            f"v{SUMMARY_SCHEMA[1]} expected)"
-        )
-    return s
+    return read_summary_file(path, SUMMARY_SCHEMA)
 
 
 def report_lines(summary: Mapping[str, Any], link: str | None = None) -> list[str]:

@@ -19,14 +19,12 @@ b1, b2, c, b2 c (E1 fit and model-free) with its interval and verdict
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from jamshear.errors import JamshearError
-
+from .summary_file import read_summary_file
 from .verdict import (
     FAILS,
     INCONCLUSIVE,
@@ -67,13 +65,7 @@ N_LARGEST = 3
 
 def read_summary(path: str | Path) -> dict[str, Any]:
     """The summary JSON (:class:`JamshearError` if unreadable or of another schema)."""
-    try:
-        doc = json.loads(Path(path).read_text(encoding="utf-8"))
-    except (OSError, json.JSONDecodeError) as exc:
-        raise JamshearError(f"systematics summary {path}: cannot read ({exc})") from exc
-    if not isinstance(doc, dict) or doc.get("schema") != SUMMARY_SCHEMA[0]:
-        raise JamshearError(f"systematics summary {path}: not a {SUMMARY_SCHEMA[0]} document")
-    return doc
+    return read_summary_file(path, SUMMARY_SCHEMA)
 
 
 # --------------------------------------------------------------------------- formatting
