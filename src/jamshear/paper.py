@@ -36,6 +36,9 @@ SETUP: dict[str, float] = {
 #: App. D's threshold on G for the jamming point (a definition, not a result)
 G_TH = 1e-3
 
+#: App. D's strain amplitude of the runs that locate the jamming point
+PHI_C_GAMMA0 = 1e-7
+
 #: the parameter sets of each figure (mu, phi, gamma0, omega, offsets phi - phi_c)
 FIGURE_PARAMETERS: dict[int, dict[str, Any]] = {
     1: {"phi": 0.87, "mu": [1e-2, 1e-3, 1e-4, 1e-5, 0.0], "omega": 1e-4},

@@ -311,7 +311,8 @@ def test_beyond_studies_write_under_results_beyond(path):
 def test_beyond_law_arms_are_laid_out_around_their_predicted_crossover():
     """The Eq. 17 window of each arm uses its own predicted b2 (x = gamma0 / (mu
     dphi^b2), jamshear.report.beyond.predicted_b2): 3/2 for hertz + constant, 1 for
-    hertz + mindlin; the linear anchors are below x = 0.1 at every (mu, dphi)."""
+    hertz + mindlin; the linear anchors are below x = 0.1 at every (mu, dphi) of every
+    windowed block."""
     from jamshear.report.beyond import predicted_b2
 
     arms = [load_config(p) for p in BEYOND if load_config(p)["systematics"]["axis"] == "law"]
@@ -321,12 +322,36 @@ def test_beyond_law_arms_are_laid_out_around_their_predicted_crossover():
     }
     for cfg in arms:
         b2 = predicted_b2(cfg["system"]["normal"], cfg["system"]["tangential"])
-        main = cfg["figures"]["fig05"]["runs"][0]
-        assert main["x_window"]["b2"] == b2
+        blocks = [b for b in cfg["figures"]["fig05"]["runs"] if "x_window" in b]
+        assert blocks
         g_lin = cfg["analysis"]["glin_max_gamma0"]
-        for mu in main["mu"]:
-            for off in main["phi_offset"]:
-                assert g_lin / (mu * off**b2) < 0.1, (mu, off)
+        for block in blocks:
+            assert block["x_window"]["b2"] == b2
+            for mu in block["mu"]:
+                for off in block["phi_offset"]:
+                    assert g_lin / (mu * off**b2) < 0.1, (mu, off)
+
+
+def test_beyond_law_arms_measure_above_the_hertzian_noise_floor():
+    """Next to phi_c a Hertzian packing at T_th = 1e-8 has a stress noise of 1e2-1e4
+    times G gamma0 at gamma0 = 1e-9 (the first version of these configs, whose phi_c
+    scan found nothing): every run starts quiet (T < 1e-11), no amplitude is below
+    5e-8, and phi_c uses the paper's App. D amplitude."""
+    from jamshear.paper import PHI_C_GAMMA0
+
+    for p in BEYOND:
+        cfg = load_config(p)
+        if cfg["systematics"]["axis"] != "law":
+            continue
+        assert cfg["shear"]["T_start"] <= 1e-11
+        assert cfg["phi_c"]["gamma0"] == PHI_C_GAMMA0
+        amplitudes = [
+            g
+            for fig in ("fig05", "fig09")
+            for b in cfg["figures"][fig]["runs"]
+            for g in b["gamma0"]
+        ]
+        assert min(amplitudes) >= 5e-8 and cfg["analysis"]["glin_max_gamma0"] >= 5e-8
 
 
 def test_both_law_arms_together_fit_90_minutes_on_2_cores():
@@ -335,7 +360,7 @@ def test_both_law_arms_together_fit_90_minutes_on_2_cores():
     arms = [load_config(p) for p in BEYOND if load_config(p)["systematics"]["axis"] == "law"]
     hours = [cost.beyond_base(c)["core_h"] / 2 for c in arms]
     assert all(h <= c["systematics"]["budget_h"] for h, c in zip(hours, arms, strict=True))
-    assert sum(hours) <= 1.5, hours
+    assert sum(hours) <= 1.5, hours  # 90 minutes
 
 
 @pytest.mark.slow
