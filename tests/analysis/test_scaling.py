@@ -66,6 +66,26 @@ def test_fit_scaling_uses_only_valid_points_and_sigma():
     assert fit["A0"]["value"] == pytest.approx(A0, abs=1e-5)
 
 
+def test_fit_scaling_with_a_held_exponent():
+    """Holding b2 at its true value refits b1, A0, A1 to the truth with the free fit's
+    chi^2 (ratio 1 within the noise); holding it 0.5 away makes the collapse worse by
+    far more than the noise (2 % log noise: chi^2_red 4e-4); a held parameter has stderr
+    0; an unknown name is refused. The free fit's path is unchanged by the option."""
+    gam, mu, dphi, G, G_lin = scaling_grid()
+    free = an.fit_scaling(gam, mu, dphi, G, G_lin)
+    assert an.fit_scaling(gam, mu, dphi, G, G_lin, fixed={}) == free
+    at_truth = an.fit_scaling(gam, mu, dphi, G, G_lin, fixed={"b2": B2})
+    assert at_truth["b2"] == {"value": B2, "stderr": 0.0}
+    assert at_truth["b1"]["value"] == pytest.approx(B1, rel=0.03)
+    assert at_truth["c"]["value"] == pytest.approx(A1, rel=0.03)
+    # free has 1 parameter more: chi2 no larger, and within 1 % here
+    assert free["chi2_red"] <= at_truth["chi2_red"] <= 1.01 * free["chi2_red"]
+    wrong = an.fit_scaling(gam, mu, dphi, G, G_lin, fixed={"b2": B2 + 0.5})
+    assert wrong["chi2_red"] > 5 * free["chi2_red"]
+    with pytest.raises(JamshearError, match="fixed"):
+        an.fit_scaling(gam, mu, dphi, G, G_lin, fixed={"b3": 1.0})
+
+
 def test_fit_scaling_too_few_points():
     with pytest.raises(JamshearError, match="usable points"):
         an.fit_scaling([1e-6] * 3, [1e-2] * 3, [1e-3] * 3, [0.1] * 3, [0.2] * 3)

@@ -101,9 +101,27 @@ def test_a_finished_arm_gets_its_numbers_and_verdict(tmp_path):
     assert s["reference"]["b2_predicted"] == 1.0 and s["reference"]["verdict"] == INCONCLUSIVE
     text = beyond.render_markdown(s)
     assert "1.48 [1.47, 1.52] (n = 2)" in text and "mu = 0.01: 0.8431" in text
+    # no dataset: no collapse profile, and no table of it
+    assert arm["collapse"] is None and "How well Eq. 17 collapses" not in text
     lines = "\n".join(beyond.report_lines(s, "../docs/beyond.md"))
     assert "## Beyond the paper" in lines and f"**{HOLDS}**" in lines
     assert "(../docs/beyond.md)" in lines
+
+
+def test_collapse_profile_table_lists_every_candidate_b2():
+    """The candidates are every alpha - beta (1/2, 1, 3/2); the table gives each held
+    b2's chi^2 ratio to the best fit with the refitted b1 and c."""
+    assert beyond.candidate_b2() == [0.5, 1.0, 1.5]
+    held = [
+        {"b2": b, "chi2_red": 0.1 * r, "ratio": r, "b1": 1.0, "c": 0.7}
+        for b, r in zip(beyond.candidate_b2(), (1.48, 1.01, 1.27), strict=True)
+    ]
+    collapse = {"n_points": 185, "best": {"b2": 1.059, "chi2_red": 0.1}, "held": held}
+    arm = {"normal": "hertz", "tangential": "constant", "b2_predicted": 1.5, "status": "done",
+           "collapse": collapse}  # fmt: skip
+    text = "\n".join(beyond._collapse_table({"laws": {"hertz": arm}}))
+    assert "| hertz + constant (hertz) | 185 | 1.059, 0.1000 | 1.48 (1.00, 0.70) |" in text
+    assert "b2 = 1.5: chi^2 ratio (b1, c)" in text and "1.27 (1.00, 0.70) |" in text
 
 
 def test_cli_writes_the_page_and_summary_and_refuses_a_plain_config(tmp_path):

@@ -61,6 +61,7 @@ def fit_scaling(
     p0: Sequence[float] = (1.0, 0.9, -1.0, 1.1),
     sigma: Sequence[float] | np.ndarray | None = None,
     residuals: str = "log",
+    fixed: dict[str, float] | None = None,
 ) -> dict[str, Any]:
     """Fit the scaling law Eq. 17 with F of Eq. E1: returns b1, b2, A0, A1 (and c = A1).
 
@@ -76,12 +77,21 @@ def fit_scaling(
     errors from (J^T J)^-1 scaled by the reduced chi^2. Only points with mu > 0,
     dphi > 0, gamma0 > 0 and finite positive G/G_lin are used.
 
+    ``fixed``: parameters held at a value (e.g. ``{"b2": 1.5}``, a prediction) while the
+    others are fitted -- how much worse the collapse is there than at the best fit
+    (``chi2_red`` over n - 4 degrees of freedom either way, so the two compare); a held
+    parameter has stderr 0.
+
     Returns ``{"b1"|"b2"|"A0"|"A1"|"c": {"value", "stderr"}, "n_points", "chi2_red",
     "success", "message"}``; ``c`` repeats A1 (App. E: c ~ A1). Raises
     :class:`JamshearError` with fewer than 5 usable points.
     """
     if residuals not in ("log", "linear"):
         raise JamshearError(f"fit_scaling: residuals {residuals!r} is not log or linear")
+    names = ("b1", "b2", "A0", "A1")
+    held = dict(fixed or {})
+    if set(held) - set(names):
+        raise JamshearError(f"fit_scaling: fixed {sorted(held)} not among {names}")
     arrs = [np.asarray(a, dtype=float).ravel() for a in (gamma0, mu, dphi, G, G_lin)]
     n0 = arrs[0].size
     if any(a.size != n0 for a in arrs):
@@ -128,20 +138,47 @@ def fit_scaling(
         lx = lg - b1 * lm - b2 * ld
         return np.column_stack([-A1 * lm * e, -A1 * ld * e, e, lx * e])
 
-    res = least_squares(
-        resid,
-        np.asarray(p0, dtype=float),
-        jac=jac,
-        method="lm",
-        xtol=1e-12,
-        ftol=1e-12,
-        gtol=1e-12,
-        max_nfev=20000,
-    )
-    cov, chi2_red = lsq_cov(res.jac, res.fun)
-    err = np.sqrt(np.abs(np.diag(cov)))
-    names = ("b1", "b2", "A0", "A1")
-    out: dict[str, Any] = {k: value_error(res.x[i], err[i]) for i, k in enumerate(names)}
+    if held:
+        free = [i for i, k in enumerate(names) if k not in held]
+        base = np.asarray(p0, dtype=float).copy()
+        for k, v in held.items():
+            base[names.index(k)] = float(v)
+
+        def full(q: np.ndarray) -> np.ndarray:
+            p = base.copy()
+            p[free] = q
+            return p
+
+        res = least_squares(
+            lambda q: resid(full(q)),
+            base[free],
+            jac=lambda q: jac(full(q))[:, free],
+            method="lm",
+            xtol=1e-12,
+            ftol=1e-12,
+            gtol=1e-12,
+            max_nfev=20000,
+        )
+        cov_f, _ = lsq_cov(res.jac, res.fun)
+        x = full(res.x)
+        err = np.zeros(4)
+        err[free] = np.sqrt(np.abs(np.diag(cov_f)))
+        chi2_red = float(np.sum(res.fun**2) / max(n - 4, 1))
+    else:
+        res = least_squares(
+            resid,
+            np.asarray(p0, dtype=float),
+            jac=jac,
+            method="lm",
+            xtol=1e-12,
+            ftol=1e-12,
+            gtol=1e-12,
+            max_nfev=20000,
+        )
+        cov, chi2_red = lsq_cov(res.jac, res.fun)
+        err = np.sqrt(np.abs(np.diag(cov)))
+        x = res.x
+    out: dict[str, Any] = {k: value_error(x[i], err[i]) for i, k in enumerate(names)}
     out["c"] = dict(out["A1"])
     out.update(n_points=n, chi2_red=chi2_red, success=bool(res.success), message=str(res.message))
     return out
@@ -187,9 +224,12 @@ def scaling_points(
     return d.reset_index(drop=True)
 
 
-def _e1_fit(d: pd.DataFrame, st: dict[str, Any]) -> dict[str, Any]:
+def _e1_fit(
+    d: pd.DataFrame, st: dict[str, Any], fixed: dict[str, float] | None = None
+) -> dict[str, Any]:
     """:func:`fit_scaling` on a :func:`scaling_points` frame (raises JamshearError), with
-    the settings' start and residuals (``scaling_residuals``, None = log)."""
+    the settings' start and residuals (``scaling_residuals``, None = log); ``fixed``:
+    parameters held (:func:`fit_scaling`)."""
     return fit_scaling(
         d["gamma0"],
         d["mu"],
@@ -198,6 +238,7 @@ def _e1_fit(d: pd.DataFrame, st: dict[str, Any]) -> dict[str, Any]:
         d["G_lin"],
         p0=tuple(st["scaling_p0"]),
         residuals=st.get("scaling_residuals") or "log",
+        fixed=fixed,
     )
 
 

@@ -127,6 +127,61 @@ def judge_b2(exps: Mapping[str, Any], prediction: float) -> tuple[Outcome, list[
     return combine_estimates(rows), lines
 
 
+def candidate_b2() -> list[float]:
+    """Every b2 the argument predicts for some pair of sub-models (alpha - beta)."""
+    return sorted({ALPHA[n] - BETA[t] for n in ALPHA for t in BETA})
+
+
+def collapse_profile(cfg: Mapping[str, Any], root: str | Path = ".") -> dict[str, Any] | None:
+    """How well Eq. 17 collapses a law arm's runs with b2 held at each candidate
+    (:func:`candidate_b2`) against the best fit: the E1 fit of the analysis (its points,
+    settings and residuals) with b1, A0, A1 refitted at each held b2. Returns
+    ``{"best": {"b2", "chi2_red"}, "held": [{"b2", "chi2_red", "ratio", "b1", "c"}],
+    "n_points"}`` (ratio = chi2_red / best chi2_red: the sum of squared residuals
+    relative to the best collapse), or None where the arm has no dataset yet.
+
+    A complement of the verdict, not a second one: the verdict asks whether the
+    intervals over samples reach the prediction; this says how much worse the
+    collapse of all points is there (sample-independent, so no interval)."""
+    import pandas as pd
+    import xarray as xr
+
+    from jamshear.analysis.exponents import analysis_frames
+    from jamshear.analysis.scaling import _e1_fit, scaling_points
+    from jamshear.analysis.settings import analysis_settings
+    from jamshear.errors import JamshearError
+    from jamshear.pipeline.paths import paths
+
+    p = paths(dict(cfg))
+    ds_path, pc_path = Path(root) / p["dataset"], Path(root) / p["phi_c"]
+    if not (ds_path.exists() and pc_path.exists()):
+        return None
+    st = analysis_settings(cfg)
+    with xr.open_dataset(ds_path) as ds:
+        runs, glin, _ = analysis_frames(ds.load(), pd.read_csv(pc_path), st, cfg)
+    d = scaling_points(glin, runs, st)
+    try:
+        best = _e1_fit(d, st)
+        held = [(b2, _e1_fit(d, st, fixed={"b2": b2})) for b2 in candidate_b2()]
+    except (JamshearError, ValueError) as exc:
+        return {"reason": str(exc)}
+    c0 = best["chi2_red"]
+    return {
+        "n_points": best["n_points"],
+        "best": {"b2": best["b2"]["value"], "chi2_red": c0},
+        "held": [
+            {
+                "b2": b2,
+                "chi2_red": f["chi2_red"],
+                "ratio": f["chi2_red"] / c0,
+                "b1": f["b1"]["value"],
+                "c": f["c"]["value"],
+            }
+            for b2, f in held
+        ],
+    }
+
+
 def law_arm(cfg: Mapping[str, Any], exps: Mapping[str, Any] | None) -> dict[str, Any]:
     """One contact law's row: its prediction, and once its analysis exists the exponents
     (both estimates), a, G0 and phi_c per mu, and the verdict on b2."""
@@ -237,7 +292,10 @@ def build_summary(
         }
         if sy["axis"] == "law":
             exps = _read_json(root / paths(cfg)["exponents"])
-            out["laws"][sy["name"]] = {**info, **law_arm(cfg, exps)}
+            arm = {**info, **law_arm(cfg, exps)}
+            if exps is not None:
+                arm["collapse"] = collapse_profile(cfg, root)
+            out["laws"][sy["name"]] = arm
         elif sy["axis"] == "omega":
             out["omega"] = {**info, "name": sy["name"], **omega_study(cfg, root)}
     if reference is not None:
@@ -329,6 +387,35 @@ def _law_section(summary: Mapping[str, Any]) -> list[str]:
                 _num(ex[k].get(q)) for q in ("b1", "c") for k in ("scaling", "scaling_model_free")
             )
             + f" | {_num(arm['a']['overall'])} | {pc} |"
+        )
+    out += _collapse_table(summary)
+    return out
+
+
+def _collapse_table(summary: Mapping[str, Any]) -> list[str]:
+    """The table of :func:`collapse_profile` for the arms that have one."""
+    rows = [(n, a) for n, a in _law_rows(summary) if (a.get("collapse") or {}).get("held")]
+    if not rows:
+        return []
+    held = [h["b2"] for h in rows[0][1]["collapse"]["held"]]
+    out = [
+        "",
+        "How well Eq. 17 collapses all runs of an arm with b2 held at each value the "
+        "argument can give (b1, A0, A1 refitted; the analysis's E1 points, log "
+        "residuals): reduced chi^2 relative to the best fit's (1 = as good as the best "
+        "fit). Not a verdict: no interval over samples.",
+        "",
+        "| law | points | best fit: b2, chi^2_red | "
+        + " | ".join(f"b2 = {b:g}: chi^2 ratio (b1, c)" for b in held)
+        + " |",
+        "|---|---|---|" + "---|" * len(held),
+    ]
+    for name, arm in rows:
+        c = arm["collapse"]
+        cells = [f"{h['ratio']:.2f} ({h['b1']:.2f}, {h['c']:.2f})" for h in c["held"]]
+        out.append(
+            f"| {arm['normal']} + {arm['tangential']} ({name}) | {c['n_points']} | "
+            f"{c['best']['b2']:.3f}, {c['best']['chi2_red']:.4f} | " + " | ".join(cells) + " |"
         )
     return out
 
