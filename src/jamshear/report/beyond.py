@@ -365,8 +365,8 @@ def _law_section(summary: Mapping[str, Any]) -> list[str]:
         )
     out += [
         "",
-        "Beside b2, without a prediction (b1, c of Eq. 20; a of G_lin - G0 ~ dphi^a; "
-        "phi_c per mu):",
+        "Beside b2, without a prediction (b1, c of Eq. 20; a of G_lin - G0 ~ dphi^a per "
+        "mu and its mean over mu; phi_c per mu):",
         "",
         "| law | b1 (E1) | b1 (model-free) | c (E1) | c (model-free) | a | phi_c(mu) |",
         "|---|---|---|---|---|---|---|",
@@ -381,12 +381,18 @@ def _law_section(summary: Mapping[str, Any]) -> list[str]:
             continue
         ex = arm["exponents"]
         pc = "; ".join(f"mu = {m}: {_num(b, 4)}" for m, b in arm["phi_c"].items()) or "-"
+        # a per mu (each with its interval over samples), the mean over mu after them
+        a_mu = "; ".join(
+            f"mu = {m}: {_num(b)}" for m, b in arm["a"]["per_mu"].items() if b is not None
+        )
+        a_all = _num(arm["a"]["overall"])
+        a_cell = f"{a_mu}; mean over mu (± over mu): {a_all}" if a_mu else a_all
         out.append(
             f"| {arm['normal']} + {arm['tangential']} ({name}) | "
             + " | ".join(
                 _num(ex[k].get(q)) for q in ("b1", "c") for k in ("scaling", "scaling_model_free")
             )
-            + f" | {_num(arm['a']['overall'])} | {pc} |"
+            + f" | {a_cell} | {pc} |"
         )
     out += _collapse_table(summary)
     return out
@@ -518,7 +524,17 @@ def report_lines(summary: Mapping[str, Any], link: str | None = None) -> list[st
             continue
         e1 = _num((ex.get("scaling") or {}).get("b2"))
         mf = _num((ex.get("scaling_model_free") or {}).get("b2"))
-        out.append(f"{head}; ours E1 {e1}, model-free {mf}: **{arm['verdict']}**")
+        held = [
+            h
+            for h in (arm.get("collapse") or {}).get("held", [])
+            if abs(h["b2"] - arm["b2_predicted"]) < 1e-9
+        ]
+        collapse = (
+            f" (the collapse with b2 held there: chi^2 {held[0]['ratio']:.2f}x the best fit's)"
+            if held
+            else ""
+        )
+        out.append(f"{head}; ours E1 {e1}, model-free {mf}{collapse}: **{arm['verdict']}**")
     om = summary.get("omega")
     if om is not None and om["status"] != "done":
         out.append(f"- G* ~ omega^(1/2) above omega tau = dZ^2: not yet run (`{om['config']}`)")
