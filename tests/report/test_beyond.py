@@ -134,6 +134,18 @@ def test_cli_writes_the_page_and_summary_and_refuses_a_plain_config(tmp_path):
     assert r.returncode == 0, r.stderr
     assert out.read_text().startswith("# Beyond the paper")
     assert beyond.read_summary(js)["schema"] == "jamshear.beyond"
+    assert beyond.read_summary(js)["reference"] is None  # no default run under --root
+    # --reference: another exponents.json of the paper's law (e.g. the systematics
+    # baseline's) gives the reference row
+    ref = tmp_path / "baseline" / "exponents.json"
+    ref.parent.mkdir()
+    ref.write_text(json.dumps(_exps(_block(1.05, 1.0, 1.11), _block(1.02, 0.98, 1.06))))
+    r = subprocess.run([*cmd, "--reference", "baseline/exponents.json"], cwd=REPO,
+                       capture_output=True, text=True, timeout=120)  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    s = beyond.read_summary(js)
+    assert s["reference"]["exponents_json"] == "baseline/exponents.json"
+    assert s["reference"]["b2_predicted"] == 1.0 and "default (reference)" in out.read_text()
     bad_out = tmp_path / "bad.md"
     r = subprocess.run(
         [*cmd[:4], "--configs", "config/config.yaml", "--root", str(tmp_path), "--out",

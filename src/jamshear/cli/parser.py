@@ -267,6 +267,12 @@ def build_parser() -> argparse.ArgumentParser:
         "docs/beyond.md",
         "default results/beyond/summary.json under --root",
     )
+    p.add_argument(
+        "--reference",
+        default="results/analysis/exponents.json",
+        help="exponents.json of the paper's law (hooke + constant) for the reference row, "
+        "relative to --root (default: the default run's; skipped where absent)",
+    )
 
     p = sub.add_parser("estimate", help="job counts and core-hours of a config")
     p.add_argument("--config", type=existing_file, required=True)

@@ -207,7 +207,7 @@ def cmd_beyond(a: argparse.Namespace) -> None:
     for path, cfg in studies:
         if not cfg.get("systematics"):
             raise JamshearError(f"{path}: not a study config (no systematics block)")
-    summary = build_summary(studies, a.root)
+    summary = build_summary(studies, a.root, reference=a.reference)
     _write_page(a.out, summary, render_markdown)
     _write_summary(Path(a.json) if a.json else Path(a.root) / BEYOND_SUMMARY, summary)
 

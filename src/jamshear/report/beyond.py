@@ -307,6 +307,7 @@ def build_summary(
             if base is not None:
                 out["reference"] = {
                     "config": str(studies[0][1]["systematics"]["base"]),
+                    "exponents_json": str(reference),
                     **law_arm(base, exps),
                 }
     return out
