@@ -63,6 +63,8 @@ ALPHA = {"hooke": 1.0, "hertz": 1.5}
 BETA = {"constant": 0.0, "mindlin": 0.5}
 #: the omega study's Fig. 18 as docs/beyond.md shows it (relative to docs/)
 FIG18_DOC = "gallery/fig18_omega_study.png"
+#: a finished law arm's Fig. 5 (its collapse) as docs/beyond.md shows it
+LAW_FIG05_DOC = "gallery/fig05_{name}.png"
 #: the estimates of exponents.json, as the report labels them
 ESTIMATES = (("E1 fit", "scaling"), ("model-free", "scaling_model_free"))
 
@@ -396,6 +398,16 @@ def _law_section(summary: Mapping[str, Any]) -> list[str]:
             + f" | {a_cell} | {pc} |"
         )
     out += _collapse_table(summary)
+    done = [n for n, a in summary["laws"].items() if a["status"] == "done"]
+    if done:
+        out.append("")
+        for name in done:
+            out.append(
+                f"![Fig. 5 of the {name} arm]({LAW_FIG05_DOC.format(name=name)}) "
+                f"(`results/beyond/{name}/figures/fig05.png`, copied to docs/ by hand "
+                "after the run: the collapse with the arm's own fitted b1, b2)"
+            )
+            out.append("")
     return out
 
 
