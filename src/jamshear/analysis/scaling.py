@@ -52,6 +52,14 @@ def scaling_function(x: np.ndarray | float, A0: float, A1: float) -> np.ndarray:
         return expit(-(A0 + A1 * np.log(x)))
 
 
+def _lm(fun: Any, x0: np.ndarray, jac: Any) -> Any:
+    """Levenberg-Marquardt (App. E) as every E1 fit runs it: scipy's ``lm`` with tight
+    tolerances and the analytic Jacobian."""
+    return least_squares(
+        fun, x0, jac=jac, method="lm", xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=20000
+    )
+
+
 def fit_scaling(
     gamma0: Sequence[float] | np.ndarray,
     mu: Sequence[float] | np.ndarray,
@@ -149,32 +157,14 @@ def fit_scaling(
             p[free] = q
             return p
 
-        res = least_squares(
-            lambda q: resid(full(q)),
-            base[free],
-            jac=lambda q: jac(full(q))[:, free],
-            method="lm",
-            xtol=1e-12,
-            ftol=1e-12,
-            gtol=1e-12,
-            max_nfev=20000,
-        )
+        res = _lm(lambda q: resid(full(q)), base[free], lambda q: jac(full(q))[:, free])
         cov_f, _ = lsq_cov(res.jac, res.fun)
         x = full(res.x)
         err = np.zeros(4)
         err[free] = np.sqrt(np.abs(np.diag(cov_f)))
         chi2_red = float(np.sum(res.fun**2) / max(n - 4, 1))
     else:
-        res = least_squares(
-            resid,
-            np.asarray(p0, dtype=float),
-            jac=jac,
-            method="lm",
-            xtol=1e-12,
-            ftol=1e-12,
-            gtol=1e-12,
-            max_nfev=20000,
-        )
+        res = _lm(resid, np.asarray(p0, dtype=float), jac)
         cov, chi2_red = lsq_cov(res.jac, res.fun)
         err = np.sqrt(np.abs(np.diag(cov)))
         x = res.x
