@@ -29,7 +29,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from jamshear.naming import canon
+from jamshear.naming import canon, close
 
 from .summary_file import read_summary_file
 from .verdict import (
@@ -255,8 +255,6 @@ def omega_study(cfg: Mapping[str, Any], root: Path) -> dict[str, Any]:
 
 
 def _has(values: Sequence[float], x: float) -> bool:
-    from jamshear.naming import close
-
     return any(close(float(v), x) for v in values)
 
 
@@ -540,7 +538,7 @@ def report_lines(summary: Mapping[str, Any], link: str | None = None) -> list[st
         held = [
             h
             for h in (arm.get("collapse") or {}).get("held", [])
-            if abs(h["b2"] - arm["b2_predicted"]) < 1e-9
+            if close(h["b2"], arm["b2_predicted"])
         ]
         collapse = (
             f" (the collapse with b2 held there: chi^2 {held[0]['ratio']:.2f}x the best fit's)"
