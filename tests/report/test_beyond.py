@@ -146,6 +146,14 @@ def test_cli_writes_the_page_and_summary_and_refuses_a_plain_config(tmp_path):
     s = beyond.read_summary(js)
     assert s["reference"]["exponents_json"] == "baseline/exponents.json"
     assert s["reference"]["b2_predicted"] == 1.0 and "default (reference)" in out.read_text()
+    # a --reference that does not exist: one line, exit 2, no page or summary written
+    out2, js2 = tmp_path / "b2.md", tmp_path / "s2.json"
+    r = subprocess.run([*cmd[:-4], "--out", str(out2), "--json", str(js2), "--reference",
+                        "nowhere/exponents.json"], cwd=REPO, capture_output=True, text=True,
+                       timeout=120)  # fmt: skip
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert "--reference nowhere/exponents.json" in r.stderr
+    assert not out2.exists() and not js2.exists()
     bad_out = tmp_path / "bad.md"
     r = subprocess.run(
         [*cmd[:4], "--configs", "config/config.yaml", "--root", str(tmp_path), "--out",

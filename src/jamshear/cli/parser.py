@@ -269,9 +269,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--reference",
-        default="results/analysis/exponents.json",
+        default=None,
         help="exponents.json of the paper's law (hooke + constant) for the reference row, "
-        "relative to --root (default: the default run's; skipped where absent)",
+        "relative to --root; must exist (default: the default run's "
+        "results/analysis/exponents.json, skipped where absent)",
     )
 
     p = sub.add_parser("estimate", help="job counts and core-hours of a config")

@@ -207,7 +207,13 @@ def cmd_beyond(a: argparse.Namespace) -> None:
     for path, cfg in studies:
         if not cfg.get("systematics"):
             raise JamshearError(f"{path}: not a study config (no systematics block)")
-    summary = build_summary(studies, a.root, reference=a.reference)
+    reference = a.reference or "results/analysis/exponents.json"
+    if a.reference is not None and not (Path(a.root) / reference).is_file():
+        raise JamshearError(
+            f"--reference {a.reference}: no such file under --root {a.root} "
+            "(an exponents.json of the paper's law, e.g. results/analysis/exponents.json)"
+        )
+    summary = build_summary(studies, a.root, reference=reference)
     _write_page(a.out, summary, render_markdown)
     _write_summary(Path(a.json) if a.json else Path(a.root) / BEYOND_SUMMARY, summary)
 
