@@ -50,9 +50,12 @@ phi_c:
   seeds: [1, 2]
   gamma0: 1.0e-7
   windows:
-    - {mu: [0.01], start: 0.83, stop: 0.846, step: 0.002}
-    - {mu: [0.1], start: 0.814, stop: 0.834, step: 0.002}
-    - {mu: [1.0], start: 0.785, stop: 0.825, step: 0.005}
+    # centred on the phi_c these windows' wider first version found (both arms: 0.838-0.840,
+    # 0.8265, 0.798; CHANGELOG 2026-12-22): an unjammed point never reaches T_start and
+    # relaxes to the cap, the scan's largest cost
+    - {mu: [0.01], start: 0.834, stop: 0.846, step: 0.002}
+    - {mu: [0.1], start: 0.82, stop: 0.834, step: 0.002}
+    - {mu: [1.0], start: 0.785, stop: 0.805, step: 0.005}
 analysis:
   glin_max_gamma0: 5.0e-8
   scaling_mu: [0.01, 0.1, 1.0]
