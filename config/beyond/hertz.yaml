@@ -51,8 +51,9 @@ phi_c:
   gamma0: 1.0e-7
   windows:
     # centred on the phi_c these windows' wider first version found (both arms: 0.838-0.840,
-    # 0.8265, 0.798; CHANGELOG 2026-12-22): an unjammed point never reaches T_start and
-    # relaxes to the cap, the scan's largest cost
+    # 0.8265, 0.798): an unjammed point never reaches T_start and relaxes to the cap, the
+    # scan's largest cost. The fine (1e-4) compression follows the window, so narrowing it
+    # gave other packings of the same seeds: a second sample set (CHANGELOG 2026-12-22)
     - {mu: [0.01], start: 0.834, stop: 0.846, step: 0.002}
     - {mu: [0.1], start: 0.82, stop: 0.834, step: 0.002}
     - {mu: [1.0], start: 0.785, stop: 0.805, step: 0.005}

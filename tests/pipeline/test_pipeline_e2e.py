@@ -328,6 +328,28 @@ def test_systematics_variants_reuse_the_smoke_run_and_fill_the_table(smoke_run, 
     assert periods["measured"]["jobs"] > 0  # its own jobs' benchmarks
     text = (tmp_path / "systematics.md").read_text()
     assert "### Axis `periods`" in text and "## Conclusion" in text
+    # archived (jamshear archive), the same table rebuilds from a root without results:
+    # every number as from the live runs, each study marked with the commit it ran at
+    arch, empty = tmp_path / "archive", tmp_path / "fresh_checkout"
+    empty.mkdir()
+    cli = [sys.executable, "-m", "jamshear.cli"]
+    a = subprocess.run([*cli, "archive", *map(str, configs), "--root", str(smoke_run),
+                        "--archive", str(arch)],
+                       cwd=REPO, capture_output=True, text=True)  # fmt: skip
+    assert a.returncode == 0, a.stderr
+    assert (arch / "results/systematics/periods/dataset.nc").is_file()
+    assert (arch / "results/analysis/phi_c.csv").is_file()  # the phi_c the variants used
+    js = tmp_path / "from_archive.json"
+    b = subprocess.run([*cli, "systematics", "--configs", *map(str, configs), "--root",
+                        str(empty), "--archive", str(arch), "--out", str(tmp_path / "a.md"),
+                        "--json", str(js)], cwd=REPO, capture_output=True, text=True)  # fmt: skip
+    assert b.returncode == 0, b.stderr
+    kept = json.loads(js.read_text())
+    for live, old in zip(summary["variants"], kept["variants"], strict=True):
+        assert old["status"] == "done" and old["archived"]["stale"] == []
+        assert old.get("shift") == live.get("shift") and old["measured"] == live["measured"]
+    assert kept["baseline"]["exponents"] == summary["baseline"]["exponents"]
+    assert "(archived; run at " in (tmp_path / "a.md").read_text()
     # the smoke report now has the summary as an input: it (only it) reruns
     proc = snakemake(
         ["-n", "--cores", "2", "reproduce-paper", "--configfile", str(SMOKE), "--quiet", "rules"],

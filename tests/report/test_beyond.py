@@ -128,7 +128,7 @@ def test_cli_writes_the_page_and_summary_and_refuses_a_plain_config(tmp_path):
     """`jamshear beyond` writes docs page + summary JSON (strict JSON, schema checked by
     the report's reader); a config that is not a study: one line, exit 2, no file."""
     out, js = tmp_path / "beyond.md", tmp_path / "summary.json"
-    cmd = [sys.executable, "-m", "jamshear.cli", "beyond", "--root", str(tmp_path),
+    cmd = [sys.executable, "-m", "jamshear.cli", "beyond", "--no-archive", "--root", str(tmp_path),
            "--out", str(out), "--json", str(js)]  # fmt: skip
     r = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr

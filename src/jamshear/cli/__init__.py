@@ -30,6 +30,7 @@ from jamshear.cli.parser import build_parser
 from jamshear.cli.pipeline_commands import (
     cmd_aggregate,
     cmd_analyze,
+    cmd_archive,
     cmd_beyond,
     cmd_captions,
     cmd_estimate,
@@ -60,6 +61,7 @@ COMMANDS = {
     "report": cmd_report,
     "systematics": cmd_systematics,
     "beyond": cmd_beyond,
+    "archive": cmd_archive,
     "estimate": cmd_estimate,
     "fingerprint": cmd_fingerprint,
 }

@@ -31,7 +31,7 @@ def build_parser() -> argparse.ArgumentParser:
         required=True,
         parser_class=Parser,
         metavar="{prepare,compress,shear,run,moduli,bench,aggregate,phi-c,"
-        "analyze,figures,captions,report,systematics,beyond,estimate,fingerprint}",
+        "analyze,figures,captions,report,systematics,beyond,archive,estimate,fingerprint}",
     )
 
     p = sub.add_parser("prepare", help="random packing at phi_init, relaxed to T < T_th")
@@ -271,9 +271,18 @@ def build_parser() -> argparse.ArgumentParser:
         "--reference",
         default=None,
         help="exponents.json of the paper's law (hooke + constant) for the reference row, "
-        "relative to --root; must exist (default: the default run's "
+        "relative to --root (else in the archive); must exist (default: the default run's "
         "results/analysis/exponents.json, skipped where absent)",
     )
+
+    p = sub.add_parser(
+        "archive",
+        help="keep finished studies' dataset, phi_c, exponents, config and measured cost in "
+        "docs/archive, so that docs/systematics.md and docs/beyond.md can be rebuilt later",
+    )
+    p.add_argument("configs", nargs="+", type=existing_file, help="the studies' configs")
+    p.add_argument("--root", type=existing_dir, default=".", help="folder holding results/")
+    p.add_argument("--archive", default=None, help="archive folder (default: docs/archive)")
 
     p = sub.add_parser("estimate", help="job counts and core-hours of a config")
     p.add_argument("--config", type=existing_file, required=True)
@@ -303,3 +312,11 @@ def _summary_args(p: argparse.ArgumentParser, configs: str, out: str, json_defau
     p.add_argument("--root", type=existing_dir, default=".", help="folder holding results/")
     p.add_argument("--out", default=out, help="Markdown to write")
     p.add_argument("--json", default=None, help=f"summary JSON to write ({json_default})")
+    p.add_argument(
+        "--archive",
+        type=existing_dir,
+        default=None,
+        help="finished studies kept in the repository, read where a study has not run under "
+        "--root (default: the repository's docs/archive; jamshear archive)",
+    )
+    p.add_argument("--no-archive", action="store_true", help="read nothing from the archive")

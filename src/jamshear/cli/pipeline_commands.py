@@ -1,5 +1,5 @@
 """Pipeline subcommands: aggregate, phi-c, analyze, figures, captions, report,
-systematics, estimate, fingerprint.
+systematics, beyond, archive, estimate, fingerprint.
 
 Heavy modules (xarray, matplotlib) are imported lazily inside each command.
 """
@@ -160,7 +160,7 @@ def cmd_systematics(a: argparse.Namespace) -> None:
     from jamshear.report.systematics import render_markdown
 
     variants = variant_configs(a.configs)
-    summary = build_summary(variants, a.root, a.ns, a.cores)
+    summary = build_summary(variants, a.root, a.ns, a.cores, _archive(a))
     _write_page(a.out, summary, render_markdown)
     js = Path(a.json) if a.json else Path(a.root) / SYSTEMATICS_SUMMARY
     if (summary["baseline"].get("exponents") is None) and a.json is None:
@@ -194,7 +194,32 @@ def _write_summary(js: Path, summary: dict) -> None:
     print(f"wrote {js}")
 
 
+def _archive(a: argparse.Namespace) -> Path | None:
+    """The archive a summary command reads (``--archive``, else the repository's
+    docs/archive; None with ``--no-archive``)."""
+    from jamshear.pipeline.archive import default_archive
+
+    if a.no_archive:
+        return None
+    return Path(a.archive) if a.archive else default_archive()
+
+
+def cmd_archive(a: argparse.Namespace) -> None:
+    from jamshear.pipeline.archive import archive_study, default_archive
+    from jamshear.pipeline.config import load_config
+
+    studies = [(Path(c), load_config(c)) for c in a.configs]
+    for path, cfg in studies:
+        if not cfg.get("systematics"):
+            raise JamshearError(f"{path}: not a study config (no systematics block)")
+    dest = Path(a.archive) if a.archive else default_archive()
+    for path, cfg in studies:
+        written = archive_study(cfg, a.root, dest)
+        print(f"archived {cfg['systematics']['name']} ({path}): {len(written)} files in {dest}")
+
+
 def cmd_beyond(a: argparse.Namespace) -> None:
+    from jamshear.pipeline.archive import resolve
     from jamshear.pipeline.config import load_config
     from jamshear.pipeline.paths import BEYOND_SUMMARY
     from jamshear.pipeline.systematics import repo_root
@@ -208,12 +233,12 @@ def cmd_beyond(a: argparse.Namespace) -> None:
         if not cfg.get("systematics"):
             raise JamshearError(f"{path}: not a study config (no systematics block)")
     reference = a.reference or "results/analysis/exponents.json"
-    if a.reference is not None and not (Path(a.root) / reference).is_file():
+    if a.reference is not None and not resolve(a.root, reference, _archive(a)).is_file():
         raise JamshearError(
-            f"--reference {a.reference}: no such file under --root {a.root} "
+            f"--reference {a.reference}: no such file under --root {a.root} or in the archive "
             "(an exponents.json of the paper's law, e.g. results/analysis/exponents.json)"
         )
-    summary = build_summary(studies, a.root, reference=reference)
+    summary = build_summary(studies, a.root, reference=reference, archive=_archive(a))
     _write_page(a.out, summary, render_markdown)
     _write_summary(Path(a.json) if a.json else Path(a.root) / BEYOND_SUMMARY, summary)
 

@@ -229,11 +229,19 @@ def _canon(x: float) -> str:
     return canon(x)
 
 
-def measured(cfg: Mapping[str, Any], root: str | Path = ".") -> dict[str, Any] | None:
+def measured(
+    cfg: Mapping[str, Any], root: str | Path = ".", archive: str | Path | None = None
+) -> dict[str, Any] | None:
     """The measured cost of a finished variant, None where none of its jobs has a
     benchmark: ``{"core_h"`` (sum of the benchmark wall times of the jobs it added),
     ``"wall_h_packed"`` (that / 2, perfect packing on 2 cores), ``"jobs"``,
-    ``"wall_h"`` (the driver's wall clock, or None)}."""
+    ``"wall_h"`` (the driver's wall clock, or None)}. A variant read from ``archive``
+    (:mod:`jamshear.pipeline.archive`) has the cost measured when it ran."""
+    from jamshear.pipeline.archive import archived_info
+
+    info = archived_info(cfg, root, archive)
+    if info is not None and not info["stale"]:
+        return info.get("measured")
     root = Path(root)
     total, n = 0.0, 0
     for out in _own_outputs(cfg, root):
@@ -253,16 +261,20 @@ def measured(cfg: Mapping[str, Any], root: str | Path = ".") -> dict[str, Any] |
     return {"core_h": total / 3600.0, "wall_h_packed": total / 7200.0, "jobs": n, "wall_h": wall}
 
 
-def load_sample(cfg: Mapping[str, Any], root: str | Path = ".") -> Any:
+def load_sample(
+    cfg: Mapping[str, Any], root: str | Path = ".", archive: str | Path | None = None
+) -> Any:
     """The :class:`jamshear.analysis.systematics.Sample` of a finished variant (its
-    dataset and the phi_c table it used), None where either file is missing."""
+    dataset and the phi_c table it used, each from ``root`` or else ``archive``), None
+    where either file is missing."""
     import xarray as xr
 
     from jamshear.analysis import read_phi_c_csv
     from jamshear.analysis.systematics import sample_from_dataset
+    from jamshear.pipeline.archive import study_file
 
-    p = paths(cfg)
-    ds_path, pc_path = Path(root) / p["dataset"], Path(root) / p["phi_c"]
+    ds_path = study_file(cfg, "dataset", root, archive)
+    pc_path = study_file(cfg, "phi_c", root, archive)
     if not (ds_path.is_file() and pc_path.is_file()):
         return None
     with xr.open_dataset(ds_path, engine="h5netcdf") as ds:
@@ -290,12 +302,15 @@ def build_summary(
     root: str | Path = ".",
     ns: float | None = None,
     cores: int = 2,
+    archive: str | Path | None = None,
 ) -> dict[str, Any]:
     """The systematics summary (schema ``jamshear.systematics``): per variant its
     config, cost estimate, measured cost, status and -- once it and the baseline have
     run -- its exponents, the baseline's on the same subset and the shifts with their
     verdicts (:func:`jamshear.analysis.systematics.shift`); the analysis-only axes on the
-    baseline; the additive extrapolation to the paper's conditions."""
+    baseline; the additive extrapolation to the paper's conditions. A study that has not
+    run under ``root`` is read from ``archive`` where it is kept there (its entry's
+    ``archived``: the commit its dataset was made with)."""
     from jamshear.analysis.systematics import (
         ANALYSIS_AXES,
         ESTIMATES,
@@ -306,6 +321,7 @@ def build_summary(
         shift,
     )
     from jamshear.analysis.uncertainty import LEVEL
+    from jamshear.pipeline.archive import archived_info
     from jamshear.provenance import provenance
     from jamshear.report.systematics import SUMMARY_SCHEMA
 
@@ -313,7 +329,7 @@ def build_summary(
     base_path, base_cfg = next(
         (p, c) for p, c in variants if c["systematics"]["axis"] == "baseline"
     )
-    B = load_sample(base_cfg, root)
+    B = load_sample(base_cfg, root, archive)
     st_base = _settings(base_cfg)
     out: dict[str, Any] = {
         "schema": SUMMARY_SCHEMA[0],
@@ -343,13 +359,16 @@ def build_summary(
             "paired": _paired(cfg, base_cfg),
             "compare": dict(sy.get("compare") or {}),
             "cost": row,
-            "measured": measured(cfg, root),
+            "measured": measured(cfg, root, archive),
         }
+        info = archived_info(cfg, root, archive)
+        if info is not None:
+            ent["archived"] = {"source_commit": info.get("source_commit"), "stale": info["stale"]}
         if sy["axis"] == "baseline":
             ent["status"] = "done" if B is not None else "not yet run"
             out["variants"].append(ent)
             continue
-        V = load_sample(cfg, root)
+        V = load_sample(cfg, root, archive)
         if V is None or B is None:
             ent["status"] = "not yet run" if V is None else "baseline not yet run"
         else:

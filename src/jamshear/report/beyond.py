@@ -134,7 +134,9 @@ def candidate_b2() -> list[float]:
     return sorted({ALPHA[n] - BETA[t] for n in ALPHA for t in BETA})
 
 
-def collapse_profile(cfg: Mapping[str, Any], root: str | Path = ".") -> dict[str, Any] | None:
+def collapse_profile(
+    cfg: Mapping[str, Any], root: str | Path = ".", archive: str | Path | None = None
+) -> dict[str, Any] | None:
     """How well Eq. 17 collapses a law arm's runs with b2 held at each candidate
     (:func:`candidate_b2`) against the best fit: the E1 fit of the analysis (its points,
     settings and residuals) with b1, A0, A1 refitted at each held b2. Returns
@@ -144,23 +146,24 @@ def collapse_profile(cfg: Mapping[str, Any], root: str | Path = ".") -> dict[str
 
     A complement of the verdict, not a second one: the verdict asks whether the
     intervals over samples reach the prediction; this says how much worse the
-    collapse of all points is there (sample-independent, so no interval)."""
-    import pandas as pd
+    collapse of all points is there (sample-independent, so no interval). The dataset
+    and phi_c table come from ``root``, else from ``archive``."""
     import xarray as xr
 
+    from jamshear.analysis import read_phi_c_csv
     from jamshear.analysis.exponents import analysis_frames
     from jamshear.analysis.scaling import _e1_fit, scaling_points
     from jamshear.analysis.settings import analysis_settings
     from jamshear.errors import JamshearError
-    from jamshear.pipeline.paths import paths
+    from jamshear.pipeline.archive import study_file
 
-    p = paths(dict(cfg))
-    ds_path, pc_path = Path(root) / p["dataset"], Path(root) / p["phi_c"]
+    ds_path = study_file(cfg, "dataset", root, archive)
+    pc_path = study_file(cfg, "phi_c", root, archive)
     if not (ds_path.exists() and pc_path.exists()):
         return None
     st = analysis_settings(cfg)
-    with xr.open_dataset(ds_path) as ds:
-        runs, glin, _ = analysis_frames(ds.load(), pd.read_csv(pc_path), st, cfg)
+    with xr.open_dataset(ds_path, engine="h5netcdf") as ds:
+        runs, glin, _ = analysis_frames(ds.load(), read_phi_c_csv(pc_path), st, cfg)
     d = scaling_points(glin, runs, st)
     try:
         best = _e1_fit(d, st)
@@ -213,15 +216,18 @@ def law_arm(cfg: Mapping[str, Any], exps: Mapping[str, Any] | None) -> dict[str,
     return arm
 
 
-def omega_study(cfg: Mapping[str, Any], root: Path) -> dict[str, Any]:
-    """The App. A claims on the omega sweep's dataset, per mu of its Fig. 10 block."""
+def omega_study(
+    cfg: Mapping[str, Any], root: Path, archive: str | Path | None = None
+) -> dict[str, Any]:
+    """The App. A claims on the omega sweep's dataset, per mu of its Fig. 10 block (its
+    files from ``root``, else from ``archive``)."""
     from jamshear.figures.inputs import load_analysis, open_xr
-    from jamshear.pipeline.paths import paths
+    from jamshear.pipeline.archive import study_file
 
     from .claims_data import claims_omega
 
-    p = paths(cfg)
-    ds_path, ex_path = root / p["dataset"], root / p["exponents"]
+    ds_path = study_file(cfg, "dataset", root, archive)
+    ex_path = study_file(cfg, "exponents", root, archive)
     if not (ds_path.is_file() and ex_path.is_file()):
         return {"status": "not yet run"}
     ds, an = open_xr(ds_path, "dataset"), load_analysis(ex_path.parent)
@@ -262,12 +268,16 @@ def build_summary(
     studies: Sequence[tuple[Path, Mapping[str, Any]]],
     root: str | Path = ".",
     reference: str | Path | None = "results/analysis/exponents.json",
+    archive: str | Path | None = None,
 ) -> dict[str, Any]:
     """The summary of the studies beyond the paper (schema :data:`SUMMARY_SCHEMA`): per
     contact-law study its :func:`law_arm`, the omega sweep's claims, and the default
-    run's arm (``reference``: its exponents.json, where it exists) for comparison."""
+    run's arm (``reference``: its exponents.json, where it exists) for comparison. A
+    study (or the reference) that has not run under ``root`` is read from ``archive``
+    where it is kept there (:mod:`jamshear.pipeline.archive`; the entry's ``archived``
+    names the commit its dataset was made with)."""
+    from jamshear.pipeline.archive import archived_info, resolve, study_file
     from jamshear.pipeline.cost import beyond_base
-    from jamshear.pipeline.paths import paths
     from jamshear.pipeline.systematics import rel_path
     from jamshear.provenance import provenance
 
@@ -290,18 +300,21 @@ def build_summary(
             "description": sy.get("description", ""),
             "estimate_h_2cores": cost["core_h"] / 2.0,
         }
+        kept = archived_info(cfg, root, archive)
+        if kept is not None:
+            info["archived"] = {"source_commit": kept.get("source_commit"), "stale": kept["stale"]}
         if sy["axis"] == "law":
-            exps = _read_json(root / paths(cfg)["exponents"])
+            exps = _read_json(study_file(cfg, "exponents", root, archive))
             arm = {**info, **law_arm(cfg, exps)}
             if exps is not None:
-                arm["collapse"] = collapse_profile(cfg, root)
+                arm["collapse"] = collapse_profile(cfg, root, archive)
             out["laws"][sy["name"]] = arm
         elif sy["axis"] == "omega":
-            out["omega"] = {**info, "name": sy["name"], **omega_study(cfg, root)}
+            out["omega"] = {**info, "name": sy["name"], **omega_study(cfg, root, archive)}
     if reference is not None:
         from jamshear.pipeline.config import load_config
 
-        exps = _read_json(root / reference)
+        exps = _read_json(resolve(root, reference, archive))
         if exps is not None:
             base = load_config(Path(studies[0][1]["systematics"]["base"])) if studies else None
             if base is not None:
@@ -503,6 +516,25 @@ def render_markdown(summary: Mapping[str, Any]) -> str:
         "",
     ]
     out += _law_section(summary) + [""] + _omega_section(summary)
+    studies = [*summary["laws"].items(), ("omega", summary.get("omega") or {})]
+    kept = [
+        f"{name} (run at {str(s['archived'].get('source_commit') or 'unknown')[:7]})"
+        for name, s in studies
+        if s.get("archived") and not s["archived"].get("stale")
+    ]
+    stale = [
+        f"{name} (config changed in {', '.join(s['archived']['stale'])})"
+        for name, s in studies
+        if s.get("archived") and s["archived"].get("stale")
+    ]
+    if kept:
+        out += [
+            "Read from the archive of finished studies (docs/archive/, `jamshear archive`; "
+            "a live run under --root wins): " + ", ".join(kept) + ".",
+            "",
+        ]
+    if stale:
+        out += ["Archived but stale, so not read (rerun them): " + ", ".join(stale) + ".", ""]
     out += [
         f"Provenance: jamshear {summary.get('jamshear_version', '?')}, "
         f"git {str(summary.get('git_commit', '?'))[:12]}.",

@@ -42,6 +42,7 @@ __all__ = [
     "apply_systematics",
     "read_summary",
     "render_markdown",
+    "status_text",
 ]
 
 #: the ``schema`` and ``schema_version`` of the summary
@@ -199,6 +200,18 @@ _GENERATED = (
 )
 
 
+def status_text(entry: Mapping[str, Any]) -> str:
+    """A study's status for the tables: ``done`` etc., and where it was read from the
+    archive (docs/archive), the commit its dataset was made with."""
+    s = str(entry.get("status", ""))
+    arch = entry.get("archived")
+    if arch and arch.get("stale"):
+        s += f" (archived run stale, not read: config changed in {', '.join(arch['stale'])})"
+    elif arch:
+        s += f" (archived; run at {str(arch.get('source_commit') or 'unknown')[:7]})"
+    return s
+
+
 def _variants_table(summary: Mapping[str, Any]) -> list[str]:
     L = [
         "| variant | axis | change | config | samples | estimate (h on 2 cores) | budget (h) "
@@ -224,7 +237,7 @@ def _variants_table(summary: Mapping[str, Any]) -> list[str]:
         L.append(
             f"| `{v['name']}` | {v['axis']} | {v.get('label', '')} | "
             f"[{v['config']}](../{v['config']}) | {same} | {est} | "
-            f"{cost.get('budget_h', math.nan):.1f} | {mtxt} | {v.get('status', '')} |"
+            f"{cost.get('budget_h', math.nan):.1f} | {mtxt} | {status_text(v)} |"
         )
     return L
 
