@@ -92,7 +92,8 @@ def test_beyond_page_reads_an_archived_arm_and_names_its_commit(tmp_path):
     studies = beyond.study_configs(REPO)
     s = beyond.build_summary(studies, fresh, archive=arch)
     arm = s["laws"]["hertz"]
-    assert arm["status"] == "done" and arm["exponents"]["scaling"]["b2"]["value"] == pytest.approx(1.06)
+    assert arm["status"] == "done"
+    assert arm["exponents"]["scaling"]["b2"]["value"] == pytest.approx(1.06)
     assert s["laws"]["hertz-mindlin"]["status"] == "not yet run"
     text = beyond.render_markdown(s)
     assert "Read from the archive of finished studies" in text and "hertz (run at 0123456)" in text
