@@ -204,14 +204,19 @@ def _archive(a: argparse.Namespace) -> Path | None:
     return Path(a.archive) if a.archive else default_archive()
 
 
+def _check_studies(studies: list[tuple[Path, dict]]) -> list[tuple[Path, dict]]:
+    """``studies`` unchanged; a config without a ``systematics`` block is one error."""
+    for path, cfg in studies:
+        if not cfg.get("systematics"):
+            raise JamshearError(f"{path}: not a study config (no systematics block)")
+    return studies
+
+
 def cmd_archive(a: argparse.Namespace) -> None:
     from jamshear.pipeline.archive import archive_study, default_archive
     from jamshear.pipeline.config import load_config
 
-    studies = [(Path(c), load_config(c)) for c in a.configs]
-    for path, cfg in studies:
-        if not cfg.get("systematics"):
-            raise JamshearError(f"{path}: not a study config (no systematics block)")
+    studies = _check_studies([(Path(c), load_config(c)) for c in a.configs])
     dest = Path(a.archive) if a.archive else default_archive()
     for path, cfg in studies:
         written = archive_study(cfg, a.root, dest)
@@ -229,16 +234,15 @@ def cmd_beyond(a: argparse.Namespace) -> None:
         studies = [(Path(c), load_config(c)) for c in a.configs]
     else:
         studies = study_configs(repo_root())
-    for path, cfg in studies:
-        if not cfg.get("systematics"):
-            raise JamshearError(f"{path}: not a study config (no systematics block)")
+    _check_studies(studies)
+    archive = _archive(a)
     reference = a.reference or "results/analysis/exponents.json"
-    if a.reference is not None and not resolve(a.root, reference, _archive(a)).is_file():
+    if a.reference is not None and not resolve(a.root, reference, archive).is_file():
         raise JamshearError(
             f"--reference {a.reference}: no such file under --root {a.root} or in the archive "
             "(an exponents.json of the paper's law, e.g. results/analysis/exponents.json)"
         )
-    summary = build_summary(studies, a.root, reference=reference, archive=_archive(a))
+    summary = build_summary(studies, a.root, reference=reference, archive=archive)
     _write_page(a.out, summary, render_markdown)
     _write_summary(Path(a.json) if a.json else Path(a.root) / BEYOND_SUMMARY, summary)
 

@@ -138,7 +138,7 @@ def study_file(
     else the (missing) path under ``root``."""
     rel = paths(cfg)[kind]
     info = archived_info(cfg, root, archive)
-    if info is None or info["stale"] or archive is None:
+    if info is None or info["stale"]:
         return Path(root) / rel
     return resolve(root, rel, archive)
 
