@@ -373,3 +373,37 @@ def test_dry_run_of_the_hertz_arm(tmp_path):
     assert "results/beyond/hertz/analysis/phi_c.csv" in text
     assert "N1000_Tth1e-08_paper/" not in text and "N1000_Tth1e-08_paper_hertz/" in text
     assert any("--normal hertz" in c for c in cmds.values())
+
+
+def test_driver_keeps_a_finished_variants_wall_time(tmp_path, monkeypatch):
+    # `run NAME` also runs the baseline first; once the baseline has finished that call
+    # has nothing to do, and its few seconds must not overwrite the baseline's measured
+    # wall clock -- while a variant with work to do is run and timed.
+    path, cfg = next((p, c) for p, c in psy.variant_configs() if p.stem == "baseline")
+    wall = tmp_path / "results" / "systematics" / "baseline" / psy.WALL_TIME_FILE
+    wall.parent.mkdir(parents=True)
+    wall.write_text('{"wall_s": 1286.0}\n', encoding="utf-8")
+    monkeypatch.setattr(psy, "repo_root", lambda: tmp_path)
+    calls: list[list[str]] = []
+    nothing = "Building DAG of jobs...\nNothing to be done (all requested files are present)."
+
+    def fake_run(cmd, **kw):
+        calls.append(["dry", *cmd])
+        return subprocess.CompletedProcess(cmd, 0, stdout="", stderr=state["dry"])
+
+    def fake_call(cmd, **kw):
+        calls.append(["real", *cmd])
+        return 0
+
+    state = {"dry": nothing}
+    monkeypatch.setattr(psy.subprocess, "run", fake_run)
+    monkeypatch.setattr(psy.subprocess, "call", fake_call)
+    assert psy._run_variant(path, cfg, 2, []) == 0
+    assert [c[0] for c in calls] == ["dry"] and "--dry-run" in calls[0]
+    assert '"wall_s": 1286.0' in wall.read_text(encoding="utf-8")
+    # work to do: the real call runs and its wall clock replaces the old one
+    state["dry"] = "Job stats:\nshear 3\n"
+    calls.clear()
+    assert psy._run_variant(path, cfg, 2, []) == 0
+    assert [c[0] for c in calls] == ["dry", "real"]
+    assert "1286.0" not in wall.read_text(encoding="utf-8")

@@ -445,9 +445,18 @@ def _extrapolate(
     return out
 
 
+def _up_to_date(cmd: Sequence[str], root: Path) -> bool:
+    """Whether the Snakemake call ``cmd`` has nothing to do (its dry run says so)."""
+    dry = subprocess.run(
+        [*cmd, "--dry-run", "--quiet", "rules"], cwd=root, capture_output=True, text=True
+    )
+    return dry.returncode == 0 and "Nothing to be done" in dry.stdout + dry.stderr
+
+
 def _run_variant(path: Path, cfg: Mapping[str, Any], cores: int, extra: Sequence[str]) -> int:
     """``snakemake --cores C --configfile PATH`` in the repository root; its wall clock
-    goes to results/systematics/<name>/wall_time.json."""
+    goes to results/systematics/<name>/wall_time.json, unless the variant had finished
+    before (then the call is skipped and the wall time it measured then is kept)."""
     root = repo_root()
     cmd = [
         sys.executable,
@@ -459,6 +468,12 @@ def _run_variant(path: Path, cfg: Mapping[str, Any], cores: int, extra: Sequence
         str(Path(path).resolve()),
         *extra,
     ]
+    wall_file = root / output_root(cfg) / WALL_TIME_FILE
+    if wall_file.is_file() and _up_to_date(cmd, root):
+        # a finished variant run again (the baseline before every variant): its measured
+        # wall clock stays; a no-op call's seconds are not its cost
+        print(f"{cfg['systematics']['name']}: up to date, measured wall time kept", flush=True)
+        return 0
     print("+ " + " ".join(cmd), flush=True)
     t0 = time.time()
     rc = subprocess.call(cmd, cwd=root)
