@@ -154,6 +154,16 @@ def test_cli_writes_the_page_and_summary_and_refuses_a_plain_config(tmp_path):
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
     assert "--reference nowhere/exponents.json" in r.stderr
     assert not out2.exists() and not js2.exists()
+    # no --reference and no default run: the systematics baseline's exponents (the
+    # default's Eq. 17 runs), here from an archive, give the row
+    kept = tmp_path / "archive" / "results" / "systematics" / "baseline" / "analysis"
+    kept.mkdir(parents=True)
+    (kept / "exponents.json").write_text(ref.read_text())
+    r = subprocess.run([*cmd[:4], "--archive", str(tmp_path / "archive"), *cmd[5:]],
+                       cwd=REPO, capture_output=True, text=True, timeout=120)  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    s = beyond.read_summary(js)["reference"]
+    assert s["exponents_json"] == "results/systematics/baseline/analysis/exponents.json"
     bad_out = tmp_path / "bad.md"
     r = subprocess.run(
         [*cmd[:4], "--configs", "config/config.yaml", "--root", str(tmp_path), "--out",

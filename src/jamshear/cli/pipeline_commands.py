@@ -223,6 +223,25 @@ def cmd_archive(a: argparse.Namespace) -> None:
         print(f"archived {cfg['systematics']['name']} ({path}): {len(written)} files in {dest}")
 
 
+def _default_reference(root: str | Path, archive: Path | None) -> str:
+    """The reference row of `jamshear beyond` without --reference: the default run's
+    exponents.json, else the systematics baseline's (the default's Eq. 17 runs
+    themselves, kept in the archive, so that a fresh checkout has the row too) -- the
+    first of the two under ``root`` or in ``archive``, the default's where neither is
+    (the row is then left out)."""
+    from jamshear.pipeline.archive import resolve
+    from jamshear.pipeline.config import load_config
+    from jamshear.pipeline.paths import paths
+    from jamshear.pipeline.systematics import CONFIG_DIR, repo_root
+
+    repo = repo_root()
+    refs = [
+        paths(load_config(repo / c))["exponents"]
+        for c in ("config/config.yaml", CONFIG_DIR / "baseline.yaml")
+    ]
+    return next((r for r in refs if resolve(root, r, archive).is_file()), refs[0])
+
+
 def cmd_beyond(a: argparse.Namespace) -> None:
     from jamshear.pipeline.archive import resolve
     from jamshear.pipeline.config import load_config
@@ -236,7 +255,7 @@ def cmd_beyond(a: argparse.Namespace) -> None:
         studies = study_configs(repo_root())
     _check_studies(studies)
     archive = _archive(a)
-    reference = a.reference or "results/analysis/exponents.json"
+    reference = a.reference or _default_reference(a.root, archive)
     if a.reference is not None and not resolve(a.root, reference, archive).is_file():
         raise JamshearError(
             f"--reference {a.reference}: no such file under --root {a.root} or in the archive "

@@ -10,7 +10,8 @@ same pipeline and judged by the same rule (:mod:`.verdict`).
   over samples: exponents.json) is judged against its prediction +- EXPONENT_TOL, the
   two estimates combined as the paper's claims are (:func:`combine_estimates`); b1, c,
   a (G_lin - G0 ~ dphi^a) and phi_c(mu) are reported beside it without a prediction.
-  The default run (hooke + constant, prediction b2 = 1) is the reference row.
+  The default run (hooke + constant, prediction b2 = 1; where it has not run, the
+  systematics baseline, its Eq. 17 runs) is the reference row.
 * **G* ~ omega^(1/2) above omega tau = dZ^2 (App. A, Tighe).** The omega sweep of
   config/beyond/omega.yaml, judged by the App. A claims of the report
   (:func:`jamshear.report.claims_data.claims_omega`) per mu of the sweep.
