@@ -460,3 +460,61 @@ def test_smoke_pipeline_through_slurm_matches_local_run(local_slurm, tmp_path):
         assert_datasets_identical(a, b)
     # checked last, so that a failure here still tells whether the data agree
     assert not stray, f"these should be localrules but were submitted to SLURM: {stray}"
+
+
+# --------------------------------------------------------------------------- restart
+
+
+def _running(jobid: str, timeout_s: float = 60.0) -> bool:
+    """Whether SLURM job ``jobid`` reaches RUNNING within ``timeout_s``."""
+    import time
+
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        state = _sh(f"squeue -h -j {jobid} -o %T").strip()
+        if state == "RUNNING":
+            return True
+        time.sleep(0.5)
+    return False
+
+
+@pytest.mark.slurm
+@pytest.mark.slow
+def test_start_recovers_from_a_killed_cluster(local_slurm):
+    """A cluster killed with its host (every daemon SIGKILLed while a job runs, as at the
+    end of a session) must not block the next start: its recovered "running" job held
+    the node and the self-test job pended for ever (CI of 2026-12-22). The job here takes
+    the whole node (--exclusive), as the CI's did. Runs last in this file: it replaces the
+    session's cluster by a new one (the fixture stops that one)."""
+    import signal
+
+    jobid = _sh(
+        f"sbatch --parsable -A {ACCOUNT} -p {PARTITION} -t 5 --mem 50 --exclusive -o /dev/null "
+        "--wrap 'sleep 287'"
+    ).strip()
+    assert jobid.isdigit(), f"sbatch failed: {jobid}"
+    assert _running(jobid), f"job {jobid} never ran:\n{slurm_diagnostics()}"
+    pids_file = RUN_DIR / "pids"
+    daemons = [line.split() for line in pids_file.read_text().splitlines() if line.strip()]
+    assert {name for name, _ in daemons} >= {"slurmctld", "slurmd", "slurmdbd"}, daemons
+    # the job's own processes die with the host too (they are not among the daemons)
+    _sh(f"pkill -KILL -f 'slurmstepd: \\[{jobid}\\.'; pkill -KILL -f 'slee[p] 287'")
+    for _, pid in daemons:
+        try:
+            os.kill(int(pid), signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+    proc = subprocess.run(
+        ["bash", str(SLURM_DIR / "start-local-slurm.sh")],
+        capture_output=True,
+        text=True,
+        timeout=START_TIMEOUT_S,
+        check=False,
+    )
+    if proc.returncode != 0:
+        print(slurm_diagnostics())
+    assert proc.returncode == 0, f"restart failed:\n{proc.stdout}\n{proc.stderr[-5000:]}"
+    assert "stale or partial cluster found" in proc.stdout, proc.stdout
+    assert "COMPLETED (sacct works)" in proc.stdout, proc.stdout
+    # the killed job is not back (the state it left was cleared)
+    assert _sh("squeue -h -o %i").strip() == "", _sh("squeue -a")

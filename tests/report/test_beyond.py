@@ -93,7 +93,7 @@ def test_a_finished_arm_gets_its_numbers_and_verdict(tmp_path):
     ref = tmp_path / "results/analysis/exponents.json"
     ref.parent.mkdir(parents=True)
     ref.write_text(json.dumps(_exps(_block(1.05, 1.0, 1.11), _block(1.02, 0.98, 1.06))))
-    s = beyond.build_summary(_studies(), tmp_path)
+    s = beyond.build_summary(_studies(), tmp_path, reference="results/analysis/exponents.json")
     arm = s["laws"]["hertz"]
     assert arm["status"] == "done" and arm["b2_predicted"] == 1.5 and arm["verdict"] == HOLDS
     assert arm["phi_c"]["0.01"]["value"] == pytest.approx(0.8431)

@@ -17,6 +17,8 @@
 #      `sacct` answers as on a real cluster (the Snakemake SLURM plugin polls it);
 #   5. waits until the node is idle and a test job (`sbatch --wrap true`) shows
 #      COMPLETED in `sacct`.
+# A start that finds no running cluster clears the state a previous one left (saved
+# jobs, spool, accounting DB): a cluster killed with its host must not block the next.
 #
 # Environment:
 #   JAMSHEAR_SLURM_DIR      run dir (state, logs, pids)   [/tmp/jamshear-slurm]
@@ -123,6 +125,14 @@ HOST=$(hostname -s)
 NCPU=$(nproc)
 MEM_MB=$(awk '/^MemTotal:/ {printf "%d", $2 / 1024 * 0.9}' /proc/meminfo)
 STATE="$RUN_DIR/state"; SPOOL="$RUN_DIR/spool"; DBDATA="$RUN_DIR/mysql"
+# Every start begins from an empty cluster. A cluster that ended without
+# stop-local-slurm.sh (its host killed, e.g.) leaves jobs "running" in slurmctld's saved
+# state: recovered, they hold the node, and a new job pends for ever behind them. Its
+# accounting DB goes with it, so that job ids (restarting at 1) are never ambiguous in sacct.
+if [ -e "$STATE" ] || [ -e "$SPOOL" ] || [ -e "$DBDATA" ]; then
+  rm -rf "$STATE" "$SPOOL" "$DBDATA"
+  say "cleared the previous cluster's job state and accounting DB"
+fi
 mkdir -p "$STATE" "$SPOOL/$HOST" "$CONF_DIR"
 # Passwords only guard a database on 127.0.0.1 of a test machine.
 DB_PASS=${JAMSHEAR_SLURM_DB_PASS:-jamshear-test}

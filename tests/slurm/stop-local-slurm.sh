@@ -3,7 +3,8 @@
 # Cancels the cluster's remaining jobs, then stops every daemon listed in
 # $JAMSHEAR_SLURM_DIR/pids (reverse start order), by pid: SIGTERM, then SIGKILL after
 # a grace period. Never kills by name. Safe to run when nothing is running.
-# Keeps the run dir (logs, accounting DB) unless JAMSHEAR_SLURM_PURGE=1.
+# Keeps the run dir (logs, accounting DB, for a look after a failure) unless
+# JAMSHEAR_SLURM_PURGE=1; the next start clears the state in it anyway.
 set -uo pipefail
 
 RUN_DIR=${JAMSHEAR_SLURM_DIR:-/tmp/jamshear-slurm}

@@ -232,13 +232,11 @@ def _default_reference(root: str | Path, archive: Path | None) -> str:
     from jamshear.pipeline.archive import resolve
     from jamshear.pipeline.config import load_config
     from jamshear.pipeline.paths import paths
-    from jamshear.pipeline.systematics import CONFIG_DIR, repo_root
+    from jamshear.pipeline.systematics import repo_root, variant_configs
 
-    repo = repo_root()
-    refs = [
-        paths(load_config(repo / c))["exponents"]
-        for c in ("config/config.yaml", CONFIG_DIR / "baseline.yaml")
-    ]
+    _, baseline = variant_configs()[0]  # the baseline comes first
+    default = load_config(repo_root() / baseline["systematics"]["base"])
+    refs = [paths(default)["exponents"], paths(baseline)["exponents"]]
     return next((r for r in refs if resolve(root, r, archive).is_file()), refs[0])
 
 

@@ -268,15 +268,15 @@ def _has(values: Sequence[float], x: float) -> bool:
 def build_summary(
     studies: Sequence[tuple[Path, Mapping[str, Any]]],
     root: str | Path = ".",
-    reference: str | Path | None = "results/analysis/exponents.json",
+    reference: str | Path | None = None,
     archive: str | Path | None = None,
 ) -> dict[str, Any]:
     """The summary of the studies beyond the paper (schema :data:`SUMMARY_SCHEMA`): per
     contact-law study its :func:`law_arm`, the omega sweep's claims, and the default
-    run's arm (``reference``: its exponents.json, where it exists) for comparison. A
-    study (or the reference) that has not run under ``root`` is read from ``archive``
-    where it is kept there (:mod:`jamshear.pipeline.archive`; the entry's ``archived``
-    names the commit its dataset was made with)."""
+    run's arm for comparison (``reference``: its exponents.json, where it exists; None:
+    no such row). A study (or the reference) that has not run under ``root`` is read
+    from ``archive`` where it is kept there (:mod:`jamshear.pipeline.archive`; the
+    entry's ``archived`` names the commit its dataset was made with)."""
     from jamshear.pipeline.archive import archived_info, resolve, study_file
     from jamshear.pipeline.cost import beyond_base
     from jamshear.pipeline.systematics import rel_path
