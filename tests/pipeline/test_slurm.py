@@ -115,6 +115,17 @@ def slurm_diagnostics(workdir: Path | None = None) -> str:
     return "\n".join(parts)
 
 
+def _start_cluster() -> subprocess.CompletedProcess:
+    """Run tests/slurm/start-local-slurm.sh (TimeoutExpired past START_TIMEOUT_S)."""
+    return subprocess.run(
+        ["bash", str(SLURM_DIR / "start-local-slurm.sh")],
+        capture_output=True,
+        text=True,
+        timeout=START_TIMEOUT_S,
+        check=False,
+    )
+
+
 @pytest.fixture(scope="session")
 def local_slurm():
     """Start the local SLURM for the session; stop the daemons it started afterwards."""
@@ -127,13 +138,7 @@ def local_slurm():
     if not shutil.which("apt-get") and not shutil.which("slurmctld"):
         _unavailable("neither SLURM nor apt-get is available")
     try:
-        proc = subprocess.run(
-            ["bash", str(SLURM_DIR / "start-local-slurm.sh")],
-            capture_output=True,
-            text=True,
-            timeout=START_TIMEOUT_S,
-            check=False,
-        )
+        proc = _start_cluster()
     except subprocess.TimeoutExpired as err:
         subprocess.run(["bash", str(SLURM_DIR / "stop-local-slurm.sh")], check=False)
         _unavailable(f"start-local-slurm.sh timed out after {START_TIMEOUT_S}s: {err}")
@@ -504,13 +509,7 @@ def test_start_recovers_from_a_killed_cluster(local_slurm):
             os.kill(int(pid), signal.SIGKILL)
         except ProcessLookupError:
             pass
-    proc = subprocess.run(
-        ["bash", str(SLURM_DIR / "start-local-slurm.sh")],
-        capture_output=True,
-        text=True,
-        timeout=START_TIMEOUT_S,
-        check=False,
-    )
+    proc = _start_cluster()
     if proc.returncode != 0:
         print(slurm_diagnostics())
     assert proc.returncode == 0, f"restart failed:\n{proc.stdout}\n{proc.stderr[-5000:]}"
