@@ -407,3 +407,15 @@ def test_driver_keeps_a_finished_variants_wall_time(tmp_path, monkeypatch):
     assert psy._run_variant(path, cfg, 2, []) == 0
     assert [c[0] for c in calls] == ["dry", "real"]
     assert "1286.0" not in wall.read_text(encoding="utf-8")
+
+
+def test_compare_restricts_both_sides_and_the_whole_set_drops_it():
+    """systematics.compare is the subset the shift is taken on, for the variant as for
+    the baseline; ``own_compare=False`` gives the variant's whole set (N4000: the paper's
+    offsets 1e-4, 2e-4 are in it, not in the compared subset)."""
+    cfg, base = _load("N4000"), _load("baseline")
+    cmp = cfg["systematics"]["compare"]
+    assert psy._settings(cfg)["scaling_dphi_min"] == cmp["scaling_dphi_min"]
+    assert psy._settings(base, cmp)["scaling_mu"] == cmp["scaling_mu"]
+    assert psy._settings(base)["scaling_mu"] == [0.001, 0.01, 0.1]
+    assert psy._settings(cfg, own_compare=False)["scaling_dphi_min"] is None

@@ -236,6 +236,38 @@ def test_markdown_has_a_table_per_axis_and_a_conclusion():
     assert "| `omega1e-4` | omega | omega = 1e-4 |" in text
 
 
+def test_a_compared_subset_variant_also_shows_its_whole_set():
+    """A variant with systematics.compare (N4000: its shift on the subset it shares with
+    the baseline) gets a "whole set" row per estimate, and its whole set -- not the
+    compared subset -- is what it measured "at the paper's conditions"."""
+    v = _entry("N4000", "N", ZERO, ZERO)
+    ex = {e: {q: {"value": 0.8, "low": 0.7, "high": 0.9} for q in rs.Q_LABEL} for e in rs.EST_LABEL}
+    full = {
+        e: {q: {"value": 0.95, "low": 0.9, "high": 1.0} for q in rs.Q_LABEL} for e in rs.EST_LABEL
+    }
+    v.update(
+        exponents=ex,
+        baseline_exponents=ex,
+        exponents_full=full,
+        compare={"scaling_mu": [0.01, 0.1], "scaling_dphi_min": 4e-4},
+        paper=True,
+        config="config/systematics/N4000.yaml",
+        cost={"wall_h": 1.7, "budget_h": 2.5},
+    )
+    s = _summary(v)
+    s["baseline"] = {"exponents": ex}
+    text = rs.render_markdown(s)
+    assert "| `N4000` as compared | E1 | 0.800 [0.700, 0.900]" in text
+    assert "| `N4000` whole set | E1 | 0.950 [0.900, 1.000]" in text
+    assert "on the subset scaling_mu = [0.01, 0.1], scaling_dphi_min = 0.0004" in text
+    measured = text.split("Measured directly")[1]
+    assert "`N4000` (N label), E1: b1 = 0.950 [0.900, 1.000]" in measured
+    # a variant without compare keeps its single row
+    del v["exponents_full"]
+    text = rs.render_markdown(_summary(v) | {"baseline": {"exponents": ex}})
+    assert "| `N4000` | E1 | 0.800" in text and "whole set" not in text
+
+
 def test_read_summary_checks_the_schema(tmp_path):
     p = tmp_path / "s.json"
     p.write_text(json.dumps(_summary()))

@@ -282,11 +282,16 @@ def load_sample(
         return sample_from_dataset(cfg["systematics"]["name"], ds, read_phi_c_csv(pc_path), cfg)
 
 
-def _settings(cfg: Mapping[str, Any], extra: Mapping[str, Any] | None = None) -> dict[str, Any]:
+def _settings(
+    cfg: Mapping[str, Any], extra: Mapping[str, Any] | None = None, own_compare: bool = True
+) -> dict[str, Any]:
+    """The analysis settings of ``cfg``, restricted to its ``systematics.compare`` subset
+    (unless ``own_compare`` is False), then updated with ``extra``."""
     from jamshear.analysis import analysis_settings
 
     st = analysis_settings(cfg)
-    st.update(cfg["systematics"].get("compare") or {})
+    if own_compare:
+        st.update(cfg["systematics"].get("compare") or {})
     st.update(extra or {})
     return st
 
@@ -374,6 +379,10 @@ def build_summary(
         else:
             res = shift(V, B, _settings(cfg), _settings(base_cfg, sy.get("compare")), ent["paired"])
             ent.update(res, status="done")
+            if sy.get("compare"):
+                # the shift is on the common subset; the variant's whole set (e.g. the
+                # paper's N with the paper's offsets) is a result of its own
+                ent["exponents_full"] = nest(intervals(V, _settings(cfg, own_compare=False)))
         out["variants"].append(ent)
     for ax in ANALYSIS_AXES:
         ent = {

@@ -290,9 +290,22 @@ def _axis_tables(summary: Mapping[str, Any]) -> list[str]:
                     s = (v["shift"].get(est) or {}).get(q)
                     sx.append(f"{num(s, signed=True)}: **{s['verdict']}**" if s else "n/a")
                 L.append(f"| baseline as compared | {lab} | " + " | ".join(bx) + " |")
-                L.append(f"| `{v['name']}` | {lab} | " + " | ".join(vx) + " |")
+                name = f"`{v['name']}` as compared" if v.get("exponents_full") else f"`{v['name']}`"
+                L.append(f"| {name} | {lab} | " + " | ".join(vx) + " |")
                 kind = "paired" if v.get("paired") else "unpaired"
                 L.append(f"| shift ({kind}) | {lab} | " + " | ".join(sx) + " |")
+            if v.get("exponents_full"):
+                for est, lab in EST_LABEL.items():
+                    fx = [num((v["exponents_full"].get(est) or {}).get(q)) for q in Q_LABEL]
+                    L.append(f"| `{v['name']}` whole set | {lab} | " + " | ".join(fx) + " |")
+        compared = [v for v in done if v.get("exponents_full")]
+        for v in compared:
+            L += [
+                "",
+                f"`{v['name']}` as compared: on the subset "
+                + ", ".join(f"{k} = {val}" for k, val in v["compare"].items())
+                + " of both it and the baseline (the shift's); whole set: all its runs.",
+            ]
     return L
 
 
@@ -361,9 +374,9 @@ def _conclusion(summary: Mapping[str, Any]) -> list[str]:
         L += ["", "Measured directly at (part of) the paper's conditions:", ""]
         for v in reached:
             for est, lab in EST_LABEL.items():
+                ex = v.get("exponents_full") or v["exponents"]
                 vals = ", ".join(
-                    f"{Q_LABEL[q]} = {num((v['exponents'].get(est) or {}).get(q))}"
-                    for q in ("b1", "b2", "c")
+                    f"{Q_LABEL[q]} = {num((ex.get(est) or {}).get(q))}" for q in ("b1", "b2", "c")
                 )
                 L.append(f"- `{v['name']}` ({v.get('label', '')}), {lab}: {vals}")
     return L
