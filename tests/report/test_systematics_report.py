@@ -316,15 +316,27 @@ def test_table_command_as_a_process(tmp_path):
     )
 
 
-def test_docs_systematics_md_is_the_table_commands_output():
-    """docs/systematics.md is what `jamshear systematics` writes from the results this
-    machine has (none: every variant "not yet run", the cost-model estimates filled in);
-    regenerate after the runs."""
+@pytest.mark.slow
+def test_docs_systematics_md_is_the_table_commands_output(tmp_path):
+    """docs/systematics.md is what `jamshear systematics` writes from the committed
+    archive alone (docs/archive, an empty --root): every number on the page comes from
+    finished runs kept in the repository. Regenerate with the command after archiving."""
+    out = tmp_path / "systematics.md"
+    cmd = [sys.executable, "-m", "jamshear.cli", "systematics", "--root", str(tmp_path)]
+    r = subprocess.run(
+        [*cmd, "--out", str(out), "--json", str(tmp_path / "s.json")],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+    )
+    assert r.returncode == 0, r.stderr
     text = (REPO / "docs" / "systematics.md").read_text()
-    assert text.startswith("# Systematics of the scaling exponents b1, b2, c (issue 17)")
+    assert text == out.read_text(), (
+        "docs/systematics.md is not the table command's output from docs/archive: "
+        "jamshear systematics --root <empty dir> --out docs/systematics.md"
+    )
     for p in sorted((REPO / "config" / "systematics").glob("*.yaml")):
         assert f"`{p.stem}`" in text, p.stem
-    assert "jamshear systematics" in text
 
 
 def test_an_axis_away_from_the_papers_protocol_cannot_make_it_inconclusive():
