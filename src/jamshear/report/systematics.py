@@ -281,6 +281,7 @@ def _axis_tables(summary: Mapping[str, Any]) -> list[str]:
         for est, lab in EST_LABEL.items():
             row = [num((base.get("exponents") or {}).get(est, {}).get(q)) for q in Q_LABEL]
             L.append(f"| baseline (all) | {lab} | " + " | ".join(row) + " |")
+        notes = []
         for v in done:
             for est, lab in EST_LABEL.items():
                 bx = [num((v["baseline_exponents"].get(est) or {}).get(q)) for q in Q_LABEL]
@@ -298,14 +299,13 @@ def _axis_tables(summary: Mapping[str, Any]) -> list[str]:
                 for est, lab in EST_LABEL.items():
                     fx = [num((v["exponents_full"].get(est) or {}).get(q)) for q in Q_LABEL]
                     L.append(f"| `{v['name']}` whole set | {lab} | " + " | ".join(fx) + " |")
-        compared = [v for v in done if v.get("exponents_full")]
-        for v in compared:
-            L += [
-                "",
-                f"`{v['name']}` as compared: on the subset "
-                + ", ".join(f"{k} = {val}" for k, val in v["compare"].items())
-                + " of both it and the baseline (the shift's); whole set: all its runs.",
-            ]
+                notes.append(
+                    f"`{v['name']}` as compared: on the subset "
+                    + ", ".join(f"{k} = {val}" for k, val in v["compare"].items())
+                    + " of both it and the baseline (the shift's); whole set: all its runs."
+                )
+        for note in notes:
+            L += ["", note]
     return L
 
 
