@@ -164,6 +164,26 @@ def test_cli_writes_the_page_and_summary_and_refuses_a_plain_config(tmp_path):
     assert r.returncode == 0, r.stderr
     s = beyond.read_summary(js)["reference"]
     assert s["exponents_json"] == "results/systematics/baseline/analysis/exponents.json"
+    assert s["config"] == "config/systematics/baseline.yaml"
+    assert "| hooke + constant (baseline (reference)) |" in out.read_text()
+    # a default run under --root as well: the baseline stays the reference (the studies'
+    # run set and seeds; the page must not depend on whether a default run is there)
+    dflt = tmp_path / "results" / "analysis" / "exponents.json"
+    dflt.parent.mkdir(parents=True)
+    dflt.write_text(json.dumps(_exps(_block(0.7, 0.6, 0.8), _block(0.75, 0.7, 0.8))))
+    r = subprocess.run([*cmd[:4], "--archive", str(tmp_path / "archive"), *cmd[5:]],
+                       cwd=REPO, capture_output=True, text=True, timeout=120)  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    s = beyond.read_summary(js)["reference"]
+    assert s["exponents_json"] == "results/systematics/baseline/analysis/exponents.json"
+    assert s["exponents"]["scaling"]["b2"]["value"] == 1.05
+    # no baseline anywhere: the default run's exponents
+    r = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    s = beyond.read_summary(js)["reference"]
+    assert s["exponents_json"] == "results/analysis/exponents.json"
+    assert s["config"] == "config/config.yaml" and s["exponents"]["scaling"]["b2"]["value"] == 0.7
+    assert "| hooke + constant (default (reference)) |" in out.read_text()
     bad_out = tmp_path / "bad.md"
     r = subprocess.run(
         [*cmd[:4], "--configs", "config/config.yaml", "--root", str(tmp_path), "--out",
@@ -181,3 +201,22 @@ def test_a_file_that_is_not_a_summary_is_refused(tmp_path):
     p.write_text(json.dumps({"schema": "jamshear.systematics", "schema_version": 1}))
     with pytest.raises(JamshearError, match="not a jamshear.beyond summary"):
         beyond.read_summary(p)
+
+
+@pytest.mark.slow
+def test_docs_beyond_md_is_the_commands_output(tmp_path):
+    """docs/beyond.md is what `jamshear beyond` writes from the committed archive alone
+    (docs/archive, an empty --root), but for its last line (the provenance of whoever
+    wrote it). Regenerate with `jamshear beyond --root <empty dir> --out docs/beyond.md`."""
+    out = tmp_path / "beyond.md"
+    cmd = [sys.executable, "-m", "jamshear.cli", "beyond", "--root", str(tmp_path),
+           "--out", str(out), "--json", str(tmp_path / "s.json")]  # fmt: skip
+    r = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+
+    def body(text: str) -> list[str]:
+        return [ln for ln in text.splitlines() if not ln.startswith("Provenance: ")]
+
+    assert body((REPO / "docs" / "beyond.md").read_text()) == body(out.read_text()), (
+        "docs/beyond.md is not `jamshear beyond --root <empty dir> --out docs/beyond.md`"
+    )

@@ -271,9 +271,10 @@ def build_parser() -> argparse.ArgumentParser:
         "--reference",
         default=None,
         help="exponents.json of the paper's law (hooke + constant) for the reference row, "
-        "relative to --root (else in the archive); must exist (default: the default run's "
-        "results/analysis/exponents.json, else the systematics baseline's, "
-        "results/systematics/baseline/analysis/exponents.json; skipped where neither is)",
+        "relative to --root (else in the archive); must exist (default: the systematics "
+        "baseline's, results/systematics/baseline/analysis/exponents.json, the studies' "
+        "own run set and seeds; else the default run's results/analysis/exponents.json; "
+        "skipped where neither is)",
     )
 
     p = sub.add_parser(

@@ -223,21 +223,25 @@ def cmd_archive(a: argparse.Namespace) -> None:
         print(f"archived {cfg['systematics']['name']} ({path}): {len(written)} files in {dest}")
 
 
-def _default_reference(root: str | Path, archive: Path | None) -> str:
-    """The reference row of `jamshear beyond` without --reference: the default run's
-    exponents.json, else the systematics baseline's (the default's Eq. 17 runs
-    themselves, kept in the archive, so that a fresh checkout has the row too) -- the
-    first of the two under ``root`` or in ``archive``, the default's where neither is
-    (the row is then left out)."""
+def _default_reference(root: str | Path, archive: Path | None) -> tuple[str, str]:
+    """The reference row of `jamshear beyond` without --reference: the systematics
+    baseline's exponents.json (the default's Eq. 17 runs at seeds 1, 2: the run set and
+    samples every study of the page has, and kept in the archive, so that a fresh
+    checkout has the same row), else the default run's (all its samples and runs) --
+    the first of the two under ``root`` or in ``archive``, the baseline's where neither
+    is (the row is then left out). Baseline first, so that the page does not depend on
+    whether a default run happens to be under ``root``. Returns the exponents.json and
+    the config that made it."""
     from jamshear.pipeline.archive import resolve
     from jamshear.pipeline.config import load_config
     from jamshear.pipeline.paths import paths
-    from jamshear.pipeline.systematics import repo_root, variant_configs
+    from jamshear.pipeline.systematics import rel_path, repo_root, variant_configs
 
-    _, baseline = variant_configs()[0]  # the baseline comes first
-    default = load_config(repo_root() / baseline["systematics"]["base"])
-    refs = [paths(default)["exponents"], paths(baseline)["exponents"]]
-    return next((r for r in refs if resolve(root, r, archive).is_file()), refs[0])
+    path, baseline = variant_configs()[0]  # the baseline comes first
+    base = str(baseline["systematics"]["base"])
+    default = load_config(repo_root() / base)
+    refs = [(paths(baseline)["exponents"], rel_path(path)), (paths(default)["exponents"], base)]
+    return next((r for r in refs if resolve(root, r[0], archive).is_file()), refs[0])
 
 
 def cmd_beyond(a: argparse.Namespace) -> None:
@@ -253,13 +257,17 @@ def cmd_beyond(a: argparse.Namespace) -> None:
         studies = study_configs(repo_root())
     _check_studies(studies)
     archive = _archive(a)
-    reference = a.reference or _default_reference(a.root, archive)
+    reference, ref_config = (
+        (a.reference, None) if a.reference else _default_reference(a.root, archive)
+    )
     if a.reference is not None and not resolve(a.root, reference, archive).is_file():
         raise JamshearError(
             f"--reference {a.reference}: no such file under --root {a.root} or in the archive "
             "(an exponents.json of the paper's law, e.g. results/analysis/exponents.json)"
         )
-    summary = build_summary(studies, a.root, reference=reference, archive=archive)
+    summary = build_summary(
+        studies, a.root, reference=reference, archive=archive, reference_config=ref_config
+    )
     _write_page(a.out, summary, render_markdown)
     _write_summary(Path(a.json) if a.json else Path(a.root) / BEYOND_SUMMARY, summary)
 

@@ -10,8 +10,9 @@ same pipeline and judged by the same rule (:mod:`.verdict`).
   over samples: exponents.json) is judged against its prediction +- EXPONENT_TOL, the
   two estimates combined as the paper's claims are (:func:`combine_estimates`); b1, c,
   a (G_lin - G0 ~ dphi^a) and phi_c(mu) are reported beside it without a prediction.
-  The default run (hooke + constant, prediction b2 = 1; where it has not run, the
-  systematics baseline, its Eq. 17 runs) is the reference row.
+  The systematics baseline (the default's Eq. 17 runs at seeds 1, 2: hooke + constant,
+  prediction b2 = 1, on the run set and samples of the studies; where it has not run,
+  the default run) is the reference row.
 * **G* ~ omega^(1/2) above omega tau = dZ^2 (App. A, Tighe).** The omega sweep of
   config/beyond/omega.yaml, judged by the App. A claims of the report
   (:func:`jamshear.report.claims_data.claims_omega`) per mu of the sweep.
@@ -270,11 +271,13 @@ def build_summary(
     root: str | Path = ".",
     reference: str | Path | None = None,
     archive: str | Path | None = None,
+    reference_config: str | None = None,
 ) -> dict[str, Any]:
     """The summary of the studies beyond the paper (schema :data:`SUMMARY_SCHEMA`): per
-    contact-law study its :func:`law_arm`, the omega sweep's claims, and the default
-    run's arm for comparison (``reference``: its exponents.json, where it exists; None:
-    no such row). A study (or the reference) that has not run under ``root`` is read
+    contact-law study its :func:`law_arm`, the omega sweep's claims, and the paper's
+    law's arm for comparison (``reference``: an exponents.json of it, where it exists,
+    None: no such row; ``reference_config``: the config that made it, by default the
+    studies' base). A study (or the reference) that has not run under ``root`` is read
     from ``archive`` where it is kept there (:mod:`jamshear.pipeline.archive`; the
     entry's ``archived`` names the commit its dataset was made with)."""
     from jamshear.pipeline.archive import archived_info, resolve, study_file
@@ -320,7 +323,7 @@ def build_summary(
             base = load_config(Path(studies[0][1]["systematics"]["base"])) if studies else None
             if base is not None:
                 out["reference"] = {
-                    "config": str(studies[0][1]["systematics"]["base"]),
+                    "config": reference_config or str(studies[0][1]["systematics"]["base"]),
                     "exponents_json": str(reference),
                     **law_arm(base, exps),
                 }
@@ -344,7 +347,9 @@ def _num(b: Mapping[str, Any] | None, digits: int = 3) -> str:
 def _law_rows(summary: Mapping[str, Any]) -> list[tuple[str, Mapping[str, Any]]]:
     rows = [(name, arm) for name, arm in summary["laws"].items()]
     if summary.get("reference"):
-        rows.insert(0, ("default (reference)", summary["reference"]))
+        ref = summary["reference"]
+        stem = Path(str(ref.get("config", ""))).stem  # config/config.yaml: the default
+        rows.insert(0, (f"{'default' if stem == 'config' else stem} (reference)", ref))
     return rows
 
 
@@ -505,7 +510,8 @@ def render_markdown(summary: Mapping[str, Any]) -> str:
         "claims. A study not yet run says so; no number here is typed in by hand.",
         "",
         "```sh",
-        "snakemake --cores 2 reproduce-paper                                 # the reference",
+        "snakemake --cores 2 reproduce-paper",
+        "snakemake --cores 2 --configfile config/systematics/baseline.yaml   # the reference",
     ]
     cfgs = [a["config"] for a in summary["laws"].values()]
     if summary.get("omega"):
