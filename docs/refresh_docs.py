@@ -8,7 +8,8 @@ With a results folder: copies results/report.md -> docs/default_report.md (its f
 links pointed at docs/gallery/), results/analysis/phi_c.csv -> docs/default_phi_c.csv,
 writes 640-pixel-wide copies of the figures to docs/gallery/, the run's fingerprint to
 docs/default_fingerprint.json, prints the per-rule table of the Snakemake benchmark files
-(jobs, wall s sum and mean, CPU s sum), and then rewrites the generated blocks.
+of the default run's jobs (:func:`dag_benchmarks`: not those of variants sharing results/;
+jobs, wall s sum and mean, CPU s sum), and then rewrites the generated blocks.
 
 The generated blocks sit between two marker comments,
 
@@ -32,6 +33,7 @@ from __future__ import annotations
 import json
 import re
 import shutil
+import subprocess
 import sys
 from collections import defaultdict
 from pathlib import Path
@@ -231,12 +233,50 @@ def rule_of(path: Path, root: Path) -> str:
     return "aggregate, phi_c, analyze, report, configs"
 
 
-def rule_rows(bench: Path) -> dict[str, list[tuple[float, float]]]:
-    """(wall s, CPU s) of every benchmark file under ``bench``, by rule."""
+def dag_benchmarks(res: Path) -> list[Path] | None:
+    """The benchmark files of the jobs of the default run's DAG, from the outputs that
+    `snakemake --summary reproduce-paper` lists (run where ``res`` lies; the checkpoint's
+    runs resolved from its phi_c.csv) by :func:`summary_benchmarks`. So a results/ that
+    systematics variants or beyond studies share (their runs sit in the same sim/ tree,
+    under the same names' pattern) gives the default's jobs only. None where Snakemake
+    cannot list the DAG (then every file under results/benchmarks counts)."""
+    from jamshear.pipeline.paths import RESULTS
+
+    if res.resolve().name != RESULTS:
+        return None
+    cmd = ["snakemake", "--summary", "--nolock", "reproduce-paper"]
+    r = subprocess.run(cmd, cwd=res.resolve().parent, capture_output=True, text=True)
+    if r.returncode != 0:
+        return None
+    return summary_benchmarks(r.stdout, res)
+
+
+def summary_benchmarks(summary: str, res: Path) -> list[Path]:
+    """The benchmark files (those that exist) of the outputs in ``summary``, the TSV of
+    `snakemake --summary` (first column the output, under results/), each mapped by
+    :func:`jamshear.pipeline.paths.side_path`, the workflow's own rule. A directory
+    output (the phi_c bisection's <...>/mu0.1) has the benchmark of "<dir>.h5", as its
+    rule names it (with_suffix would cut "mu0.1" to "mu0")."""
+    from jamshear.pipeline.paths import RESULTS, side_path
+
+    found = set()
+    for ln in summary.splitlines()[1:]:
+        out = ln.split("\t", 1)[0]
+        if "\t" not in ln or not out.startswith(f"{RESULTS}/"):
+            continue
+        rel = Path(out).relative_to(RESULTS)
+        key = f"{out}.h5" if (res / rel).is_dir() else out
+        found.add(res / Path(side_path("benchmarks", key)).relative_to(RESULTS))
+    return sorted(f for f in found if f.is_file())
+
+
+def rule_rows(bench: Path, files: list[Path] | None = None) -> dict[str, list[tuple[float, float]]]:
+    """(wall s, CPU s) by rule of the benchmark files ``files`` (default: every file
+    under ``bench``)."""
     import pandas as pd
 
     rows: dict[str, list[tuple[float, float]]] = defaultdict(list)
-    for tsv in sorted(bench.rglob("*.tsv")):
+    for tsv in sorted(bench.rglob("*.tsv")) if files is None else files:
         df = pd.read_csv(tsv, sep="\t")
         cpu = float(df["cpu_time"].iloc[0]) if "cpu_time" in df else float("nan")
         rows[rule_of(tsv, bench)].append((float(df["s"].iloc[0]), cpu))
@@ -317,7 +357,11 @@ def main(argv: list[str]) -> None:
     for name in ("report.md", "analysis/phi_c.csv"):
         need_file(res / name, "output of a finished `snakemake reproduce-paper`")
     copy_run(res, out)
-    rows = rule_rows(res / "benchmarks")
+    files = dag_benchmarks(res)
+    if files is None:
+        print("refresh_docs.py: snakemake --summary failed: every benchmark file counts",
+              file=sys.stderr)  # fmt: skip
+    rows = rule_rows(res / "benchmarks", files)
     print(rule_table(rows))
     refresh_blocks(out, rows)
 

@@ -60,7 +60,7 @@ def test_readme_verdict_rows_equal_the_summary_cell_by_cell() -> None:
     assert head[0] == "claim" and head[1] == "paper" and head[-1] == "verdict"
     assert head[2].startswith("ours")
     summary = R.summary_rows(REPORT)
-    assert len(rows) == len(summary) == 15
+    assert len(rows) == len(summary) == 16  # the paper's 15 and App. A's Tighe claim
     for row, s in zip(rows, summary, strict=True):
         assert row == [s["claim"], s["paper"], s[head[2]], s["verdict"]]
 
@@ -124,6 +124,29 @@ def test_rule_table_from_benchmark_files(tmp_path: Path) -> None:
         "| fig01 ... fig18 | 1 | 2 | 2.0 | 1 |",
     ]
     assert "(5 jobs;" in R.rule_block(rows, "abc1234")
+
+
+def test_per_rule_rows_are_the_default_dags_jobs_only(tmp_path: Path) -> None:
+    """A results/ shared with a variant: only the benchmarks of the outputs that
+    `snakemake --summary` lists count; a directory output (the bisection's mu0.1) maps to
+    its own mu0.1.tsv, not to mu0's (Path.with_suffix would cut "mu0.1" to "mu0")."""
+    res = tmp_path / "results"
+    run = "sim/N64/dphi0.01/runs/seed1/mu0.01/phi0.87/g1e-06_w0.1"
+    fine = "sim/N64/dphi0.01/phi_c_fine/seed1"
+    for rel in (f"{run}.tsv", f"{fine}/mu0.1.tsv", f"{fine}/mu0.tsv", "sim/N64/other.tsv",
+                "systematics/v/dataset.tsv"):  # fmt: skip
+        (res / "benchmarks" / rel).parent.mkdir(parents=True, exist_ok=True)
+        (res / "benchmarks" / rel).write_text("s\tcpu_time\n1.0\t1.0\n")
+    (res / fine / "mu0.1").mkdir(parents=True)  # the bisection's output is a folder
+    summary = (
+        "output_file\tdate\trule\n"
+        f"results/{run}.h5\tx\tshear\n"
+        f"results/{run.replace('runs', 'moduli')}.json\tx\tshear\n"
+        f"results/{fine}/mu0.1\tx\tphi_c_bisect\n"
+    )
+    got = R.summary_benchmarks(summary, res)
+    assert got == [res / "benchmarks" / f"{fine}/mu0.1.tsv", res / "benchmarks" / f"{run}.tsv"]
+    assert R.dag_benchmarks(tmp_path / "elsewhere") is None  # not a results/ folder
 
 
 # --------------------------------------------------------------------------- block replacement
