@@ -254,9 +254,8 @@ def dag_benchmarks(res: Path) -> list[Path] | None:
 def summary_benchmarks(summary: str, res: Path) -> list[Path]:
     """The benchmark files (those that exist) of the outputs in ``summary``, the TSV of
     `snakemake --summary` (first column the output, under results/), each mapped by
-    :func:`jamshear.pipeline.paths.side_path`, the workflow's own rule. A directory
-    output (the phi_c bisection's <...>/mu0.1) has the benchmark of "<dir>.h5", as its
-    rule names it (with_suffix would cut "mu0.1" to "mu0")."""
+    :func:`jamshear.pipeline.paths.side_path`, the workflow's own rule (which keeps a
+    directory output's dotted name: the phi_c bisection's <...>/mu0.1)."""
     from jamshear.pipeline.paths import RESULTS, side_path
 
     found = set()
@@ -264,9 +263,7 @@ def summary_benchmarks(summary: str, res: Path) -> list[Path]:
         out = ln.split("\t", 1)[0]
         if "\t" not in ln or not out.startswith(f"{RESULTS}/"):
             continue
-        rel = Path(out).relative_to(RESULTS)
-        key = f"{out}.h5" if (res / rel).is_dir() else out
-        found.add(res / Path(side_path("benchmarks", key)).relative_to(RESULTS))
+        found.add(res / Path(side_path("benchmarks", out)).relative_to(RESULTS))
     return sorted(f for f in found if f.is_file())
 
 

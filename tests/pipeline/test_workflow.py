@@ -22,6 +22,7 @@ from jamshear.errors import JamshearError
 from jamshear.naming import CANON_FLOAT_RE, canon, is_canon
 from jamshear.pipeline import cost, schema_doc, sweep
 from jamshear.pipeline.config import load_config, scan_config
+from jamshear.pipeline.paths import side_path
 from jamshear.pipeline.periods import PROTOCOL_TAG_RE
 
 REPO = Path(__file__).resolve().parents[2]
@@ -260,6 +261,42 @@ def test_paths_encode_every_parameter_canonically():
         assert m, sweep.run_path(cfg, key)
         assert all(is_canon(m.group(n)) for n in ("mu", "phi", "gamma0", "omega"))
         assert m.group("proto") == ""  # the default protocol: no tag (issue 17)
+
+
+def test_side_path_strips_only_a_real_extension():
+    """Logs and benchmarks sit at the output's path less its extension; a directory
+    output with a dotted name (the phi_c bisection's mu0.1) keeps it, so mu0.1 and
+    mu0.12 do not share mu0.log (Path.with_suffix would cut both to mu0)."""
+    fine = "results/sim/N64/dphi0.01/phi_c_fine/seed1"
+    assert (
+        side_path("logs", f"{fine}/mu0.1")
+        == "results/logs/sim/N64/dphi0.01/phi_c_fine/seed1/mu0.1.log"
+    )
+    assert side_path("benchmarks", f"{fine}/mu0.12").endswith("/seed1/mu0.12.tsv")
+    assert (
+        side_path("logs", "results/a/runs/g1e-05_w0.0001.h5")
+        == "results/logs/a/runs/g1e-05_w0.0001.log"
+    )
+    assert (
+        side_path("benchmarks", "results/figures/fig05.png")
+        == "results/benchmarks/figures/fig05.tsv"
+    )
+    # a pattern: the wildcards stay, the extension goes
+    assert side_path("logs", "results/x/mu{mu}/phi{phi}.h5") == "results/logs/x/mu{mu}/phi{phi}.log"
+
+
+def test_dry_run_logs_each_bisection_under_its_own_name(tmp_path):
+    """The workflow's phi_c bisections (directory outputs .../mu<mu>) log to
+    .../mu<mu>.log: one file per mu, the names the default run's logs already have."""
+    proc = snakemake(
+        ["reproduce-paper", "-n", "-p", "--cores", "2", "--configfile", str(CONFIGS["smoke"])],
+        tmp_path,
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    text = proc.stdout + proc.stderr
+    logs = set(re.findall(r"results/logs/\S*/phi_c_fine/seed\d+/mu[^/\s]+\.log", text))
+    assert len(logs) == job_table(text)["phi_c_bisect"] > 1, logs  # one log per job
+    assert any(ln.endswith("/mu0.1.log") for ln in logs), logs
 
 
 def test_compressions_depend_only_on_the_saved_set():

@@ -129,7 +129,7 @@ def test_rule_table_from_benchmark_files(tmp_path: Path) -> None:
 def test_per_rule_rows_are_the_default_dags_jobs_only(tmp_path: Path) -> None:
     """A results/ shared with a variant: only the benchmarks of the outputs that
     `snakemake --summary` lists count; a directory output (the bisection's mu0.1) maps to
-    its own mu0.1.tsv, not to mu0's (Path.with_suffix would cut "mu0.1" to "mu0")."""
+    its own mu0.1.tsv, not to mu0's (paths.side_path keeps a dotted directory name)."""
     res = tmp_path / "results"
     run = "sim/N64/dphi0.01/runs/seed1/mu0.01/phi0.87/g1e-06_w0.1"
     fine = "sim/N64/dphi0.01/phi_c_fine/seed1"

@@ -41,9 +41,9 @@ else:
         output:
             directory(P["bisect"]),
         log:
-            side("logs", f"{P['bisect']}.h5"),
+            side("logs", P["bisect"]),
         benchmark:
-            side("benchmarks", f"{P['bisect']}.h5")
+            side("benchmarks", P["bisect"])
         conda:
             "../envs/jamshear.yaml"
         threads: 1

@@ -133,11 +133,20 @@ def paths(cfg: Mapping[str, Any]) -> dict[str, str]:
     }
 
 
+#: the file extensions of pipeline outputs, the only suffixes :func:`side_path` strips
+OUTPUT_SUFFIXES = frozenset({".h5", ".json", ".nc", ".csv", ".yaml", ".md", ".png", ".pdf"})
+
+
 def side_path(kind: str, output: str) -> str:
     """The log or benchmark file of the job writing ``output`` (a path or pattern under
-    ``results/``): ``results/<kind>/<output without suffix>.log`` (``.tsv`` for
-    ``kind="benchmarks"``); the workflow's ``side`` and the systematics table share it."""
-    rel = Path(output).relative_to(RESULTS).with_suffix("")
+    ``results/``): ``results/<kind>/<output without its extension>.log`` (``.tsv`` for
+    ``kind="benchmarks"``); the workflow's ``side`` and the docs' benchmark tables share
+    it. Only a real extension (:data:`OUTPUT_SUFFIXES`) is stripped: a directory output
+    such as the phi_c bisection's ``.../mu0.1`` keeps its dotted name (``mu0.1.log``,
+    not ``mu0.log``, which ``mu0.12`` would share)."""
+    rel = Path(output).relative_to(RESULTS)
+    if rel.suffix in OUTPUT_SUFFIXES:
+        rel = rel.with_suffix("")
     ext = ".log" if kind == "logs" else ".tsv"
     return f"{RESULTS}/{kind}/{rel}{ext}"
 
