@@ -236,6 +236,29 @@ def test_markdown_has_a_table_per_axis_and_a_conclusion():
     assert "| `omega1e-4` | omega | omega = 1e-4 |" in text
 
 
+def test_a_subset_variants_gap_fraction_names_its_subsets_baseline():
+    """The shift of a variant compared on a subset (omega1e-4) is a fraction of the gap
+    of the baseline on that subset (0.9 -> 1.0 here: 0.05 is 50 %), not of the whole-set
+    gap printed at the head of the line (0.8 -> 1.0); the line says which."""
+    v = _entry("omega1e-4", "omega", (0.05, 0.04, 0.06, "toward the paper"), ZERO)
+    v["shift"]["E1"]["b1"]["gap_fraction"] = 0.5
+    v["compare"] = {"scaling_mu": [0.01, 0.1]}
+    v["baseline_exponents"] = {"E1": {"b1": {"value": 0.9, "low": 0.85, "high": 0.95}}}
+    w = _entry("N2000", "N", (0.05, 0.04, 0.06, "toward the paper"), ZERO)
+    w["shift"]["E1"]["b1"]["gap_fraction"] = 0.25
+    for e in (v, w):
+        e.update(
+            config=f"config/systematics/{e['name']}.yaml", cost={"wall_h": 1.0, "budget_h": 2.0}
+        )
+    s = _summary(v, w)
+    s["baseline"] = {"exponents": {"E1": {"b1": {"value": 0.8, "low": 0.7, "high": 0.9}}}}
+    text = rs.render_markdown(s)
+    line = next(ln for ln in text.splitlines() if ln.startswith("- **b1 (E1)**"))
+    assert "baseline 0.800, paper 1.000, gap +0.200." in line
+    assert "(toward the paper, 50 % of the gap on its subset, baseline there 0.900)" in line
+    assert "(toward the paper, 25 % of the gap)" in line  # a whole-set variant: as before
+
+
 def test_a_compared_subset_variant_also_shows_its_whole_set():
     """A variant with systematics.compare (N4000: its shift on the subset it shares with
     the baseline) gets a "whole set" row per estimate, and its whole set -- not the

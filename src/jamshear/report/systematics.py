@@ -332,6 +332,10 @@ def _conclusion(summary: Mapping[str, Any]) -> list[str]:
                 if s and s.get("verdict") in ("toward the paper", "away from the paper"):
                     frac = _f(s.get("gap_fraction"))
                     ft = f", {100 * frac:.0f} % of the gap" if math.isfinite(frac) else ""
+                    if ft and e.get("compare"):  # the fraction is of its subset's gap
+                        be = (e.get("baseline_exponents") or {}).get(est) or {}
+                        bc = _f(be.get(q, {}).get("value"))
+                        ft += f" on its subset, baseline there {bc:.3f}"
                     moved.append(
                         (
                             abs(_f(s["value"])),
