@@ -286,14 +286,17 @@ def test_side_path_strips_only_a_real_extension():
 
 
 def test_dry_run_logs_each_bisection_under_its_own_name(tmp_path):
-    """The workflow's phi_c bisections (directory outputs .../mu<mu>) log to
-    .../mu<mu>.log: one file per mu, the names the default run's logs already have."""
+    """The smoke config's dry run lists the jobs the sweep counts, and its phi_c
+    bisections (directory outputs .../mu<mu>) log to .../mu<mu>.log: one file per job,
+    the names the default run's logs already have."""
     proc = snakemake(
         ["reproduce-paper", "-n", "-p", "--cores", "2", "--configfile", str(CONFIGS["smoke"])],
         tmp_path,
     )
     assert proc.returncode == 0, proc.stderr[-3000:]
     text = proc.stdout + proc.stderr
+    smoke = load_config(CONFIGS["smoke"])
+    assert job_table(text) == cost.job_counts(smoke, pre_checkpoint=True)
     logs = set(re.findall(r"results/logs/\S*/phi_c_fine/seed\d+/mu[^/\s]+\.log", text))
     assert len(logs) == job_table(text)["phi_c_bisect"] > 1, logs  # one log per job
     assert any(ln.endswith("/mu0.1.log") for ln in logs), logs
@@ -464,10 +467,10 @@ def dry_run(config_path, tmp_path, target="reproduce-paper", extra=()):
     return job_table(proc.stdout + proc.stderr)
 
 
-@pytest.mark.parametrize("name", ["smoke", "config"])
-def test_dry_run_counts_match_sweep(name, tmp_path):
-    cfg = load_config(CONFIGS[name])
-    assert dry_run(CONFIGS[name], tmp_path) == cost.job_counts(cfg, pre_checkpoint=True)
+def test_dry_run_counts_match_sweep(tmp_path):
+    # the smoke config's counts: test_dry_run_logs_each_bisection_under_its_own_name
+    cfg = load_config(CONFIGS["config"])
+    assert dry_run(CONFIGS["config"], tmp_path) == cost.job_counts(cfg, pre_checkpoint=True)
 
 
 @pytest.mark.slow
