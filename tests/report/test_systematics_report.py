@@ -143,6 +143,25 @@ def test_an_axis_that_moves_b1_into_the_band_makes_it_inconclusive():
     assert "- systematics: largest shifts of b1" in text
 
 
+def test_several_deciding_axes_are_listed_apart():
+    """Two axes that each move b1 into the band: the decide line counts them and
+    separates their labels (which hold commas) by semicolons; one axis reads as before."""
+    a = _entry("N4000", "N", (0.20, 0.15, 0.25, "toward the paper"), ZERO)
+    b = _entry("periods8", "periods", (0.18, 0.14, 0.22, "toward the paper"), ZERO)
+    a["label"] = "N = 4000, mu = 0.01, 0.1"
+    cl = _claims()
+    rs.apply_systematics(list(cl.values()), _summary(a, b))
+    d = cl["scaling_b1"].decide
+    assert "the shift of each of 2 axes moves the interval into the band" in d
+    assert "(N = 4000, mu = 0.01, 0.1; periods label)" in d
+    cl = _claims()
+    rs.apply_systematics(list(cl.values()), _summary(b))
+    assert cl["scaling_b1"].decide.startswith(
+        "systematics: the shift of periods label moves the interval into the band; "
+        "that axis decides it"
+    )
+
+
 def test_a_shift_that_stops_short_of_the_band_keeps_does_not_hold():
     short = _entry(
         "omega",

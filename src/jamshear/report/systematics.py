@@ -184,11 +184,17 @@ def apply_systematics(
             continue
         movers = [e for e in entries if can_decide(e) and _moves_into_band(c, e, q)]
         if movers:
-            names = ", ".join(str(e.get("label") or e["name"]) for e in movers)
+            # labels hold commas of their own ("N = 4000 (paper), mu = 0.01, 0.1, ..."):
+            # several axes are listed between semicolons
+            names = [str(e.get("label") or e["name"]) for e in movers]
             c.verdict = INCONCLUSIVE
             c.decide = (
-                f"systematics: the shift of {names} moves the interval into the band; "
+                f"systematics: the shift of {names[0]} moves the interval into the band; "
                 f"that axis decides it (run at its setting, {LINK})"
+                if len(names) == 1
+                else f"systematics: the shift of each of {len(names)} axes moves the "
+                f"interval into the band ({'; '.join(names)}); each decides it, run at "
+                f"its setting ({LINK})"
             )
 
 
