@@ -22,7 +22,7 @@ from jamshear.errors import JamshearError
 from jamshear.naming import CANON_FLOAT_RE, canon, is_canon
 from jamshear.pipeline import cost, schema_doc, sweep
 from jamshear.pipeline.config import load_config, scan_config
-from jamshear.pipeline.paths import side_path
+from jamshear.pipeline.paths import OUTPUT_SUFFIXES, side_path
 from jamshear.pipeline.periods import PROTOCOL_TAG_RE
 
 REPO = Path(__file__).resolve().parents[2]
@@ -283,6 +283,9 @@ def test_side_path_strips_only_a_real_extension():
     )
     # a pattern: the wildcards stay, the extension goes
     assert side_path("logs", "results/x/mu{mu}/phi{phi}.h5") == "results/logs/x/mu{mu}/phi{phi}.log"
+    # every output's extension is one side_path strips (a new format must join the set)
+    suffixes = {Path(p).suffix for p in sweep.paths(load_config(CONFIGS["config"])).values()}
+    assert suffixes - {""} <= OUTPUT_SUFFIXES, suffixes - OUTPUT_SUFFIXES
 
 
 def test_dry_run_logs_each_bisection_under_its_own_name(tmp_path):
