@@ -270,13 +270,13 @@ def summary_benchmarks(summary: str, res: Path) -> list[Path]:
 def rule_rows(bench: Path, files: list[Path] | None = None) -> dict[str, list[tuple[float, float]]]:
     """(wall s, CPU s) by rule of the benchmark files ``files`` (default: every file
     under ``bench``)."""
-    import pandas as pd
+    from jamshear.pipeline.benchmarks import read_benchmark
 
     rows: dict[str, list[tuple[float, float]]] = defaultdict(list)
     for tsv in sorted(bench.rglob("*.tsv")) if files is None else files:
-        df = pd.read_csv(tsv, sep="\t")
-        cpu = float(df["cpu_time"].iloc[0]) if "cpu_time" in df else float("nan")
-        rows[rule_of(tsv, bench)].append((float(df["s"].iloc[0]), cpu))
+        cost = read_benchmark(tsv)  # CPU: the benchmark's + the warm worker child's
+        if cost is not None:
+            rows[rule_of(tsv, bench)].append((cost.wall_s, cost.cpu_s))
     return rows
 
 

@@ -15,3 +15,8 @@ keep-going: true      # independent jobs go on when one fails (as on a cluster)
 show-failed-logs: true
 latency-wait: 60      # harmless locally; cluster file systems need it
 printshellcmds: false
+# the greedy job selector instead of the ILP (PuLP + CBC per scheduling pass): no
+# priorities or temp files here for the ILP to weigh, and 2.4 s instead of 3.8 s of
+# Snakemake's own CPU per 400 jobs (docs/snakemake_timers.md). The rate limiter's
+# timers are removed by the workflow itself for a local run (workflow/Snakefile onstart).
+scheduler: greedy

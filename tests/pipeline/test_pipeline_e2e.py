@@ -6,9 +6,9 @@
 then: every documented output exists, the dataset opens with xarray and has the
 documented variables and coordinates, the figures are non-empty PNGs (and PDFs), a
 second dry run has nothing to do, changing one sweep value reruns only the jobs it
-affects, Snakemake's HTML report builds, and the results reproduce the committed
-fingerprint ``docs/smoke_fingerprint.json`` bit for bit (the promise of the README's
-"Same seed, same numbers on every CPU").
+affects, the shear jobs ran in the warm worker, Snakemake's HTML report builds, and the
+results reproduce the committed fingerprint ``docs/smoke_fingerprint.json`` bit for bit
+(the promise of the README's "Same seed, same numbers on every CPU").
 """
 
 from __future__ import annotations
@@ -125,6 +125,24 @@ def test_every_output_exists(smoke_run):
         run = Path(sweep.run_path(cfg, key)).relative_to("results")
         assert (b / run.with_suffix(".tsv")).is_file(), run
     assert not list(r.rglob("*.tmp"))
+
+
+@pytest.mark.slow
+def test_the_shear_jobs_ran_in_the_warm_worker(smoke_run):
+    """Every shear job's log ends with the worker child's CPU line (the run forked from
+    the warm worker, jamshear.cli.worker), the worker refused none and stopped with the
+    run; the benchmark reader counts that CPU."""
+    from jamshear.pipeline.benchmarks import read_benchmark
+    from jamshear.pipeline.paths import side_path
+
+    text = (smoke_run / "results" / "logs" / "worker.log").read_text()
+    assert "listening on" in text and text.rstrip().endswith("stopped"), text[-2000:]
+    assert "fallback" not in text, text
+    cfg = load_config(SMOKE)
+    for key in sweep.fixed_runs(cfg):
+        out = sweep.run_path(cfg, key)
+        cost = read_benchmark(smoke_run / side_path("benchmarks", out))
+        assert cost is not None and cost.in_worker and cost.cpu_s > 0, out
 
 
 @pytest.mark.slow

@@ -15,6 +15,7 @@ Heavy modules (numba kernels, xarray, matplotlib) are imported lazily per subcom
 
 from __future__ import annotations
 
+import os
 import sys
 
 from jamshear.cli.args import EXIT_PREEMPTED, EXIT_USAGE
@@ -68,6 +69,20 @@ COMMANDS = {
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run ``jamshear <argv>`` (default: the process's arguments); the exit status. An
+    engine command runs in the warm worker where ``JAMSHEAR_WORKER`` names one
+    (:mod:`jamshear.cli.worker`), else here."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv[:1] == ["worker"]:  # the warm worker's own command line (its module's parser)
+        from jamshear.cli import worker
+
+        return worker.main(argv[1:])
+    if os.environ.get("JAMSHEAR_WORKER"):
+        from jamshear.cli.worker import delegate
+
+        rc = delegate(argv)
+        if rc is not None:
+            return rc
     ap = build_parser()
     a = ap.parse_args(argv)
 

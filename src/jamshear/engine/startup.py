@@ -52,10 +52,24 @@ def load_numba_target() -> None:
     _LOADED = True
 
 
+#: wall-clock time (time.time()) the job started, where it is not this process's own
+#: start: a command forked from the warm worker (:mod:`jamshear.cli.worker`) counts from
+#: its job's process start, so ``startup_s`` stays "job start -> ready for the first step"
+_ORIGIN: float | None = None
+
+
+def set_origin(wall_time: float) -> None:
+    """Count :func:`since_process_start` from ``wall_time`` (seconds since the epoch)."""
+    global _ORIGIN
+    _ORIGIN = wall_time
+
+
 def since_process_start() -> float:
     """Seconds of wall time since this process started (from /proc on Linux, 10 ms
     resolution; elsewhere since this module was imported, which misses the interpreter's
-    own start, ~50 ms)."""
+    own start, ~50 ms), or since :func:`set_origin`'s time where one was set."""
+    if _ORIGIN is not None:
+        return max(0.0, time.time() - _ORIGIN)
     try:
         with open("/proc/self/stat") as fh:
             stat = fh.read()

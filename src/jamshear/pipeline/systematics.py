@@ -36,6 +36,7 @@ from pathlib import Path
 from typing import Any
 
 from jamshear.errors import JamshearError
+from jamshear.pipeline.benchmarks import read_benchmark
 from jamshear.pipeline.config import base_config, load_config, schema_path, shares_sim_tree
 from jamshear.pipeline.paths import SYSTEMATICS, output_root, paths, side_path
 
@@ -164,16 +165,6 @@ def format_costs(rows: Sequence[Mapping[str, Any]], cores: int = 2) -> str:
     return "\n".join(lines)
 
 
-def _benchmark_seconds(path: Path) -> float | None:
-    """The wall seconds (column ``s``) of one Snakemake benchmark file, None if absent."""
-    try:
-        rows = path.read_text(encoding="utf-8").strip().splitlines()
-        i = rows[0].split("\t").index("s")
-        return sum(float(r.split("\t")[i]) for r in rows[1:])
-    except (OSError, ValueError, IndexError):
-        return None
-
-
 def _own_outputs(cfg: Mapping[str, Any], root: Path) -> list[str]:
     """The outputs of the jobs a finished variant added to its base's run: its new run
     files (relative runs resolved with the phi_c table it used), initial states,
@@ -245,9 +236,9 @@ def measured(
     root = Path(root)
     total, n = 0.0, 0
     for out in _own_outputs(cfg, root):
-        s = _benchmark_seconds(root / side_path("benchmarks", out))
-        if s is not None:
-            total += s
+        cost = read_benchmark(root / side_path("benchmarks", out))
+        if cost is not None:
+            total += cost.wall_s
             n += 1
     wall = None
     wt = root / output_root(cfg) / WALL_TIME_FILE
