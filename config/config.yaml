@@ -17,7 +17,7 @@
 #     multiples of 1e-3, and the smallest phi - phi_c offsets of Figs. 5 and 9-11
 #     (1e-4, 2e-4, 5e-4, 3e-4) are replaced by 1e-3 multiples.
 #   coarser gamma0 and phi grids, 3 seeds for phi_c, one seed for the figure runs.
-# Check the cost with:  python3 -m jamshear.pipeline.cost config/config.yaml --cores 2
+# Check the cost with:  jamshear cost config/config.yaml --cores 2
 # (numbers written as 1.0e-3, not 1e-3: YAML 1.1 reads 1e-3 as a string; the loader
 # converts such strings back, but the explicit form is clearer.)
 

@@ -15,7 +15,7 @@
 #     at 1e-3 (more at 1e-2, 1e-1; one measured period at 1e-4);
 #   * gamma0 >= 1e-2 (yielding, G jumps by +-30 % from period to period): 5 periods.
 # Cost: 27.7 core-hours at cost.ns_per_particle_step = 40, 31.0 at 45 (docs/performance.md);
-#   python3 -m jamshear.pipeline.cost config/paper-fast.yaml
+#   jamshear cost config/paper-fast.yaml
 #   snakemake --profile profiles/slurm reproduce-paper --configfile config/paper-fast.yaml
 
 title: jamshear paper-scale reproduction of Otsuki & Hayakawa, PRE 95, 062902 (2017), omega and periods per run

@@ -2,7 +2,7 @@
 # N = 4000, omega = 1e-4, dphi = 1e-4, T_th = 1e-8, dt = 0.05, k_t = k_n,
 # eta_t = eta_n = sqrt(m0 k_n), phi_init = 0.75, phi_c from gamma0 = 1e-7 (App. D).
 # This is a cluster-scale job (hundreds of core-hours at ~40 ns/particle-step):
-#   python3 -m jamshear.pipeline.cost config/paper.yaml --ns-per-particle-step 40
+#   jamshear cost config/paper.yaml --ns-per-particle-step 40
 #   snakemake --profile profiles/slurm reproduce-paper --configfile config/paper.yaml
 #
 # What the paper does not state, and what is chosen here:

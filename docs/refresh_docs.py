@@ -1,7 +1,7 @@
 """Refresh docs/ and README.md from a finished default run: the command that made the
 committed copies.
 
-    python3 docs/refresh_docs.py results/ [DOCS]   # after `snakemake --cores 2 reproduce-paper`
+    python3 docs/refresh_docs.py results/ [DOCS] [--timing T.json]   # after the default run
     python3 docs/refresh_docs.py --blocks [DOCS]   # only the generated blocks, from docs/
 
 With a results folder: copies results/report.md -> docs/default_report.md (its figure
@@ -25,7 +25,9 @@ and are rewritten in place (:func:`replace_block`), nothing outside them:
 * ``fingerprints`` in README.md: the two committed fingerprints, what they hold and the
   command that checks them (:func:`fingerprint_block`);
 * ``per-rule`` in docs/performance.md: the per-rule table of the benchmark files
-  (:func:`rule_block`; only with a results folder that has them, else left as it is).
+  (:func:`rule_block`; only with a results folder that has them, else left as it is),
+  with Snakemake's own CPU as its last row where ``--timing`` gives the JSON that
+  ``python3 docs/time_workflow.py --out T.json -- snakemake ...`` wrote for that run.
 """
 
 from __future__ import annotations
@@ -280,8 +282,12 @@ def rule_rows(bench: Path, files: list[Path] | None = None) -> dict[str, list[tu
     return rows
 
 
-def rule_table(rows: dict[str, list[tuple[float, float]]]) -> str:
-    """The per-rule table (jobs, wall s sum and mean, CPU s sum), longest first."""
+def rule_table(
+    rows: dict[str, list[tuple[float, float]]], snakemake_cpu_s: float | None = None
+) -> str:
+    """The per-rule table (jobs, wall s sum and mean, CPU s sum), longest first; with
+    ``snakemake_cpu_s`` (the snakemake process's own CPU, docs/time_workflow.py) a last
+    row with it and its share of the jobs' CPU."""
     out = ["| rule | jobs | wall s (sum) | wall s (mean) | CPU s (sum) |", "|---|---|---|---|---|"]
     for rule, v in sorted(rows.items(), key=lambda kv: -sum(s for s, _ in kv[1])):
         walls = [s for s, _ in v]
@@ -290,22 +296,35 @@ def rule_table(rows: dict[str, list[tuple[float, float]]]) -> str:
             f"| {rule} | {len(v)} | {sum(walls):.0f} | {sum(walls) / len(v):.1f} "
             f"| {sum(cpus):.0f} |"
         )
+    if snakemake_cpu_s is not None:
+        jobs_cpu = sum(c for v in rows.values() for _, c in v)
+        share = f"{100 * snakemake_cpu_s / jobs_cpu:.2f} % of the jobs' CPU" if jobs_cpu else "-"
+        out.append(f"| Snakemake's own process | - | - | - | {snakemake_cpu_s:.0f} ({share}) |")
     return "\n".join(out)
 
 
-def rule_block(rows: dict[str, list[tuple[float, float]]], commit: str) -> str:
-    """The ``per-rule`` block of docs/performance.md."""
+def rule_block(
+    rows: dict[str, list[tuple[float, float]]], commit: str, timing: dict | None = None
+) -> str:
+    """The ``per-rule`` block of docs/performance.md (``timing``: the JSON of
+    docs/time_workflow.py for the same run, whose Snakemake CPU becomes the last row)."""
     jobs = sum(len(v) for v in rows.values())
+    how = "`python3 docs/refresh_docs.py results/"
+    how += " --timing TIMING.json`" if timing else "`"
+    cpu = timing.get("snakemake_cpu_s") if timing else None
     return (
         f"From the Snakemake `benchmark:` files of the default run at commit `{commit}` "
-        f"({jobs} jobs; `python3 docs/refresh_docs.py results/`):\n\n" + rule_table(rows)
+        f"({jobs} jobs; CPU includes the warm worker's child per job; {how}):\n\n"
+        + rule_table(rows, cpu)
     )
 
 
 # --------------------------------------------------------------------------- main
 
 
-def refresh_blocks(docs: Path, rows: dict[str, list[tuple[float, float]]] | None = None) -> None:
+def refresh_blocks(
+    docs: Path, rows: dict[str, list[tuple[float, float]]] | None = None, timing: dict | None = None
+) -> None:
     """Rewrite every generated block from docs/ (and the benchmark rows, if given)."""
     report = need_file(docs / "default_report.md", "committed report of the default run")
     text = report.read_text(encoding="utf-8")
@@ -320,7 +339,7 @@ def refresh_blocks(docs: Path, rows: dict[str, list[tuple[float, float]]] | None
     )
     refresh_file(docs / "reproduction.md", {"verdicts": verdict_block(text, "default_report.md")})
     if rows:
-        refresh_file(docs / "performance.md", {"per-rule": rule_block(rows, commit)})
+        refresh_file(docs / "performance.md", {"per-rule": rule_block(rows, commit, timing)})
     elif rows is not None:
         print("refresh_docs.py: no benchmark files: per-rule block left as it is", file=sys.stderr)
 
@@ -334,6 +353,8 @@ def copy_run(res: Path, out: Path) -> None:
     report = (res / "report.md").read_text(encoding="utf-8")
     # the report links its figures relative to results/; in docs/ they are the gallery's
     report = re.sub(r"\]\(figures/(fig\d\d)\.png\)", r"](gallery/\1.png)", report)
+    # its study pages are results/studies/*.md; in docs/ they are the committed copies
+    report = re.sub(r"\]\(studies/(systematics|beyond)\.md\)", r"](\1.md)", report)
     (out / "default_report.md").write_text(report, encoding="utf-8")
     shutil.copyfile(res / "analysis" / "phi_c.csv", out / "default_phi_c.csv")
     gallery = out / "gallery"
@@ -346,6 +367,18 @@ def copy_run(res: Path, out: Path) -> None:
 
 
 def main(argv: list[str]) -> None:
+    timing = None
+    if "--timing" in argv:  # docs/time_workflow.py's JSON of the same run
+        i = argv.index("--timing")
+        if i + 1 >= len(argv):
+            raise JamshearError("--timing needs a file (docs/time_workflow.py --out)")
+        path = need_file(Path(argv[i + 1]), "timing JSON of docs/time_workflow.py")
+        try:
+            timing = json.loads(path.read_text(encoding="utf-8"))
+            float(timing["snakemake_cpu_s"])
+        except (ValueError, KeyError, TypeError) as exc:
+            raise JamshearError(f"{path}: not a docs/time_workflow.py timing ({exc})") from None
+        argv = argv[:i] + argv[i + 2 :]
     if argv and argv[0] == "--blocks":
         refresh_blocks(Path(argv[1]) if len(argv) > 1 else DOCS)
         return
@@ -359,8 +392,8 @@ def main(argv: list[str]) -> None:
         print("refresh_docs.py: snakemake --summary failed: every benchmark file counts",
               file=sys.stderr)  # fmt: skip
     rows = rule_rows(res / "benchmarks", files)
-    print(rule_table(rows))
-    refresh_blocks(out, rows)
+    print(rule_table(rows, timing["snakemake_cpu_s"] if timing else None))
+    refresh_blocks(out, rows, timing)
 
 
 if __name__ == "__main__":

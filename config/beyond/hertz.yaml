@@ -24,7 +24,7 @@
 #   ~ 0.838 at mu = 0.01, 0.824-0.827 at mu = 0.1, i.e. 0.004-0.007 below the hooke
 #   default's).
 # The E1 fit leaves b1, b2, c free: the window only decides which runs exist.
-#   python3 -m jamshear.pipeline.cost config/beyond/hertz.yaml --cores 2
+#   jamshear cost config/beyond/hertz.yaml --cores 2
 #   snakemake --cores 2 --configfile config/beyond/hertz.yaml
 systematics:
   name: hertz

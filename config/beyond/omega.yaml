@@ -12,7 +12,7 @@
 # gamma0 = 1e-7 below omega = 1e-2 that the default has). |G*| = hypot(G, G''), the phase angle atan(G''/G), the local
 # slope d ln |G*| / d ln omega above dZ^2 against 1/2: the report's App. A claims and
 # Fig. 18.
-#   python3 -m jamshear.pipeline.cost config/beyond/omega.yaml --cores 2
+#   jamshear cost config/beyond/omega.yaml --cores 2
 #   snakemake --cores 2 --configfile config/beyond/omega.yaml
 systematics:
   name: omega

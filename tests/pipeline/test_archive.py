@@ -83,6 +83,36 @@ def test_a_study_whose_config_changed_is_not_read_from_the_archive(tmp_path):
     assert archive.study_file(moved, "exponents", fresh, arch) == fresh / paths(cfg)["exponents"]
 
 
+def test_an_archived_study_takes_every_file_from_the_archive(tmp_path):
+    """A study read from the archive gets its phi_c table from the archive too, even
+    where a live file of the same path exists under the root (a ``phi_c: base``
+    variant's base phi_c beside a default run): per study, never a mix."""
+    cfg = load_config(REPO / "config" / "systematics" / "omega5e-4.yaml")
+    assert cfg["systematics"]["phi_c"] == "base"
+    root, arch, live = tmp_path / "run", tmp_path / "arch", tmp_path / "live"
+    _finished(root, cfg)
+    archive.archive_study(cfg, root, arch)
+    p = paths(cfg)
+    (live / p["phi_c"]).parent.mkdir(parents=True)
+    (live / p["phi_c"]).write_text("mu,seed,phi_c,phi_c_err\n0.01,1,0.8,1e-4\n")  # another
+    assert p["phi_c"] == "results/analysis/phi_c.csv"  # the base's path
+    assert archive.study_file(cfg, "phi_c", live, arch) == arch / p["phi_c"]
+    assert archive.study_file(cfg, "dataset", live, arch) == arch / p["dataset"]
+
+
+def test_a_live_run_of_another_config_is_not_this_studys(tmp_path):
+    """A dataset under the study's folder made by another config (its resolved config
+    beside it differs): not this study's run; the archived copy is read instead."""
+    cfg = load_config(HERTZ)
+    root, arch, other = tmp_path / "run", tmp_path / "arch", tmp_path / "other"
+    _finished(root, cfg)
+    archive.archive_study(cfg, root, arch)
+    assert archive.ran_here(cfg, root)
+    _finished(other, {**cfg, "seeds": [7, 8]})
+    assert not archive.ran_here(cfg, other)
+    assert archive.study_file(cfg, "exponents", other, arch) == arch / paths(cfg)["exponents"]
+
+
 def test_beyond_page_reads_an_archived_arm_and_names_its_commit(tmp_path):
     cfg = load_config(HERTZ)
     root, arch, fresh = tmp_path / "run", tmp_path / "arch", tmp_path / "fresh"
@@ -120,3 +150,21 @@ def test_archive_of_an_unfinished_study_is_one_error_and_writes_nothing(tmp_path
         cwd=REPO, capture_output=True, text=True, timeout=120,
     )  # fmt: skip
     assert r.returncode == 2 and "not a study config" in r.stderr and not arch.exists()
+
+
+@pytest.mark.parametrize("cmd", ["systematics", "beyond", "studies table"])
+@pytest.mark.parametrize("which", ["--out", "--json"])
+def test_study_commands_with_an_unwritable_output_are_one_line(tmp_path, cmd, which):
+    """An output folder that cannot be made: one error line naming the option, exit 2,
+    and nothing written (checked before the summary is built)."""
+    out = {"--out": str(tmp_path / "page.md"), "--json": str(tmp_path / "s.json")}
+    out[which] = "/proc/nope/x"
+    r = subprocess.run(
+        [sys.executable, "-m", "jamshear.cli", *cmd.split(), "--root", str(tmp_path),
+         "--out", out["--out"], "--json", out["--json"]],
+        cwd=REPO, capture_output=True, text=True,
+    )  # fmt: skip
+    assert r.returncode == 2, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and f"{which} /proc/nope/x: cannot make its folder" in lines[0], lines
+    assert sorted(p.name for p in tmp_path.iterdir()) == []

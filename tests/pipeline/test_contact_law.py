@@ -84,3 +84,27 @@ def test_dataset_records_the_law(tmp_path: Path) -> None:
     with pytest.raises(JamshearError, match="different contact laws"):
         dataset.aggregate([*hertz, plain], tmp_path / "mixed.nc")
     assert not (tmp_path / "mixed.nc").exists()
+
+
+def test_every_table_of_the_laws_is_the_registrys() -> None:
+    """The schema's enums and defaults, the command line's choices, the kernel codes and
+    the predicted exponents all come from jamshear.engine.laws (one home)."""
+    import yaml
+
+    from jamshear.cli.parser import build_parser
+    from jamshear.engine import contact, laws
+    from jamshear.report.beyond import ALPHA, BETA
+
+    schema = yaml.safe_load((REPO / "workflow/schemas/config.schema.yaml").read_text())
+    system = schema["properties"]["system"]["properties"]
+    for field in laws.FIELDS:
+        assert tuple(system[field]["enum"]) == laws.names(field), field
+        assert system[field]["default"] == laws.default(field), field
+    sub = next(a for a in build_parser()._actions if a.dest == "cmd").choices
+    for cmd in ("prepare", "compress", "shear", "bench"):
+        opts = {a.dest: a for a in sub[cmd]._actions}
+        for field in laws.FIELDS:
+            assert tuple(opts[field].choices) == laws.names(field), (cmd, field)
+    assert (contact.NORMAL_HOOKE, contact.NORMAL_HERTZ) == (0, 1)  # the cached kernels' codes
+    assert (contact.TANGENTIAL_CONSTANT, contact.TANGENTIAL_MINDLIN) == (0, 1)
+    assert ALPHA == {"hooke": 1.0, "hertz": 1.5} and BETA == {"constant": 0.0, "mindlin": 0.5}

@@ -14,6 +14,7 @@ results reproduce the committed fingerprint ``docs/smoke_fingerprint.json`` bit 
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -143,6 +144,25 @@ def test_the_shear_jobs_ran_in_the_warm_worker(smoke_run):
         out = sweep.run_path(cfg, key)
         cost = read_benchmark(smoke_run / side_path("benchmarks", out))
         assert cost is not None and cost.in_worker and cost.cpu_s > 0, out
+
+
+@pytest.mark.slow
+def test_the_report_reads_the_archived_studies_and_states_the_jobs_cost(smoke_run):
+    """No live study under this results tree: the report's systematics lines come from
+    the archived studies (rule study_summaries over docs/archive) and it says so; its
+    total wall and CPU time are those of the benchmark files."""
+    text = (smoke_run / "results" / "report.md").read_text()
+    m = re.search(
+        r"- studies: results/studies/systematics.json: (\d+) finished systematics variants, "
+        r"(\d+) read from their archived outputs \(docs/archive\), 0 run under this",
+        text,
+    )
+    assert m and int(m[1]) == int(m[2]) > 0, text[-3000:]
+    assert "- systematics: largest shifts of b1" in text
+    wall = r"- total wall time of the jobs: [0-9.]+ s = .* \(from \d+ benchmark files"
+    assert re.search(wall, text)
+    assert re.search(r"- total CPU time of the jobs: [0-9.]+ s = [0-9.]+ core-h", text)
+    assert (smoke_run / "results" / "studies" / "beyond.json").is_file()
 
 
 @pytest.mark.slow

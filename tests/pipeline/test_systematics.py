@@ -20,6 +20,8 @@ from pathlib import Path
 import pytest
 import yaml
 
+from jamshear.cli import main as cli_main
+from jamshear.cli import studies
 from jamshear.errors import JamshearError
 from jamshear.pipeline import cost, sweep
 from jamshear.pipeline import systematics as psy
@@ -96,10 +98,10 @@ def test_variant_costs_are_within_the_issues_budget(capsys):
 
 def test_cost_commands_print_the_variants(capsys):
     two = [str(REPO / f"config/systematics/{n}.yaml") for n in ("baseline", "periods8")]
-    assert psy.main(["cost", "--cores", "2", *two]) == 0
+    assert cli_main(["studies", "cost", "--cores", "2", *two]) == 0
     out = capsys.readouterr().out
     assert "baseline" in out and "periods8" in out and "budget h" in out
-    assert cost.main([str(REPO / "config/systematics/periods8.yaml"), "--cores", "2"]) == 0
+    assert cli_main(["cost", str(REPO / "config/systematics/periods8.yaml"), "--cores", "2"]) == 0
     out = capsys.readouterr().out
     assert "systematics variant periods8" in out and "beyond its base" in out
 
@@ -383,7 +385,6 @@ def test_driver_keeps_a_finished_variants_wall_time(tmp_path, monkeypatch):
     wall = tmp_path / "results" / "systematics" / "baseline" / psy.WALL_TIME_FILE
     wall.parent.mkdir(parents=True)
     wall.write_text('{"wall_s": 1286.0}\n', encoding="utf-8")
-    monkeypatch.setattr(psy, "repo_root", lambda: tmp_path)
     calls: list[list[str]] = []
     nothing = "Building DAG of jobs...\nNothing to be done (all requested files are present)."
 
@@ -396,15 +397,15 @@ def test_driver_keeps_a_finished_variants_wall_time(tmp_path, monkeypatch):
         return 0
 
     state = {"dry": nothing}
-    monkeypatch.setattr(psy.subprocess, "run", fake_run)
-    monkeypatch.setattr(psy.subprocess, "call", fake_call)
-    assert psy._run_variant(path, cfg, 2, []) == 0
+    monkeypatch.setattr(studies.subprocess, "run", fake_run)
+    monkeypatch.setattr(studies.subprocess, "call", fake_call)
+    assert studies.run_variant(path, cfg, 2, [], tmp_path) == 0
     assert [c[0] for c in calls] == ["dry"] and "--dry-run" in calls[0]
     assert '"wall_s": 1286.0' in wall.read_text(encoding="utf-8")
     # work to do: the real call runs and its wall clock replaces the old one
     state["dry"] = "Job stats:\nshear 3\n"
     calls.clear()
-    assert psy._run_variant(path, cfg, 2, []) == 0
+    assert studies.run_variant(path, cfg, 2, [], tmp_path) == 0
     assert [c[0] for c in calls] == ["dry", "real"]
     assert "1286.0" not in wall.read_text(encoding="utf-8")
 

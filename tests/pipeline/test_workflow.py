@@ -18,6 +18,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from jamshear.cli import main as cli_main
 from jamshear.errors import JamshearError
 from jamshear.naming import CANON_FLOAT_RE, canon, is_canon
 from jamshear.pipeline import cost, schema_doc, sweep
@@ -414,10 +415,10 @@ def test_estimate_and_cost():
 
 
 def test_cost_main_prints_estimate(capsys):
-    assert cost.main([str(CONFIGS["smoke"]), "--cores", "2"]) == 0
+    assert cli_main(["cost", str(CONFIGS["smoke"]), "--cores", "2"]) == 0
     out = capsys.readouterr().out
     assert "shear" in out and "core-h" in out
-    assert cost.main([str(CONFIGS["smoke"]), "--runs"]) == 0
+    assert cli_main(["cost", str(CONFIGS["smoke"]), "--runs"]) == 0
     assert "phi_c+" in capsys.readouterr().out
 
 

@@ -99,7 +99,8 @@ def test_per_rule_block_has_the_table() -> None:
         "wall s (mean)",
         "CPU s (sum)",
     ]
-    jobs = sum(int(R.split_row(t)[1]) for t in table[2:])
+    rows = [R.split_row(t) for t in table[2:]]
+    jobs = sum(int(r[1]) for r in rows if r[0] != "Snakemake's own process")
     assert f"({jobs} jobs;" in block
 
 
@@ -124,6 +125,12 @@ def test_rule_table_from_benchmark_files(tmp_path: Path) -> None:
         "| fig01 ... fig18 | 1 | 2 | 2.0 | 1 |",
     ]
     assert "(5 jobs;" in R.rule_block(rows, "abc1234")
+    # with the run's timing: Snakemake's own CPU and its share of the jobs' (31.5 s)
+    block = R.rule_block(rows, "abc1234", {"snakemake_cpu_s": 0.63})
+    assert block.splitlines()[-1] == (
+        "| Snakemake's own process | - | - | - | 1 (2.00 % of the jobs' CPU) |"
+    )
+    assert "--timing" in block
 
 
 def test_per_rule_rows_are_the_default_dags_jobs_only(tmp_path: Path) -> None:

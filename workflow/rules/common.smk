@@ -15,6 +15,7 @@ import yaml
 from jamshear.naming import CANON_FLOAT_RE, canon
 from jamshear.pipeline import cost, sweep
 from jamshear.pipeline.config import base_config, scan_config, shares_sim_tree
+from jamshear.pipeline.paths import STUDY_SUMMARIES as STUDY_SUMMARY_FILES
 from jamshear.pipeline.paths import side_path
 from jamshear.pipeline.periods import PROTOCOL_TAG_RE, path_protocol
 
@@ -79,6 +80,31 @@ CONFIG_TEXT = {
 }
 #: environment of every engine call: one thread per job (Snakemake schedules cores)
 ENV1 = "NUMBA_NUM_THREADS={threads} OMP_NUM_THREADS={threads} MKL_NUM_THREADS={threads}"
+
+
+def study_inputs():
+    """The study configs, archived files and live study outputs (see STUDY_INPUTS);
+    empty where neither an archive nor a live study exists."""
+    from jamshear.pipeline.archive import default_archive
+    from jamshear.pipeline.paths import GROUPS
+
+    archive = default_archive()
+    kept = (
+        sorted(str(p) for p in archive.rglob("*") if p.is_file())
+        if archive.is_dir()
+        else []
+    )
+    live = sorted(
+        str(p)
+        for group in GROUPS.values()
+        for p in Path(group).glob("*/analysis/exponents.json")
+    )
+    if not kept and not live:
+        return []
+    configs = sorted(
+        str(p) for group in GROUPS for p in (ROOT / "config" / group).glob("*.yaml")
+    )
+    return configs + kept + live
 
 
 def side(kind, pattern):
@@ -221,19 +247,14 @@ def figure_inputs():
     return out
 
 
-#: the systematics summary, an input of a plain config's report once it exists
-SYSTEMATICS_INPUT = (
-    [sweep.SYSTEMATICS_SUMMARY]
-    if BASE is None and os.path.exists(sweep.SYSTEMATICS_SUMMARY)
-    else []
-)
-
-#: the summary of the studies beyond the paper (jamshear beyond), likewise
-BEYOND_INPUT = (
-    [sweep.BEYOND_SUMMARY]
-    if BASE is None and os.path.exists(sweep.BEYOND_SUMMARY)
-    else []
-)
+#: what the study summaries of a plain config's report are made from (rule
+#: study_summaries): the study configs, the archive's files (docs/archive) and the
+#: outputs of studies run under results/ -- listed here so that the DAG reruns the
+#: summaries (and the report) when any of them changes; none for a variant's own run
+STUDY_INPUTS = study_inputs() if BASE is None else []
+#: the summaries the report reads: those of rule study_summaries, where there is
+#: anything to summarise
+STUDY_SUMMARIES = STUDY_SUMMARY_FILES if STUDY_INPUTS else {}
 
 
 TARGETS = (

@@ -41,13 +41,11 @@ for _fig in sweep.FIGURES:
 rule report:
     input:
         **figure_inputs(),
+        **STUDY_SUMMARIES,
         figures=[P["figure_png"].format(fig=f) for f in FIGS]
         + [P["figure_pdf"].format(fig=f) for f in FIGS],
-        # the systematics summary (jamshear systematics, docs/systematics.md), once it
-        # exists: its "systematics:" lines and verdicts go into the report
-        systematics=SYSTEMATICS_INPUT,
-        # the same for the studies beyond the paper (jamshear beyond, docs/beyond.md)
-        beyond=BEYOND_INPUT,
+        # the study summaries (rule study_summaries: the systematics' "systematics:"
+        # lines and verdicts, the section "Beyond the paper"), for a plain config
     output:
         report(P["report"], category="Report"),
     log:
@@ -65,12 +63,46 @@ rule report:
         figdir=lambda wildcards, input: os.path.dirname(input.figures[0]),
         benchdir=P["benchmarks"],
         systematics=lambda wildcards, input: "".join(
-            f" --systematics {p}" for p in input.systematics
+            f" --systematics {p}" for p in input.get("systematics", [])
         ),
-        beyond=lambda wildcards, input: "".join(f" --beyond {p}" for p in input.beyond),
+        beyond=lambda wildcards, input: "".join(
+            f" --beyond {p}" for p in input.get("beyond", [])
+        ),
     shell:
         "jamshear report --dataset {input.dataset} --analysis-dir {params.adir}"
         " --config {input.config} --figures-dir {params.figdir}"
         " --benchmarks-dir {params.benchdir}{params.systematics}{params.beyond}"
         " --out {output}"
+        " > {log} 2>&1"
+
+
+# The study summaries of a plain config's report: `jamshear systematics` and `jamshear
+# beyond` over the studies of config/systematics and config/beyond, each read from
+# results/ where it ran here, else from its archived outputs (docs/archive; never a mix
+# of the two within one study). Their pages go beside them (results/studies/*.md);
+# docs/systematics.md and docs/beyond.md are the committed copies of the same pages.
+
+
+rule study_summaries:
+    input:
+        STUDY_INPUTS,
+    output:
+        systematics=STUDY_SUMMARY_FILES["systematics"],
+        beyond=STUDY_SUMMARY_FILES["beyond"],
+    log:
+        side("logs", STUDY_SUMMARY_FILES["systematics"]),
+    benchmark:
+        side("benchmarks", STUDY_SUMMARY_FILES["systematics"])
+    localrule: True
+    conda:
+        "../envs/jamshear.yaml"
+    resources:
+        runtime=15,
+        mem_mb=4000,
+    params:
+        spage=lambda wildcards, output: output.systematics.replace(".json", ".md"),
+        bpage=lambda wildcards, output: output.beyond.replace(".json", ".md"),
+    shell:
+        "(jamshear systematics --root . --out {params.spage} --json {output.systematics}"
+        " && jamshear beyond --root . --out {params.bpage} --json {output.beyond})"
         " > {log} 2>&1"

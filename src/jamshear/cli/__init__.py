@@ -44,7 +44,7 @@ from jamshear.cli.pipeline_commands import (
 )
 from jamshear.errors import JamshearError, Preempted
 
-__all__ = ["COMMANDS", "EXIT_PREEMPTED", "EXIT_USAGE", "build_parser", "main"]
+__all__ = ["COMMANDS", "EXIT_PREEMPTED", "EXIT_USAGE", "OWN_PARSERS", "build_parser", "main"]
 
 COMMANDS = {
     "prepare": cmd_prepare,
@@ -68,15 +68,25 @@ COMMANDS = {
 }
 
 
+#: commands with an argument parser of their own (name -> module, function(argv, main)):
+#: the cost model, the study driver and the warm worker
+OWN_PARSERS = {
+    "cost": ("jamshear.cli.studies", "cost_main"),
+    "studies": ("jamshear.cli.studies", "main"),
+    "worker": ("jamshear.cli.worker", "main"),
+}
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run ``jamshear <argv>`` (default: the process's arguments); the exit status. An
     engine command runs in the warm worker where ``JAMSHEAR_WORKER`` names one
     (:mod:`jamshear.cli.worker`), else here."""
     argv = sys.argv[1:] if argv is None else list(argv)
-    if argv[:1] == ["worker"]:  # the warm worker's own command line (its module's parser)
-        from jamshear.cli import worker
+    if argv[:1] and argv[0] in OWN_PARSERS:  # a command line with its own parser
+        import importlib
 
-        return worker.main(argv[1:])
+        module, func = OWN_PARSERS[argv[0]]
+        return getattr(importlib.import_module(module), func)(argv[1:], main)
     if os.environ.get("JAMSHEAR_WORKER"):
         from jamshear.cli.worker import delegate
 

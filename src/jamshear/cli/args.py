@@ -160,10 +160,21 @@ def add_law_check_args(p: argparse.ArgumentParser) -> None:
     )
 
 
-def check_out(path: str) -> Path:
+def check_out(path: str, option: str = "--out") -> Path:
+    """An output file's path, checked before any work: not a directory, and its folder
+    exists or can be made (made now, empty) and is writable; else one error line."""
+    import os
+
     out = Path(path)
     if out.exists() and out.is_dir():
-        raise JamshearError(f"--out {path}: is a directory")
+        raise JamshearError(f"{option} {path}: is a directory")
+    folder = out.parent
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise JamshearError(f"{option} {path}: cannot make its folder ({exc.strerror})") from None
+    if not os.access(folder, os.W_OK):
+        raise JamshearError(f"{option} {path}: its folder {folder} is not writable")
     return out
 
 

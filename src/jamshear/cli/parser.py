@@ -31,7 +31,7 @@ def build_parser() -> argparse.ArgumentParser:
         required=True,
         parser_class=Parser,
         metavar="{prepare,compress,shear,run,moduli,bench,aggregate,phi-c,"
-        "analyze,figures,captions,report,systematics,beyond,archive,estimate,fingerprint,worker}",
+        "analyze,figures,captions,report,systematics,beyond,archive,estimate,fingerprint,cost,studies,worker}",
     )
 
     p = sub.add_parser("prepare", help="random packing at phi_init, relaxed to T < T_th")

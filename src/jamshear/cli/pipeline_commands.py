@@ -159,10 +159,12 @@ def cmd_systematics(a: argparse.Namespace) -> None:
     from jamshear.pipeline.systematics import build_summary, variant_configs
     from jamshear.report.systematics import render_markdown
 
+    js = Path(a.json) if a.json else Path(a.root) / SYSTEMATICS_SUMMARY
+    check_out(a.out)  # both outputs checked before any work
+    check_out(str(js), "--json")
     variants = variant_configs(a.configs)
     summary = build_summary(variants, a.root, a.ns, a.cores, _archive(a))
     _write_page(a.out, summary, render_markdown)
-    js = Path(a.json) if a.json else Path(a.root) / SYSTEMATICS_SUMMARY
     if (summary["baseline"].get("exponents") is None) and a.json is None:
         print(f"no {js}: the baseline has not run")
         return
@@ -215,11 +217,13 @@ def _check_studies(studies: list[tuple[Path, dict]]) -> list[tuple[Path, dict]]:
 def cmd_archive(a: argparse.Namespace) -> None:
     from jamshear.pipeline.archive import archive_study, default_archive
     from jamshear.pipeline.config import load_config
+    from jamshear.pipeline.systematics import measured
 
     studies = _check_studies([(Path(c), load_config(c)) for c in a.configs])
     dest = Path(a.archive) if a.archive else default_archive()
     for path, cfg in studies:
-        written = archive_study(cfg, a.root, dest)
+        cost = measured(cfg, a.root, archive=None)  # its jobs' benchmarks under --root
+        written = archive_study(cfg, a.root, dest, cost)
         print(f"archived {cfg['systematics']['name']} ({path}): {len(written)} files in {dest}")
 
 
@@ -235,7 +239,8 @@ def _default_reference(root: str | Path, archive: Path | None) -> tuple[str, str
     from jamshear.pipeline.archive import resolve
     from jamshear.pipeline.config import load_config
     from jamshear.pipeline.paths import paths
-    from jamshear.pipeline.systematics import rel_path, repo_root, variant_configs
+    from jamshear.pipeline.repo import rel_path, repo_root
+    from jamshear.pipeline.systematics import variant_configs
 
     path, baseline = variant_configs()[0]  # the baseline comes first
     base = str(baseline["systematics"]["base"])
@@ -248,9 +253,12 @@ def cmd_beyond(a: argparse.Namespace) -> None:
     from jamshear.pipeline.archive import resolve
     from jamshear.pipeline.config import load_config
     from jamshear.pipeline.paths import BEYOND_SUMMARY
-    from jamshear.pipeline.systematics import repo_root
+    from jamshear.pipeline.repo import repo_root
     from jamshear.report.beyond import build_summary, render_markdown, study_configs
 
+    js = Path(a.json) if a.json else Path(a.root) / BEYOND_SUMMARY
+    check_out(a.out)  # both outputs checked before any work
+    check_out(str(js), "--json")
     if a.configs:
         studies = [(Path(c), load_config(c)) for c in a.configs]
     else:
@@ -269,7 +277,7 @@ def cmd_beyond(a: argparse.Namespace) -> None:
         studies, a.root, reference=reference, archive=archive, reference_config=ref_config
     )
     _write_page(a.out, summary, render_markdown)
-    _write_summary(Path(a.json) if a.json else Path(a.root) / BEYOND_SUMMARY, summary)
+    _write_summary(js, summary)
 
 
 def cmd_estimate(a: argparse.Namespace) -> None:

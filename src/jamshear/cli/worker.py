@@ -50,6 +50,7 @@ import struct
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 from jamshear.pipeline.benchmarks import CPU_LINE
@@ -200,9 +201,14 @@ def _warm_up() -> None:
         shear(st, Path(tmp) / "warm.h5", 1e-4, 0.5, 1, None, 8, None, quiet=True)
 
 
-def _run_child(request: dict, fds: list[int]) -> int:
+#: a command line's entry point: argv -> exit status (:func:`jamshear.cli.main`, handed
+#: in by the caller so that this module does not import the package above it)
+Entry = Callable[[list[str]], int]
+
+
+def _run_child(request: dict, fds: list[int], entry: Entry) -> int:
     """In the forked child: become the job (its descriptors, directory, environment,
-    start time) and run its command; the exit status."""
+    start time) and run its command with ``entry``; the exit status."""
     for s in (signal.SIGTERM, signal.SIGINT, signal.SIGHUP, signal.SIGCHLD, signal.SIGPIPE):
         signal.signal(s, signal.SIG_DFL)
     signal.signal(signal.SIGPIPE, signal.SIG_IGN)  # as the interpreter sets it at start
@@ -216,10 +222,8 @@ def _run_child(request: dict, fds: list[int]) -> int:
     from jamshear.engine import startup
 
     startup.set_origin(float(request["t0"]))
-    from jamshear.cli import main
-
     try:
-        rc = main(request["argv"])
+        rc = entry(request["argv"])
     except SystemExit as exc:
         rc = exc.code if isinstance(exc.code, int) else 1
     except BaseException:  # an uncaught error: report it as the process would
@@ -236,8 +240,9 @@ def _run_child(request: dict, fds: list[int]) -> int:
 class Worker:
     """The server loop: accept jobs, fork a child each, report each child's end."""
 
-    def __init__(self, path: str, parent: int | None, idle_exit_s: float) -> None:
+    def __init__(self, path: str, entry: Entry, parent: int | None, idle_exit_s: float) -> None:
         self.path = path
+        self.entry = entry
         self.parent = parent
         self.idle_exit_s = idle_exit_s
         self.env = _import_time_env(dict(os.environ))
@@ -289,7 +294,7 @@ class Worker:
                 for other in self.children.values():
                     other.close()
                 self.sel.close()
-            os._exit(_run_child(request, fds))
+            os._exit(_run_child(request, fds, self.entry))
         for fd in fds:
             os.close(fd)
         self.children[pid] = conn
@@ -383,30 +388,28 @@ class Worker:
             self.log("stopped")
 
 
-def serve(path: str, parent: int | None = None, idle_exit_s: float = 0.0) -> None:
-    """Warm up, then serve jobs on the Unix socket ``path`` until SIGTERM, the death of
-    process ``parent``, or ``idle_exit_s`` seconds without a job (0: never)."""
+def serve(path: str, entry: Entry, parent: int | None = None, idle_exit_s: float = 0.0) -> None:
+    """Warm up, then serve jobs on the Unix socket ``path`` (each run by ``entry``) until
+    SIGTERM, the death of process ``parent``, or ``idle_exit_s`` seconds without a job
+    (0: never)."""
     t = time.perf_counter()
     _warm_up()
     took = time.perf_counter() - t
     print(f"jamshear worker: warmed up in {took:.2f} s", file=sys.stderr, flush=True)
-    Worker(path, parent, idle_exit_s).serve()
+    Worker(path, entry, parent, idle_exit_s).serve()
 
 
-def main(argv: list[str] | None = None) -> int:
-    """``jamshear worker serve SOCKET [--parent PID] [--idle-exit S]``."""
-    import argparse
+def main(argv: list[str], entry: Entry) -> int:
+    """``jamshear worker serve SOCKET [--parent PID] [--idle-exit S]``; the jobs run with
+    ``entry`` (the ``jamshear`` command's own :func:`jamshear.cli.main`)."""
+    from jamshear.cli.args import Parser
 
-    ap = argparse.ArgumentParser(prog="jamshear worker")
-    sub = ap.add_subparsers(dest="cmd", required=True)
+    ap = Parser(prog="jamshear worker")
+    sub = ap.add_subparsers(dest="cmd", required=True, parser_class=Parser)
     p = sub.add_parser("serve", help="warm up and serve engine commands on a Unix socket")
     p.add_argument("socket")
     p.add_argument("--parent", type=int, default=None, help="exit when this process is gone")
     p.add_argument("--idle-exit", type=float, default=0.0, help="exit after S idle seconds")
     a = ap.parse_args(argv)
-    serve(a.socket, a.parent, a.idle_exit)
+    serve(a.socket, entry, a.parent, a.idle_exit)
     return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

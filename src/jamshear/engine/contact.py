@@ -44,14 +44,17 @@ import math
 
 from numba import njit
 
+from jamshear.engine import laws
+
 HISTORY_PAPER = 0
 HISTORY_TRUNCATE = 1
-#: normal elastic laws: k_n xi (the paper's) or k_n xi^(3/2)
-NORMAL_HOOKE = 0
-NORMAL_HERTZ = 1
+#: normal elastic laws: k_n xi (the paper's) or k_n xi^(3/2) (codes of the registry
+#: jamshear.engine.laws; module-level ints, so numba compiles them in as constants)
+NORMAL_HOOKE = laws.code("normal", "hooke")
+NORMAL_HERTZ = laws.code("normal", "hertz")
 #: tangential stiffness: k_t (the paper's) or k_t sqrt(xi)
-TANGENTIAL_CONSTANT = 0
-TANGENTIAL_MINDLIN = 1
+TANGENTIAL_CONSTANT = laws.code("tangential", "constant")
+TANGENTIAL_MINDLIN = laws.code("tangential", "mindlin")
 
 
 @njit(cache=True, inline="always", error_model="numpy")

@@ -7,22 +7,21 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field, replace
 
+from jamshear.engine import laws
 from jamshear.errors import JamshearError
 
 #: history rules for the tangential spring (see PHYSICS.md)
 HISTORY_RULES = ("paper", "coulomb-truncate")
 #: integer codes passed to the numba kernel
 HISTORY_CODE = {"paper": 0, "coulomb-truncate": 1}
-#: normal elastic laws: k_n xi (the paper's, default) or k_n xi^(3/2) (d0 = 1)
-NORMAL_LAWS = ("hooke", "hertz")
-NORMAL_CODE = {"hooke": 0, "hertz": 1}  # jamshear.engine.contact.NORMAL_*
-#: tangential stiffness: k_t (the paper's, default) or k_t sqrt(xi)
-TANGENTIAL_LAWS = ("constant", "mindlin")
-TANGENTIAL_CODE = {"constant": 0, "mindlin": 1}  # jamshear.engine.contact.TANGENTIAL_*
+#: normal elastic laws: k_n xi (the paper's, default) or k_n xi^(3/2) (d0 = 1), and
+#: the tangential stiffness: k_t (the paper's, default) or k_t sqrt(xi); from the one
+#: registry, :mod:`jamshear.engine.laws`
+NORMAL_LAWS = laws.names("normal")
+TANGENTIAL_LAWS = laws.names("tangential")
 #: the contact-law sub-models, field -> (allowed values, the paper's default)
 LAW_FIELDS: dict[str, tuple[tuple[str, ...], str]] = {
-    "normal": (NORMAL_LAWS, "hooke"),
-    "tangential": (TANGENTIAL_LAWS, "constant"),
+    f: (laws.names(f), laws.default(f)) for f in laws.FIELDS
 }
 
 DIAMETER_RATIO = 1.4  # d_small = d0 / 1.4
@@ -94,11 +93,11 @@ class ContactParams:
 
     @property
     def normal_code(self) -> int:
-        return NORMAL_CODE[self.normal]
+        return laws.code("normal", self.normal)
 
     @property
     def tangential_code(self) -> int:
-        return TANGENTIAL_CODE[self.tangential]
+        return laws.code("tangential", self.tangential)
 
     @property
     def is_paper_law(self) -> bool:

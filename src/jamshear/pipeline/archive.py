@@ -17,8 +17,9 @@ exists, else the archived copy: a live run always wins.
 
 * :func:`archive_study` -- copy one finished study's outputs into the archive
   (``jamshear archive CONFIG...``);
-* :func:`study_file` / :func:`resolve` -- where a reader finds a study's file (the
-  archived copy only while the study's config is the one archived with it) or any file;
+* :func:`study_file` / :func:`resolve` -- where a reader finds a study's file (all of
+  a study's files from the archive, only while its config is the one archived with it
+  and it has not run under the root) or any one file;
 * :func:`archived_info` -- whether (from which commit, and whether stale) a study is
   read from the archive.
 """
@@ -54,7 +55,7 @@ MEASURED_FILE = "measured.json"
 
 def default_archive() -> Path:
     """The archive of the repository jamshear runs from."""
-    from jamshear.pipeline.systematics import repo_root
+    from jamshear.pipeline.repo import repo_root
 
     return repo_root() / ARCHIVE
 
@@ -103,6 +104,26 @@ def stale_keys(cfg: Mapping[str, Any], kept: Mapping[str, Any]) -> list[str]:
     return out
 
 
+def ran_here(cfg: Mapping[str, Any], root: str | Path) -> bool:
+    """Whether the study ``cfg`` ran under ``root``: its dataset is there and the
+    resolved config beside it (where there is one) is this config, so that a run of
+    another config that wrote to the same folder (a study renamed, a test's variant of
+    the same name) is not read as this study's."""
+    import yaml
+
+    p = paths(cfg)
+    if not (Path(root) / p["dataset"]).is_file():
+        return False
+    live = Path(root) / p["config"]
+    if not live.is_file():
+        return True
+    try:
+        kept = yaml.safe_load(live.read_text(encoding="utf-8"))
+    except (OSError, yaml.YAMLError):
+        return False
+    return isinstance(kept, dict) and not stale_keys(cfg, kept)
+
+
 def archived_info(
     cfg: Mapping[str, Any], root: str | Path, archive: str | Path | None
 ) -> dict[str, Any] | None:
@@ -113,7 +134,7 @@ def archived_info(
     Raises :class:`JamshearError` for an unreadable record or archived config."""
     import yaml
 
-    if archive is None or (Path(root) / paths(cfg)["dataset"]).is_file():
+    if archive is None or ran_here(cfg, root):
         return None
     mp = _measured_path(cfg, archive)
     if not mp.is_file():
@@ -135,12 +156,16 @@ def study_file(
     """Where a study's output ``kind`` (a key of :func:`jamshear.pipeline.paths.paths`:
     dataset, phi_c, exponents) is read: under ``root`` where the study ran there, else
     its archived copy where the archive holds the study with the config it has now,
-    else the (missing) path under ``root``."""
+    else the (missing) path under ``root``. Decided per study, not per file: a study
+    read from the archive takes every file from it, so a ``phi_c: base`` variant's
+    archived phi_c table is not swapped for a live one of the base under ``root`` (a
+    default run beside it)."""
     rel = paths(cfg)[kind]
     info = archived_info(cfg, root, archive)
     if info is None or info["stale"]:
         return Path(root) / rel
-    return resolve(root, rel, archive)
+    assert archive is not None  # archived_info returns None without one
+    return Path(archive) / rel
 
 
 def _dataset_commit(path: Path) -> str:
@@ -151,14 +176,17 @@ def _dataset_commit(path: Path) -> str:
 
 
 def archive_study(
-    cfg: Mapping[str, Any], root: str | Path, archive: str | Path | None = None
+    cfg: Mapping[str, Any],
+    root: str | Path,
+    archive: str | Path | None = None,
+    measured: Mapping[str, Any] | None = None,
 ) -> list[Path]:
     """Copy one finished study's outputs (:func:`archived_files`) from ``root`` into
     ``archive`` (default: the repository's), each atomically, and write its
-    measured.json (:func:`jamshear.pipeline.systematics.measured` on ``root``, the
-    dataset's commit). Raises :class:`JamshearError` naming the first missing output
-    before anything is written."""
-    from jamshear.pipeline.systematics import measured
+    measured.json: ``measured`` (the study's measured cost on ``root``,
+    :func:`jamshear.pipeline.systematics.measured`, which the caller computes: this
+    module stays below the studies that read it) and the dataset's commit. Raises
+    :class:`JamshearError` naming the first missing output before anything is written."""
     from jamshear.provenance import atomic_path, provenance
 
     root = Path(root)
@@ -170,7 +198,6 @@ def archive_study(
             f"{root / missing[0]}: missing; archive a study once it has finished "
             "(snakemake --configfile <its config>)"
         )
-    meas = measured(cfg, root, archive=None)
     written = []
     for f in files:
         dest = archive / f
@@ -180,7 +207,7 @@ def archive_study(
     doc = {
         "study": cfg["systematics"]["name"],
         "source_commit": _dataset_commit(root / paths(cfg)["dataset"]),
-        "measured": meas,
+        "measured": dict(measured) if measured is not None else None,
         "archived": provenance(),
     }
     mp = _measured_path(cfg, archive)

@@ -28,6 +28,7 @@ from jamshear.errors import JamshearError
 from jamshear.naming import REL_TOL, canon, close
 from jamshear.naming import canon_float as cf
 from jamshear.pipeline.bisect import quiet_start
+from jamshear.pipeline.repo import repo_root, schema_path
 from jamshear.pipeline.sweep import (
     FIGURES,
     bad_config,
@@ -43,25 +44,7 @@ from jamshear.pipeline.sweep import (
     window_where,
 )
 
-__all__ = ["base_config", "load_config", "merge_over", "scan_config", "schema_path"]
-
-_SCHEMA_REL = Path("workflow") / "schemas" / "config.schema.yaml"
-
-
-def schema_path() -> Path:
-    """Where the config schema lives: $JAMSHEAR_SCHEMA, else the source tree."""
-    env = os.environ.get("JAMSHEAR_SCHEMA")
-    if env:
-        return Path(env)
-    here = Path(__file__).resolve()
-    for parent in here.parents:
-        cand = parent / _SCHEMA_REL
-        if cand.is_file():
-            return cand
-    raise JamshearError(
-        f"config schema {_SCHEMA_REL} not found above {here.parent}; set JAMSHEAR_SCHEMA"
-    )
-
+__all__ = ["base_config", "load_config", "merge_over", "scan_config"]
 
 _NUM_RE = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
 _INT_RE = re.compile(r"[-+]?\d+")
@@ -250,7 +233,7 @@ def base_path(name: str) -> Path:
     p = Path(name)
     if p.is_absolute() or p.is_file():
         return p
-    root = schema_path().resolve().parents[2]
+    root = repo_root()
     return root / p if (root / p).is_file() else p
 
 

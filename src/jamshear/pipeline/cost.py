@@ -15,21 +15,17 @@
   :func:`job_counts` of a variant with ``systematics.phi_c: base`` includes the base's
   phi_c half (what a fresh ``snakemake -n`` lists).
 
-``python3 -m jamshear.pipeline.cost CONFIG [--ns-per-particle-step X] [--cores C]
-[--runs]`` (and ``jamshear estimate --config CONFIG``) print the table (for a variant
-also what it adds to its base).
+``jamshear cost CONFIG [--ns-per-particle-step X] [--cores C] [--runs]``
+(:mod:`jamshear.cli.studies`; and ``jamshear estimate --config CONFIG``) prints the
+table (for a variant also what it adds to its base).
 """
 
 from __future__ import annotations
 
-import argparse
 import math
-import sys
 from collections.abc import Mapping
 from typing import Any
 
-from jamshear.errors import JamshearError
-from jamshear.naming import canon
 from jamshear.pipeline.bisect import quiet_start
 from jamshear.pipeline.config import base_config, load_config, shares_sim_tree
 from jamshear.pipeline.periods import protocol_tag, run_periods
@@ -514,43 +510,3 @@ def format_figure_budget(cfg: Mapping[str, Any], ns: float | None = None) -> str
             f"{r['figure']:<12} {r['runs']:>6} {r['core_h']:>8.3f} {r['new_core_h']:>11.3f}"
         )
     return "\n".join(lines)
-
-
-def main(argv: list[str] | None = None) -> int:
-    """``python3 -m jamshear.pipeline.cost CONFIG [--ns-per-particle-step X] [--cores C]
-    [--runs]``: validate a config, print its jobs and cost (or its run keys)."""
-    ap = argparse.ArgumentParser(
-        prog="python3 -m jamshear.pipeline.cost",
-        description="Validate a pipeline config; print its jobs and estimated cost.",
-    )
-    ap.add_argument("config", help="config YAML (e.g. config/paper.yaml)")
-    ap.add_argument("--ns-per-particle-step", type=float, default=None)
-    ap.add_argument("--cores", type=int, default=1)
-    ap.add_argument("--runs", action="store_true", help="list the run keys known pre-checkpoint")
-    args = ap.parse_args(argv)
-    try:
-        cfg = load_config(args.config)
-    except JamshearError as exc:
-        print(f"jamshear: error: {exc}", file=sys.stderr)
-        return 2
-    if args.runs:
-        for k in fixed_runs(cfg):
-            print(k.seed, canon(k.mu), canon(k.phi), canon(k.gamma0), canon(k.omega))
-        for r in relative_runs(cfg):
-            print(
-                r.seed, canon(r.mu), f"phi_c+{canon(r.phi_offset)}", canon(r.gamma0), canon(r.omega)
-            )
-        return 0
-    print(format_estimate(cfg, args.ns_per_particle_step, args.cores))
-    extra = format_beyond_base(cfg, args.ns_per_particle_step, args.cores)
-    if extra:
-        print()
-        print(extra)
-    print()
-    print("budget per figure (shear runs; 'new' = not run for the scan or an earlier figure):")
-    print(format_figure_budget(cfg, args.ns_per_particle_step))
-    return 0
-
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())

@@ -18,12 +18,25 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any, NamedTuple
 
 from jamshear.naming import canon
 
-if TYPE_CHECKING:
-    from jamshear.pipeline.sweep import RunKey
+
+class RunKey(NamedTuple):
+    """One shear run at an absolute packing fraction (its file name is
+    :func:`run_path`; the sweep's run lists are of these, :mod:`jamshear.pipeline.sweep`)."""
+
+    seed: int
+    mu: float
+    phi: float
+    gamma0: float
+    omega: float
+
+    def sort_key(self) -> tuple[float, float, float, float, int]:
+        """The dataset order: (mu, phi, gamma0, omega, seed)."""
+        return (self.mu, self.phi, self.gamma0, self.omega, self.seed)
+
 
 #: root of every pipeline output (relative to the Snakemake working directory)
 RESULTS = "results"
@@ -32,12 +45,20 @@ SYSTEMATICS = f"{RESULTS}/systematics"
 #: where the studies beyond the paper (issue 19: other contact laws, the omega sweep of
 #: App. A) write theirs: variants of ``systematics.group: beyond``
 BEYOND = f"{RESULTS}/beyond"
-#: the summary ``jamshear beyond`` writes and the report reads (if present)
+#: the summary ``jamshear beyond`` writes
 BEYOND_SUMMARY = f"{BEYOND}/summary.json"
 #: the output folder of each ``systematics.group``
 GROUPS = {"systematics": SYSTEMATICS, "beyond": BEYOND}
-#: the summary the systematics table writes and the report reads (if present)
+#: the summary the systematics table writes (``jamshear systematics``)
 SYSTEMATICS_SUMMARY = f"{SYSTEMATICS}/summary.json"
+#: the study summaries a plain config's report reads, made by the workflow's rule
+#: ``study_summaries`` from the studies run under results/ and, for the others, their
+#: archived outputs (docs/archive): so a fresh clone's report has the studies' lines
+STUDIES = f"{RESULTS}/studies"
+STUDY_SUMMARIES = {
+    "systematics": f"{STUDIES}/systematics.json",
+    "beyond": f"{STUDIES}/beyond.json",
+}
 
 
 def system_tag(cfg: Mapping[str, Any]) -> str:

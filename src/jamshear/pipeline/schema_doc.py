@@ -33,7 +33,7 @@ their section is given, or optional without a value (see the allowed column).
 
 Shipped configs: `config.yaml` (default, reduced: ~1 h on 2 cores), `smoke.yaml`
 (~3 min, every rule once), `paper.yaml` (the paper's parameters; cluster scale).
-Print a config's jobs and cost with `python3 -m jamshear.pipeline.cost CONFIG`.
+Print a config's jobs and cost with `jamshear cost CONFIG`.
 """
 
 _DESCRIPTION = "description"
@@ -173,7 +173,7 @@ def main() -> int:
     """Print ``config/README.md`` for the schema :func:`config.schema_path` finds."""
     import yaml
 
-    from jamshear.pipeline.config import schema_path
+    from jamshear.pipeline.repo import schema_path
 
     with open(schema_path(), encoding="utf-8") as fh:
         sys.stdout.write(markdown(yaml.safe_load(fh)))

@@ -35,6 +35,7 @@ from jamshear.pipeline.paths import (  # the file layout, re-exported for the ru
     BEYOND_SUMMARY,
     RESULTS,
     SYSTEMATICS_SUMMARY,
+    RunKey,
     compress_path,
     initial_path,
     paths,
@@ -88,20 +89,6 @@ __all__ = [
 #: the figure keys of the configuration, one Snakemake rule / target each: the paper's
 #: Figs. 1-17 and Fig. 18 beyond it (App. A's open question, |G*| against omega)
 FIGURES: tuple[str, ...] = tuple(f"fig{k:02d}" for k in range(1, 19))
-
-
-class RunKey(NamedTuple):
-    """One shear run at an absolute packing fraction."""
-
-    seed: int
-    mu: float
-    phi: float
-    gamma0: float
-    omega: float
-
-    def sort_key(self) -> tuple[float, float, float, float, int]:
-        """The dataset order: (mu, phi, gamma0, omega, seed)."""
-        return (self.mu, self.phi, self.gamma0, self.omega, self.seed)
 
 
 class RelativeKey(NamedTuple):
@@ -494,11 +481,3 @@ def compressions(cfg: Mapping[str, Any]) -> list[tuple[int, float]]:
 def prepare_seeds(cfg: Mapping[str, Any]) -> list[int]:
     """Seeds of the initial states needed."""
     return sorted({s for s, _ in compressions(cfg)})
-
-
-if __name__ == "__main__":  # pragma: no cover
-    # the former command line ``python3 -m jamshear.pipeline.sweep CONFIG``: now
-    # ``python3 -m jamshear.pipeline.cost CONFIG`` (same arguments)
-    from jamshear.pipeline.cost import main
-
-    sys.exit(main())

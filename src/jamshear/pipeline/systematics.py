@@ -15,34 +15,29 @@ prepare, compress, phi_c and shear output whose path the axis leaves alone).
   its base's finished run, against its budget (``systematics.budget_h``);
 * :func:`measured` -- the measured cost of a finished variant: the Snakemake benchmark
   wall times of the jobs it added, and the driver's wall clock where it ran it;
-* :func:`main` -- ``python3 -m jamshear.pipeline.systematics cost [--cores 2] [CONFIG...]``
-  prints every variant's cost; ``... run [--cores 2] [NAME...] [--snakemake-args '...']``
-  runs the baseline and the variants one after another in the repository root (timing
-  each), then ``jamshear systematics`` (the table, docs/systematics.md and
-  results/systematics/summary.json).
+* :func:`build_summary` -- the summary (schema :data:`SUMMARY_SCHEMA`) the table and
+  the report read. The driver that runs the variants is ``jamshear studies``
+  (:mod:`jamshear.cli.studies`).
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
-import shlex
-import subprocess
-import sys
-import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 from jamshear.errors import JamshearError
 from jamshear.pipeline.benchmarks import read_benchmark
-from jamshear.pipeline.config import base_config, load_config, schema_path, shares_sim_tree
+from jamshear.pipeline.config import base_config, load_config, shares_sim_tree
 from jamshear.pipeline.paths import SYSTEMATICS, output_root, paths, side_path
+from jamshear.pipeline.repo import rel_path, repo_root
 
 __all__ = [
     "AXIS_ORDER",
     "CONFIG_DIR",
+    "SUMMARY_SCHEMA",
     "SYSTEMATICS",
     "WALL_TIME_FILE",
     "budget_check",
@@ -50,11 +45,13 @@ __all__ = [
     "cost_rows",
     "format_costs",
     "load_sample",
-    "main",
     "measured",
-    "repo_root",
     "variant_configs",
 ]
+
+#: schema and version of the summary :func:`build_summary` makes (results/systematics/
+#: summary.json, results/studies/systematics.json; read by jamshear.report.systematics)
+SUMMARY_SCHEMA = ("jamshear.systematics", 1)
 
 #: where the variant configs live (relative to the repository root)
 CONFIG_DIR = Path("config") / "systematics"
@@ -62,11 +59,6 @@ CONFIG_DIR = Path("config") / "systematics"
 WALL_TIME_FILE = "wall_time.json"
 #: the order of the axes in the table (others after them, by name)
 AXIS_ORDER = ("baseline", "N", "omega", "periods", "offsets", "history", "start")
-
-
-def repo_root() -> Path:
-    """The repository root (the folder above workflow/)."""
-    return schema_path().resolve().parents[2]
 
 
 def _order(cfg: Mapping[str, Any]) -> tuple[int, str]:
@@ -135,15 +127,6 @@ def cost_rows(
             }
         )
     return rows
-
-
-def rel_path(path: Path) -> str:
-    """``path`` relative to the repository root where it lies inside it (as written in
-    docs and tables), else as given."""
-    try:
-        return str(Path(path).resolve().relative_to(repo_root()))
-    except ValueError:
-        return str(path)
 
 
 def format_costs(rows: Sequence[Mapping[str, Any]], cores: int = 2) -> str:
@@ -221,12 +204,15 @@ def _canon(x: float) -> str:
 
 
 def measured(
-    cfg: Mapping[str, Any], root: str | Path = ".", archive: str | Path | None = None
+    cfg: Mapping[str, Any],
+    root: str | Path = ".",
+    archive: str | Path | None = None,
+    cores: int = 2,
 ) -> dict[str, Any] | None:
     """The measured cost of a finished variant, None where none of its jobs has a
     benchmark: ``{"core_h"`` (sum of the benchmark wall times of the jobs it added),
-    ``"wall_h_packed"`` (that / 2, perfect packing on 2 cores), ``"jobs"``,
-    ``"wall_h"`` (the driver's wall clock, or None)}. A variant read from ``archive``
+    ``"wall_h_packed"`` (that / ``cores``, perfect packing), ``"jobs"``, ``"wall_h"``
+    (the driver's wall clock, or None)}. A variant read from ``archive``
     (:mod:`jamshear.pipeline.archive`) has the cost measured when it ran."""
     from jamshear.pipeline.archive import archived_info
 
@@ -249,7 +235,8 @@ def measured(
             wall = None
     if not n and wall is None:
         return None
-    return {"core_h": total / 3600.0, "wall_h_packed": total / 7200.0, "jobs": n, "wall_h": wall}
+    core_h = total / 3600.0
+    return {"core_h": core_h, "wall_h_packed": core_h / cores, "jobs": n, "wall_h": wall}
 
 
 def load_sample(
@@ -319,7 +306,6 @@ def build_summary(
     from jamshear.analysis.uncertainty import LEVEL
     from jamshear.pipeline.archive import archived_info
     from jamshear.provenance import provenance
-    from jamshear.report.systematics import SUMMARY_SCHEMA
 
     rows = cost_rows(variants, ns, cores)
     base_path, base_cfg = next(
@@ -334,6 +320,7 @@ def build_summary(
         "level": LEVEL,
         "paper": dict(PAPER),
         "ns_per_particle_step": ns if ns is not None else base_cfg["cost"]["ns_per_particle_step"],
+        "cores": cores,  # the estimates' and the packed measured hours' core count
         "baseline": {"name": base_cfg["systematics"]["name"], "config": rel_path(base_path)},
         "variants": [],
         "analysis_axes": [],
@@ -355,7 +342,7 @@ def build_summary(
             "paired": _paired(cfg, base_cfg),
             "compare": dict(sy.get("compare") or {}),
             "cost": row,
-            "measured": measured(cfg, root, archive),
+            "measured": measured(cfg, root, archive, cores),
         }
         info = archived_info(cfg, root, archive)
         if info is not None:
@@ -445,106 +432,6 @@ def _extrapolate(
     return out
 
 
-def _up_to_date(cmd: Sequence[str], root: Path) -> bool:
-    """Whether the Snakemake call ``cmd`` has nothing to do (its dry run says so)."""
-    dry = subprocess.run(
-        [*cmd, "--dry-run", "--quiet", "rules"], cwd=root, capture_output=True, text=True
-    )
-    return dry.returncode == 0 and "Nothing to be done" in dry.stdout + dry.stderr
-
-
-def _run_variant(path: Path, cfg: Mapping[str, Any], cores: int, extra: Sequence[str]) -> int:
-    """``snakemake --cores C --configfile PATH`` in the repository root; its wall clock
-    goes to results/systematics/<name>/wall_time.json, unless the variant had finished
-    before (then the call is skipped and the wall time it measured then is kept)."""
-    root = repo_root()
-    cmd = [
-        sys.executable,
-        "-m",
-        "snakemake",
-        "--cores",
-        str(cores),
-        "--configfile",
-        str(Path(path).resolve()),
-        *extra,
-    ]
-    wall_file = root / output_root(cfg) / WALL_TIME_FILE
-    if wall_file.is_file() and _up_to_date(cmd, root):
-        # a finished variant run again (the baseline before every variant): its measured
-        # wall clock stays; a no-op call's seconds are not its cost
-        print(f"{cfg['systematics']['name']}: up to date, measured wall time kept", flush=True)
-        return 0
-    print("+ " + " ".join(cmd), flush=True)
-    t0 = time.time()
-    rc = subprocess.call(cmd, cwd=root)
-    wall = time.time() - t0
-    if rc == 0:
-        out = root / output_root(cfg)
-        out.mkdir(parents=True, exist_ok=True)
-        doc = {"wall_s": wall, "cores": cores, "config": str(path), "finished": time.time()}
-        (out / WALL_TIME_FILE).write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
-        print(f"{cfg['systematics']['name']}: {wall / 3600:.2f} h on {cores} cores", flush=True)
-    return rc
-
-
-def main(argv: list[str] | None = None) -> int:
-    """``python3 -m jamshear.pipeline.systematics {cost,run} ...`` (module docstring)."""
-    ap = argparse.ArgumentParser(
-        prog="python3 -m jamshear.pipeline.systematics",
-        description="The systematics variants of issue 17 (docs/systematics.md).",
-    )
-    sub = ap.add_subparsers(dest="cmd", required=True)
-    c = sub.add_parser("cost", help="each variant's cost-model estimate beyond its base")
-    c.add_argument("configs", nargs="*", help="variant configs (default config/systematics/)")
-    c.add_argument("--cores", type=int, default=2)
-    c.add_argument("--ns-per-particle-step", type=float, default=None)
-    r = sub.add_parser("run", help="run the baseline and the variants, then the table")
-    r.add_argument("names", nargs="*", help="variant names (default: all)")
-    r.add_argument("--cores", type=int, default=2)
-    r.add_argument("--no-table", action="store_true", help="skip jamshear systematics")
-    r.add_argument(
-        "--snakemake-args",
-        default="",
-        help="more snakemake options, one string (e.g. '--keep-going --rerun-triggers "
-        "mtime'); a single option needs the '=' form: --snakemake-args=--keep-going",
-    )
-    a = ap.parse_args(argv)
-    try:
-        if a.cmd == "cost":
-            rows = cost_rows(variant_configs(a.configs), a.ns_per_particle_step, a.cores)
-            print(format_costs(rows, a.cores))
-            return 0
-        variants = variant_configs()
-        names = {c["systematics"]["name"] for _, c in variants}
-        unknown = sorted(set(a.names) - names)
-        if unknown:
-            raise JamshearError(f"no variant named {unknown[0]} (have {sorted(names)})")
-        chosen = [
-            (p, c)
-            for p, c in variants
-            if not a.names
-            or c["systematics"]["name"] in a.names
-            or c["systematics"]["axis"] == "baseline"
-        ]
-        extra = shlex.split(a.snakemake_args)
-        for path, cfg in chosen:
-            rc = _run_variant(path, cfg, a.cores, extra)
-            if rc:
-                print(f"jamshear systematics run: {path}: snakemake exited {rc}", file=sys.stderr)
-                return rc
-        if a.no_table:
-            return 0
-        from jamshear.cli import main as cli_main
-
-        root = repo_root()
-        return cli_main(
-            ["systematics", "--root", str(root), "--out", str(root / "docs" / "systematics.md")]
-        )
-    except JamshearError as exc:
-        print(f"jamshear systematics: error: {exc}", file=sys.stderr)
-        return 2
-
-
 def budget_check(rows: Sequence[Mapping[str, Any]]) -> list[str]:
     """The variants whose estimate exceeds their budget (empty: all fit)."""
     return [
@@ -552,7 +439,3 @@ def budget_check(rows: Sequence[Mapping[str, Any]]) -> list[str]:
         for r in rows
         if not (math.isfinite(r["wall_h"]) and r["within"])
     ]
-
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())

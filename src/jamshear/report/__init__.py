@@ -87,6 +87,7 @@ def write_report(
 
         summary = read_summary(systematics)
         link = _link(summary.get("doc"), out_md)
+        extra = {**(extra or {}), "studies": [_studies_line(systematics, summary)]}
     cl = claims(
         dataset_path,
         analysis_dir,
@@ -109,6 +110,18 @@ def write_report(
     )
     with atomic_path(out_md) as tmp:
         tmp.write_text(text, encoding="utf-8")
+
+
+def _studies_line(path, summary: dict) -> str:
+    """Where the systematics lines come from: how many finished variants were read from
+    the archive (docs/archive) and how many ran under this results tree."""
+    done = [v for v in summary.get("variants", []) if v.get("status") == "done"]
+    kept = [v for v in done if v.get("archived") and not v["archived"].get("stale")]
+    return (
+        f"studies: {path}: {len(done)} finished systematics variants, {len(kept)} read from "
+        f"their archived outputs (docs/archive), {len(done) - len(kept)} run under this "
+        "results tree"
+    )
 
 
 def _link(doc: str | None, out_md: Path) -> str | None:

@@ -31,6 +31,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from jamshear.engine import laws
 from jamshear.naming import canon, close
 
 from .summary_file import read_summary_file
@@ -59,10 +60,10 @@ __all__ = [
 SUMMARY_SCHEMA = ("jamshear.beyond", 1)
 #: where the studies' configs live (relative to the repository root)
 CONFIG_DIR = "config/beyond"
-#: exponent of dphi in the elastic normal force F_n ~ xi^alpha, xi ~ dphi
-ALPHA = {"hooke": 1.0, "hertz": 1.5}
-#: exponent of dphi in the tangential stiffness k_t ~ xi^beta
-BETA = {"constant": 0.0, "mindlin": 0.5}
+#: exponent of dphi in the elastic normal force F_n ~ xi^alpha, xi ~ dphi, and in the
+#: tangential stiffness k_t ~ xi^beta (the law registry's, jamshear.engine.laws)
+ALPHA = {m.name: m.exponent for m in laws.NORMAL}
+BETA = {m.name: m.exponent for m in laws.TANGENTIAL}
 #: the omega study's Fig. 18 as docs/beyond.md shows it (relative to docs/)
 FIG18_DOC = "gallery/fig18_omega_study.png"
 #: a finished law arm's Fig. 5 (its collapse) as docs/beyond.md shows it
@@ -282,7 +283,7 @@ def build_summary(
     entry's ``archived`` names the commit its dataset was made with)."""
     from jamshear.pipeline.archive import archived_info, resolve, study_file
     from jamshear.pipeline.cost import beyond_base
-    from jamshear.pipeline.systematics import rel_path
+    from jamshear.pipeline.repo import rel_path
     from jamshear.provenance import provenance
 
     root = Path(root)

@@ -141,34 +141,28 @@ def _figure_caption(num: int, figures_dir: Path | None) -> tuple[str, Path | Non
     return CAPTIONS[num], png
 
 
-def _wall_time(ds, extra: dict | None) -> tuple[float | None, str]:
-    total, src = 0.0, []
+def _job_totals(ds, extra: dict | None) -> tuple[float | None, float | None, str]:
+    """(wall s, CPU s, where from) of the run's jobs: the Snakemake benchmark files
+    under ``extra["benchmarks_dir"]`` (:func:`jamshear.pipeline.benchmarks.read_benchmark`:
+    CPU includes a warm worker child's), else ``extra["wall_time_s"]`` or the dataset's
+    per-run ``wall_time_s`` (wall only)."""
+    from jamshear.pipeline.benchmarks import read_benchmark
+
     extra = extra or {}
+    bdir = extra.get("benchmarks_dir")
+    if bdir and Path(bdir).is_dir():
+        costs = [c for t in sorted(Path(bdir).rglob("*.tsv")) if (c := read_benchmark(t))]
+        if costs:
+            wall = sum(c.wall_s for c in costs)
+            cpu = sum(c.cpu_s for c in costs)
+            return wall, cpu, f"{len(costs)} benchmark files under {bdir}"
     if isinstance(extra.get("wall_time_s"), (int, float)):
-        total += float(extra["wall_time_s"])
-        src.append("extra.wall_time_s")
-    bench = extra.get("benchmarks") or []
-    if isinstance(bench, (str, Path)):
-        bench = [bench]
-    nb = 0
-    for b in bench:
-        try:
-            rows = Path(b).read_text().strip().splitlines()
-            head = rows[0].split("\t")
-            i = head.index("s")
-            for r in rows[1:]:
-                total += float(r.split("\t")[i])
-            nb += 1
-        except (OSError, ValueError, IndexError):
-            continue
-    if nb:
-        src.append(f"{nb} benchmark files")
+        return float(extra["wall_time_s"]), None, "extra.wall_time_s"
     if ds is not None and "wall_time_s" in ds.variables:
         w = np.asarray(ds["wall_time_s"].values, dtype=float)
         if np.isfinite(w).any():
-            total += float(np.nansum(w))
-            src.append("dataset wall_time_s")
-    return (total, ", ".join(src)) if src else (None, "")
+            return float(np.nansum(w)), None, "dataset wall_time_s"
+    return None, None, ""
 
 
 def render(
@@ -263,12 +257,14 @@ def render(
         po = values(ds, "phi_offset")
         if po:
             L.append(f"- phi_offset: {len(po)} values ({fmt(po[0])} .. {fmt(po[-1])})")
-    wt, src = _wall_time(ds, extra)
+    wt, cpu, src = _job_totals(ds, extra)
     L.append(
-        f"- total wall time: {wt:.1f} s = {wt / 3600:.2f} h (from {src})"
+        f"- total wall time of the jobs: {wt:.1f} s = {wt / 3600:.2f} h (from {src})"
         if wt is not None
         else "- total wall time: not recorded"
     )
+    if cpu is not None:
+        L.append(f"- total CPU time of the jobs: {cpu:.1f} s = {cpu / 3600:.2f} core-h")
     L.append("")
     L.append("## Provenance")
     L.append("")
@@ -278,6 +274,8 @@ def render(
         f"{attrs.get('git_commit', '?')}, created {attrs.get('created_utc', '?')}"
     )
     L.append(f"- analysis: {analysis_dir}")
+    for line in (extra or {}).get("studies", []):
+        L.append(f"- {line}")
     L.append(
         f"- report: jamshear {__version__}, git commit {prov['git_commit']}, created "
         f"{prov['created_utc']}"

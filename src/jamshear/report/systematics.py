@@ -24,6 +24,9 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from jamshear.analysis.systematics import AWAY, NOISE, TOWARD
+from jamshear.pipeline.systematics import SUMMARY_SCHEMA
+
 from .summary_file import read_summary_file
 from .verdict import (
     FAILS,
@@ -38,15 +41,12 @@ from .verdict import (
 
 __all__ = [
     "LINK",
-    "SUMMARY_SCHEMA",
     "apply_systematics",
     "read_summary",
     "render_markdown",
     "status_text",
 ]
 
-#: the ``schema`` and ``schema_version`` of the summary
-SUMMARY_SCHEMA = ("jamshear.systematics", 1)
 #: where the report links to
 LINK = "docs/systematics.md"
 #: the quantity each claim is about
@@ -219,9 +219,11 @@ def status_text(entry: Mapping[str, Any]) -> str:
 
 
 def _variants_table(summary: Mapping[str, Any]) -> list[str]:
+    """The table of the variants: estimate, budget, measured cost, status."""
+    cores = summary.get("cores", 2)  # summaries before the key: 2-core estimates
     L = [
-        "| variant | axis | change | config | samples | estimate (h on 2 cores) | budget (h) "
-        "| measured | status |",
+        "| variant | axis | change | config | samples "
+        f"| estimate (h on {cores} cores) | budget (h) | measured | status |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for v in summary.get("variants", []):
@@ -236,7 +238,7 @@ def _variants_table(summary: Mapping[str, Any]) -> list[str]:
             mtxt = "-"
         est = f"{cost.get('wall_h', math.nan):.2f}"
         if cost.get("base_phi_c_core_h"):
-            est += f" (+{cost['base_phi_c_core_h'] / 2:.2f} for the default's phi_c if not run)"
+            est += f" (+{cost['base_phi_c_core_h'] / cores:.2f} for the default's phi_c if not run)"
         same = "paired" if v.get("paired") else "other packings"
         if v["axis"] == "baseline":
             same = "-"
@@ -250,12 +252,14 @@ def _variants_table(summary: Mapping[str, Any]) -> list[str]:
 
 def _total_line(summary: Mapping[str, Any]) -> str:
     """The estimate of all variants together."""
+    cores = summary.get("cores", 2)  # summaries before the key: 2-core estimates
     rows = [v.get("cost") or {} for v in summary.get("variants", [])]
     total = sum(float(r.get("wall_h") or 0.0) for r in rows)
     phi_c = max((float(r.get("base_phi_c_core_h") or 0.0) for r in rows), default=0.0)
     return (
-        f"All variants together: {total:.1f} h on 2 cores beyond the default's finished run "
-        f"(estimate; the default's phi_c, if it has not run, adds {phi_c / 2:.2f} h once)."
+        f"All variants together: {total:.1f} h on {cores} cores beyond the default's "
+        "finished run "
+        f"(estimate; the default's phi_c, if it has not run, adds {phi_c / cores:.2f} h once)."
     )
 
 
@@ -335,7 +339,7 @@ def _conclusion(summary: Mapping[str, Any]) -> list[str]:
             moved = []
             for e in entries:
                 s = (e["shift"].get(est) or {}).get(q)
-                if s and s.get("verdict") in ("toward the paper", "away from the paper"):
+                if s and s.get("verdict") in (TOWARD, AWAY):
                     frac = _f(s.get("gap_fraction"))
                     ft = f", {100 * frac:.0f} % of the gap" if math.isfinite(frac) else ""
                     if ft and e.get("compare"):  # the fraction is of its subset's gap
@@ -410,26 +414,28 @@ def render_markdown(summary: Mapping[str, Any]) -> str:
         "per-seed jackknife-t of the project, jamshear.analysis.uncertainty, applied to the "
         "difference, widened by the differences at phi_c -+ its error) where the samples "
         "are the same, otherwise the two intervals combined in quadrature. Verdict: "
-        "**toward the paper** / **away from the paper** (the sign of the shift against "
-        "paper - baseline) or **not beyond the noise** (the shift's 68 % interval contains "
+        f"**{TOWARD}** / **{AWAY}** (the sign of the shift against "
+        f"paper - baseline) or **{NOISE}** (the shift's 68 % interval contains "
         "0). Every axis is reported whichever way it moves; no criterion is tuned.",
         "",
         "## How to run",
         "",
         "```sh",
         cmds.get("default", "snakemake --cores 2 reproduce-paper"),
-        cmds.get("run", "python3 -m jamshear.pipeline.systematics run --cores 2"),
+        cmds.get("run", "jamshear studies run --cores 2"),
         cmds.get("one", "snakemake --cores 2 --configfile config/systematics/<name>.yaml"),
         cmds.get("table", "jamshear systematics"),
-        cmds.get("cost", "python3 -m jamshear.pipeline.systematics cost --cores 2"),
+        cmds.get("cost", "jamshear studies cost --cores 2"),
         "```",
         "",
         "The first line is the default run (its phi_c, compressions and runs are the "
         "baseline's and every variant's with `phi_c: base`); the second runs the baseline "
         "and every variant in turn (or name some), timing each, and ends with the table "
         "command of the fourth line, which rewrites this file and "
-        "`results/systematics/summary.json` (read by the default's report: `snakemake "
-        '--cores 2 reproduce-paper` again adds its "systematics:" lines). A variant\'s '
+        "`results/systematics/summary.json`. The default's report reads the same summary "
+        "from the workflow's rule `study_summaries` (results/studies/: each study run "
+        "here, else its archived outputs), so `snakemake --cores 2 reproduce-paper` again "
+        'brings its "systematics:" lines up to date. A variant\'s '
         "outputs are in `results/systematics/<name>/`, its simulation files in the shared "
         "`results/sim/` tree (a run whose protocol differs has a tag in its file name: "
         "`_p8m4`, `_T1e-11`).",
@@ -438,7 +444,8 @@ def render_markdown(summary: Mapping[str, Any]) -> str:
         "",
         "Estimate: the cost model (`jamshear.pipeline.cost.beyond_base`, at "
         f"{summary.get('ns_per_particle_step', 45.0):g} ns per particle-step) beyond the "
-        "default's finished run, perfect packing on 2 cores, relative runs unresolved (an "
+        f"default's finished run, perfect packing on {summary.get('cores', 2)} cores, relative "
+        "runs unresolved (an "
         "upper bound). Measured: the sum of the Snakemake benchmark wall times of the jobs "
         "the variant added (and the driver's wall clock where it ran it).",
         "",
