@@ -193,12 +193,17 @@ def _wait_for_child(sock: socket.socket, pid: int) -> int:
 def _warm_up() -> None:
     """Import the engine and call every compiled function a shear run calls (a 64-disk
     packing sheared for one short period into a temporary folder)."""
+    from jamshear import provenance
     from jamshear.engine.bench import make_packing
     from jamshear.engine.protocols import shear
 
     st = make_packing(64, 0.87, 0.01, 1)
     with tempfile.TemporaryDirectory(prefix="jamshear-worker-") as tmp:
         shear(st, Path(tmp) / "warm.h5", 1e-4, 0.5, 1, None, 8, None, quiet=True)
+    # nothing a job records may be the worker's: each child asks git for its own commit
+    # (one made while the worker runs is the job's); the engine holds no other state
+    # between calls (no global RNG: every generator is seeded from the job's arguments)
+    provenance._COMMIT = None
 
 
 #: a command line's entry point: argv -> exit status (:func:`jamshear.cli.main`, handed

@@ -9,14 +9,14 @@ imports Snakemake or a layer above the pipeline; tests/test_layers.py holds it):
   per output, run keys, log and benchmark paths).
 * :mod:`~jamshear.pipeline.benchmarks` -- a job's measured cost (its benchmark file and
   the warm worker child's CPU from its log).
+* :mod:`~jamshear.pipeline.archive` -- finished studies kept in docs/archive, and where
+  a study's files are read (live or archived, per study).
 * :mod:`~jamshear.pipeline.sweep` -- the phi grids a config declares and the run lists.
 * :mod:`~jamshear.pipeline.bisect` -- the runs of the phi_c bisection.
 * :mod:`~jamshear.pipeline.config` -- read and check a config (schema, defaults,
   cross checks; one-line errors).
 * :mod:`~jamshear.pipeline.cost` -- job counts, runtime and memory of every job
   (``jamshear cost CONFIG``).
-* :mod:`~jamshear.pipeline.archive` -- finished studies kept in docs/archive, and where
-  a study's files are read (live or archived, per study).
 * :mod:`~jamshear.pipeline.systematics` -- the systematics variants: configs, costs,
   measured cost, their summary (``jamshear studies``, ``jamshear systematics``).
 * :mod:`~jamshear.pipeline.dataset` -- run files -> ``results/dataset.nc`` / ``loops.nc``.

@@ -177,8 +177,19 @@ def _target_rules(cfg: Mapping[str, Any], target: str) -> dict[str, int]:
     out = {"resolved_config": 2, "aggregate": 1, "analyze": 1}
     out.update({f: 1 for f in figs})
     out["report"] = 1
+    if base_config(cfg) is None and _has_studies():
+        out["study_summaries"] = 1  # the report's study summaries (a plain config's)
     out[target] = 1
     return out
+
+
+def _has_studies() -> bool:
+    """Whether the workflow's rule study_summaries is in a fresh plain run's DAG: where
+    the repository keeps archived studies (workflow/rules/common.smk, STUDY_INPUTS)."""
+    from jamshear.pipeline.archive import default_archive
+
+    archive = default_archive()
+    return archive.is_dir() and any(p.is_file() for p in archive.rglob("*"))
 
 
 def job_counts(
