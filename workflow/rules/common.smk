@@ -107,6 +107,11 @@ def study_inputs():
     return configs + kept + live
 
 
+def option_of(input, name):
+    """' --<name> <file>' where the job has the named input ``name``, else ''."""
+    return f" --{name} {input.get(name)}" if name in input.keys() else ""
+
+
 def side(kind, pattern):
     """The log or benchmark file of a job: results/<kind>/<output path>.<ext>."""
     return side_path(kind, pattern)

@@ -62,12 +62,9 @@ rule report:
         adir=lambda wildcards, input: os.path.dirname(input.exponents),
         figdir=lambda wildcards, input: os.path.dirname(input.figures[0]),
         benchdir=P["benchmarks"],
-        systematics=lambda wildcards, input: "".join(
-            f" --systematics {p}" for p in input.get("systematics", [])
-        ),
-        beyond=lambda wildcards, input: "".join(
-            f" --beyond {p}" for p in input.get("beyond", [])
-        ),
+        # " --systematics FILE" / " --beyond FILE" where the report has that input
+        systematics=lambda wildcards, input: option_of(input, "systematics"),
+        beyond=lambda wildcards, input: option_of(input, "beyond"),
     shell:
         "jamshear report --dataset {input.dataset} --analysis-dir {params.adir}"
         " --config {input.config} --figures-dir {params.figdir}"

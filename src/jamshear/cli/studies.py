@@ -47,7 +47,7 @@ def cost_main(argv: list[str], entry: Entry | None = None) -> int:
         description="Validate a pipeline config; print its jobs and estimated cost.",
     )
     ap.add_argument("config", help="config YAML (e.g. config/paper.yaml)")
-    ap.add_argument("--ns-per-particle-step", type=float, default=None)
+    ap.add_argument("--ns-per-particle-step", "--ns", type=float, default=None)
     ap.add_argument("--cores", type=int, default=1)
     ap.add_argument("--runs", action="store_true", help="list the run keys known pre-checkpoint")
     args = ap.parse_args(argv)
@@ -125,7 +125,7 @@ def _parser() -> Parser:
     c = sub.add_parser("cost", help="each variant's cost-model estimate beyond its base")
     c.add_argument("configs", nargs="*", help="variant configs (default config/systematics/)")
     c.add_argument("--cores", type=int, default=2)
-    c.add_argument("--ns-per-particle-step", type=float, default=None)
+    c.add_argument("--ns-per-particle-step", "--ns", type=float, default=None)
     r = sub.add_parser("run", help="run the baseline and the variants, then the table")
     r.add_argument("names", nargs="*", help="variant names (default: all)")
     r.add_argument("--cores", type=int, default=2)
