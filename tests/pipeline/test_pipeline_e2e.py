@@ -388,9 +388,11 @@ def test_systematics_variants_reuse_the_smoke_run_and_fill_the_table(smoke_run, 
         assert old.get("shift") == live.get("shift") and old["measured"] == live["measured"]
     assert kept["baseline"]["exponents"] == summary["baseline"]["exponents"]
     assert "(archived; run at " in (tmp_path / "a.md").read_text()
-    # the smoke report now has the summary as an input: it (only it) reruns
+    # the variants' outputs are new inputs of the smoke run's study summaries: they and
+    # the report (only they) rerun
     proc = snakemake(
         ["-n", "--cores", "2", "reproduce-paper", "--configfile", str(SMOKE), "--quiet", "rules"],
         smoke_run,
     )
-    assert job_table(proc.stdout + proc.stderr) == {"report": 1, "reproduce-paper": 1}
+    want = {"study_summaries": 1, "report": 1, "reproduce-paper": 1}
+    assert job_table(proc.stdout + proc.stderr) == want

@@ -317,11 +317,11 @@ def build_summary(
         elif sy["axis"] == "omega":
             out["omega"] = {**info, "name": sy["name"], **omega_study(cfg, root, archive)}
     if reference is not None:
-        from jamshear.pipeline.config import load_config
+        from jamshear.pipeline.config import base_config
 
         exps = _read_json(resolve(root, reference, archive))
         if exps is not None:
-            base = load_config(Path(studies[0][1]["systematics"]["base"])) if studies else None
+            base = base_config(studies[0][1]) if studies else None
             if base is not None:
                 out["reference"] = {
                     "config": reference_config or str(studies[0][1]["systematics"]["base"]),
