@@ -27,7 +27,7 @@ from jamshear.cli.engine_commands import (
     cmd_run,
     cmd_shear,
 )
-from jamshear.cli.parser import build_parser
+from jamshear.cli.parser import OWN_PARSERS, build_parser
 from jamshear.cli.pipeline_commands import (
     cmd_aggregate,
     cmd_analyze,
@@ -65,15 +65,6 @@ COMMANDS = {
     "archive": cmd_archive,
     "estimate": cmd_estimate,
     "fingerprint": cmd_fingerprint,
-}
-
-
-#: commands with an argument parser of their own (name -> module, function(argv, main)):
-#: the cost model, the study driver and the warm worker
-OWN_PARSERS = {
-    "cost": ("jamshear.cli.studies", "cost_main"),
-    "studies": ("jamshear.cli.studies", "main"),
-    "worker": ("jamshear.cli.worker", "main"),
 }
 
 

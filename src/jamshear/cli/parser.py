@@ -21,19 +21,33 @@ from jamshear.engine.params import NORMAL_LAWS, TANGENTIAL_LAWS
 
 #: the command's one-line description (``jamshear --help``)
 DESCRIPTION = "The ``jamshear`` command line."
+#: commands with an argument parser of their own (name -> module, function(argv, main)),
+#: dispatched by :func:`jamshear.cli.main` before this parser: the cost model, the study
+#: driver and the warm worker
+OWN_PARSERS = {
+    "cost": ("jamshear.cli.studies", "cost_main"),
+    "studies": ("jamshear.cli.studies", "main"),
+    "worker": ("jamshear.cli.worker", "main"),
+}
 
 
 def build_parser() -> argparse.ArgumentParser:
     ap = Parser(prog="jamshear", description=DESCRIPTION)
     ap.add_argument("--version", action="version", version=f"jamshear {__version__}")
-    sub = ap.add_subparsers(
-        dest="cmd",
-        required=True,
-        parser_class=Parser,
-        metavar="{prepare,compress,shear,run,moduli,bench,aggregate,phi-c,"
-        "analyze,figures,captions,report,systematics,beyond,archive,estimate,fingerprint,cost,studies,worker}",
-    )
+    sub = ap.add_subparsers(dest="cmd", required=True, parser_class=Parser)
+    _state_commands(sub)
+    _run_commands(sub)
+    _data_commands(sub)
+    _output_commands(sub)
+    _study_commands(sub)
+    _check_commands(sub)
+    # the list in the usage line: these commands, then those with a parser of their own
+    sub.metavar = "{" + ",".join([*sub.choices, *OWN_PARSERS]) + "}"
+    return ap
 
+
+def _state_commands(sub: argparse._SubParsersAction) -> None:
+    """The subcommands prepare and compress: the initial state and its compression."""
     p = sub.add_parser("prepare", help="random packing at phi_init, relaxed to T < T_th")
     p.add_argument("--n", type=int_type("n", 2, even=True), required=True, help="even N >= 2")
     p.add_argument("--phi", type=PHI, default=0.75, help="initial packing fraction (0.75)")
@@ -65,6 +79,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="compression file to write")
     p.add_argument("--quiet", action="store_true")
 
+
+def _run_commands(sub: argparse._SubParsersAction) -> None:
+    """The subcommands shear, run, moduli, bench: runs of a saved state and the kernel's speed."""
     p = sub.add_parser("shear", help="oscillatory shear gamma0 (1 - cos wt); writes a run file")
     p.add_argument(
         "--in",
@@ -153,6 +170,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--json", action="store_true", help="print JSON")
 
+
+def _data_commands(sub: argparse._SubParsersAction) -> None:
+    """The subcommands aggregate, phi-c-bisect, phi-c, analyze: run files to fits."""
     p = sub.add_parser("aggregate", help="run files -> xarray dataset (h5netcdf)")
     g = p.add_mutually_exclusive_group()
     g.add_argument("--runs", nargs="+", type=existing_file)
@@ -205,6 +225,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--phi-c", type=existing_file, default=None)
     p.add_argument("--out-dir", required=True)
 
+
+def _output_commands(sub: argparse._SubParsersAction) -> None:
+    """The subcommands figures, captions, report: what a run shows."""
     p = sub.add_parser("figures", help="draw one figure (the paper's 1..17, 18 beyond it)")
     p.add_argument("--dataset", type=existing_file, required=True)
     p.add_argument("--loops", type=existing_file, default=None)
@@ -242,6 +265,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--out", required=True)
 
+
+def _study_commands(sub: argparse._SubParsersAction) -> None:
+    """The subcommands systematics, beyond, archive: the studies' pages and their archive."""
     p = sub.add_parser(
         "systematics",
         help="the systematics table of issue 17 (docs/systematics.md) from the finished "
@@ -286,6 +312,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--root", type=existing_dir, default=".", help="folder holding results/")
     p.add_argument("--archive", default=None, help="archive folder (default: docs/archive)")
 
+
+def _check_commands(sub: argparse._SubParsersAction) -> None:
+    """The subcommands estimate, fingerprint: a config's cost and a run's checksums."""
     p = sub.add_parser("estimate", help="job counts and core-hours of a config")
     p.add_argument("--config", type=existing_file, required=True)
     p.add_argument("--ns", type=POS, default=None, help="ns per particle-step (default: bench)")
@@ -304,7 +333,6 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="relative tolerance on the numbers of exponents.json (default 1e-6; 0: identical)",
     )
-    return ap
 
 
 def _summary_args(p: argparse.ArgumentParser, configs: str, out: str, json_default: str) -> None:
