@@ -85,15 +85,10 @@ ENV1 = "NUMBA_NUM_THREADS={threads} OMP_NUM_THREADS={threads} MKL_NUM_THREADS={t
 def study_inputs():
     """The study configs, archived files and live study outputs (see STUDY_INPUTS);
     empty where neither an archive nor a live study exists."""
-    from jamshear.pipeline.archive import default_archive
+    from jamshear.pipeline.archive import kept_files
     from jamshear.pipeline.paths import GROUPS
 
-    archive = default_archive()
-    kept = (
-        sorted(str(p) for p in archive.rglob("*") if p.is_file())
-        if archive.is_dir()
-        else []
-    )
+    kept = [str(p) for p in kept_files()]
     live = sorted(
         str(p)
         for group in GROUPS.values()

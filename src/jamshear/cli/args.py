@@ -9,13 +9,19 @@ from __future__ import annotations
 import argparse
 import contextlib
 import math
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 from jamshear.engine.params import NORMAL_LAWS, TANGENTIAL_LAWS
 from jamshear.errors import EXIT_USAGE, JamshearError
 
 EXIT_PREEMPTED = 143
+
+
+#: a command line's entry point, argv -> exit status: :func:`jamshear.cli.main`, handed to
+#: the commands with a parser of their own (the worker, the study driver) so that they
+#: need not import the package above them
+Entry = Callable[[list[str]], int]
 
 
 class Parser(argparse.ArgumentParser):

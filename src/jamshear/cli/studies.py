@@ -24,15 +24,12 @@ import shlex
 import subprocess
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from jamshear.cli.args import Parser
+from jamshear.cli.args import Entry, Parser
 from jamshear.errors import JamshearError
-
-#: the ``jamshear`` entry point (argv -> status), handed in by :func:`jamshear.cli.main`
-Entry = Callable[[list[str]], int]
 
 
 def cost_main(argv: list[str], entry: Entry | None = None) -> int:

@@ -50,9 +50,9 @@ import struct
 import sys
 import tempfile
 import time
-from collections.abc import Callable
 from pathlib import Path
 
+from jamshear.cli.args import Entry
 from jamshear.pipeline.benchmarks import CPU_LINE
 
 #: the environment variable naming the worker's socket (or "off" to disable it)
@@ -206,11 +206,6 @@ def _warm_up() -> None:
     provenance._COMMIT = None
 
 
-#: a command line's entry point: argv -> exit status (:func:`jamshear.cli.main`, handed
-#: in by the caller so that this module does not import the package above it)
-Entry = Callable[[list[str]], int]
-
-
 def _run_child(request: dict, fds: list[int], entry: Entry) -> int:
     """In the forked child: become the job (its descriptors, directory, environment,
     start time) and run its command with ``entry``; the exit status."""
@@ -253,7 +248,8 @@ class Worker:
         self.env = _import_time_env(dict(os.environ))
         self.identity = identity()
         self.stamp = source_stamp()
-        self.children: dict[int, socket.socket] = {}
+        #: child pid -> its job's connection (None once the job went away)
+        self.children: dict[int, socket.socket | None] = {}
         self.sel = selectors.DefaultSelector()
         self.last_busy = time.monotonic()
         self.stopping = False
@@ -297,7 +293,8 @@ class Worker:
                 listener.close()
                 conn.close()
                 for other in self.children.values():
-                    other.close()
+                    if other is not None:
+                        other.close()
                 self.sel.close()
             os._exit(_run_child(request, fds, self.entry))
         for fd in fds:
@@ -338,7 +335,7 @@ class Worker:
             os.kill(pid, signal.SIGTERM)
         self.sel.unregister(conn)
         conn.close()
-        self.children[pid] = None  # type: ignore[assignment]  # reaped later, no reply
+        self.children[pid] = None  # reaped later, without a reply
 
     def parent_alive(self) -> bool:
         if self.parent is None:

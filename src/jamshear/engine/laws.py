@@ -1,4 +1,4 @@
-"""The contact laws' sub-models, registered once: name, kernel code, exponent, formula.
+"""The contact laws' sub-models, registered once: name, kernel code, xi exponent.
 
 Every table of the laws reads this one: the kernel's integer codes
 (:mod:`jamshear.engine.contact` ``NORMAL_*``, ``TANGENTIAL_*``), the parameters'
@@ -23,18 +23,17 @@ class SubModel(NamedTuple):
     name: str  #: as configs, files and the command line write it
     code: int  #: the integer the numba kernel switches on
     exponent: float  #: F_n ~ xi^exponent (normal) or k_t ~ xi^exponent (tangential)
-    formula: str  #: for help texts and docs
 
 
-#: the normal elastic force: the paper's k_n xi first (the default)
+#: the normal elastic force, k_n xi (hooke, the paper's: first, the default) or k_n xi^(3/2)
 NORMAL = (
-    SubModel("hooke", 0, 1.0, "k_n xi"),
-    SubModel("hertz", 1, 1.5, "k_n xi^(3/2)"),
+    SubModel("hooke", 0, 1.0),
+    SubModel("hertz", 1, 1.5),
 )
-#: the tangential stiffness: the paper's constant k_t first (the default)
+#: the tangential stiffness, k_t (constant, the paper's: first, the default) or k_t sqrt(xi)
 TANGENTIAL = (
-    SubModel("constant", 0, 0.0, "k_t"),
-    SubModel("mindlin", 1, 0.5, "k_t sqrt(xi)"),
+    SubModel("constant", 0, 0.0),
+    SubModel("mindlin", 1, 0.5),
 )
 #: field of the contact parameters -> its sub-models
 FIELDS = {"normal": NORMAL, "tangential": TANGENTIAL}
@@ -53,8 +52,3 @@ def default(field: str) -> str:
 def code(field: str, name: str) -> int:
     """The kernel code of sub-model ``name`` of ``field``."""
     return next(m.code for m in FIELDS[field] if m.name == name)
-
-
-def exponent(field: str, name: str) -> float:
-    """The xi exponent of sub-model ``name`` of ``field``."""
-    return next(m.exponent for m in FIELDS[field] if m.name == name)

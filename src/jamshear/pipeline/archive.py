@@ -42,6 +42,8 @@ __all__ = [
     "archived_files",
     "archived_info",
     "default_archive",
+    "kept_files",
+    "ran_here",
     "resolve",
     "stale_keys",
     "study_file",
@@ -58,6 +60,14 @@ def default_archive() -> Path:
     from jamshear.pipeline.repo import repo_root
 
     return repo_root() / ARCHIVE
+
+
+def kept_files(archive: str | Path | None = None) -> list[Path]:
+    """Every file the archive (default: the repository's) holds, sorted; none where it
+    does not exist (the inputs of the workflow's rule study_summaries, and whether a
+    fresh plain run has that rule: jamshear.pipeline.cost)."""
+    a = Path(archive) if archive is not None else default_archive()
+    return sorted(p for p in a.rglob("*") if p.is_file()) if a.is_dir() else []
 
 
 def resolve(root: str | Path, rel: str | Path, archive: str | Path | None = None) -> Path:

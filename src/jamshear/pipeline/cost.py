@@ -186,10 +186,9 @@ def _target_rules(cfg: Mapping[str, Any], target: str) -> dict[str, int]:
 def _has_studies() -> bool:
     """Whether the workflow's rule study_summaries is in a fresh plain run's DAG: where
     the repository keeps archived studies (workflow/rules/common.smk, STUDY_INPUTS)."""
-    from jamshear.pipeline.archive import default_archive
+    from jamshear.pipeline.archive import kept_files
 
-    archive = default_archive()
-    return archive.is_dir() and any(p.is_file() for p in archive.rglob("*"))
+    return bool(kept_files())
 
 
 def job_counts(
