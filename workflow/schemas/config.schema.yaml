@@ -611,8 +611,10 @@ properties:
           the folder of the variant's outputs: systematics (results/systematics/<name>/,
           the protocol axes of issue 17, docs/systematics.md) or beyond
           (results/beyond/<name>/, the studies beyond the paper of issue 19: another
-          contact law, the omega sweep of App. A; docs/beyond.md)
-        enum: [systematics, beyond]
+          contact law, the omega sweep of App. A; docs/beyond.md) or paper-conditions
+          (results/paper-conditions/<name>/, the pieces of issue 31's study at the
+          paper's N and omega; docs/paper_conditions.md)
+        enum: [systematics, beyond, paper-conditions]
         default: systematics
       axis:
         description: >

@@ -45,10 +45,13 @@ SYSTEMATICS = f"{RESULTS}/systematics"
 #: where the studies beyond the paper (issue 19: other contact laws, the omega sweep of
 #: App. A) write theirs: variants of ``systematics.group: beyond``
 BEYOND = f"{RESULTS}/beyond"
+#: where the study at the paper's own conditions (issue 31: N = 4000, omega = 1e-4, one
+#: piece per sample and mu, combined by ``jamshear paper-conditions``) writes its pieces
+PAPER_CONDITIONS = f"{RESULTS}/paper-conditions"
 #: the summary ``jamshear beyond`` writes
 BEYOND_SUMMARY = f"{BEYOND}/summary.json"
 #: the output folder of each ``systematics.group``
-GROUPS = {"systematics": SYSTEMATICS, "beyond": BEYOND}
+GROUPS = {"systematics": SYSTEMATICS, "beyond": BEYOND, "paper-conditions": PAPER_CONDITIONS}
 #: the summary the systematics table writes (``jamshear systematics``)
 SYSTEMATICS_SUMMARY = f"{SYSTEMATICS}/summary.json"
 #: the study summaries a plain config's report reads, made by the workflow's rule
