@@ -14,21 +14,19 @@ thread each, in one process and interleaved (best of 3; the machines here are no
 
 Only the speed is compared (LAMMPS's damping is mass-scaled, jamshear's is not; the
 force law agreement was checked separately). Needs the ``lammps`` Python package
-(``pip install lammps``), whose library is linked against MPICH (Debian:
-``apt-get install libmpich12``; if it looks for libmpi.so.12, a symbolic link to
-libmpich.so.12 in a folder on LD_LIBRARY_PATH). Prints one table row per code,
-ns per particle-step.
+and MPICH's library (``pip install lammps mpich``; see docs/lammps_common.py). Prints
+one table row per code, ns per particle-step.
 """
 
 from __future__ import annotations
 
-import math
 import sys
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
+from lammps_common import open_lammps, write_data
 
 from jamshear.errors import JamshearError, script_exit
 
@@ -46,35 +44,6 @@ def _args(argv: list[str]) -> tuple[int, int]:
     return n, steps
 
 
-def _lammps():
-    try:
-        from lammps import lammps
-    except ImportError:
-        raise JamshearError(
-            "the lammps Python package is not installed (pip install lammps)"
-        ) from None
-    try:
-        return lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
-    except OSError as exc:
-        raise JamshearError(f"the LAMMPS library does not load: {exc}") from None
-
-
-def _data_file(path: Path, st) -> None:
-    """A LAMMPS data file of the packing: 2d, atom_style sphere, area density 4/pi so
-    that a disk of diameter d has jamshear's mass d^2."""
-    lines = ["jamshear packing", "", f"{st.n} atoms", "1 atom types", ""]
-    box = float(st.box_length)
-    lines += [f"0 {box!r} xlo xhi", f"0 {box!r} ylo yhi", "-0.5 0.5 zlo zhi"]
-    lines += ["", "Atoms # sphere", ""]
-    rho = 4.0 / math.pi
-    for i, ((x, y), d) in enumerate(zip(st.position, st.diameter, strict=True)):
-        lines.append(f"{i + 1} 1 {float(d)!r} {rho!r} {float(x)!r} {float(y)!r} 0.0")
-    lines += ["", "Velocities", ""]
-    for i, ((vx, vy), w) in enumerate(zip(st.velocity, st.angular_velocity, strict=True)):
-        lines.append(f"{i + 1} {float(vx)!r} {float(vy)!r} 0.0 0.0 0.0 {float(w)!r}")
-    path.write_text("\n".join(lines) + "\n")
-
-
 PAIR_STYLES = {
     "LAMMPS gran/hooke/history": (
         "pair_style gran/hooke/history 1.0 1.0 2.0 2.0 0.01 1",
@@ -88,7 +57,7 @@ PAIR_STYLES = {
 
 
 def _time_lammps(data: Path, style: str, coeff: str, n: int, steps: int) -> float:
-    lmp = _lammps()
+    lmp = open_lammps()
     lmp.commands_string(
         f"""
         units lj
@@ -133,13 +102,15 @@ def _time_jamshear(st, steps: int) -> float:
 
 def main(argv: list[str] | None = None) -> int:
     n, steps = _args(sys.argv[1:] if argv is None else argv)
-    _lammps().close()  # fail early, with one line, if LAMMPS is not usable
+    open_lammps().close()  # fail early, with one line, if LAMMPS is not usable
     from jamshear.engine.bench import machine_description, make_packing
 
     st = make_packing(n, 0.87, 0.01)
     with tempfile.TemporaryDirectory() as tmp:
         data = Path(tmp) / "packing.data"
-        _data_file(data, st)
+        write_data(
+            data, st.position, st.diameter, float(st.box_length), st.velocity, st.angular_velocity
+        )
         rows = {"jamshear (portable kernel)": []}
         rows.update({k: [] for k in PAIR_STYLES})
         for _ in range(2):  # interleaved: the machine's speed drifts

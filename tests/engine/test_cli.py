@@ -450,7 +450,7 @@ def test_bench_prints_ns_per_particle_step(tmp_path: Path) -> None:
     lines = r.stdout.strip().splitlines()
     assert len(lines) == 3, r.stdout
     # the per-pass breakdown names every pass of a kernel step
-    for name in ("gather", "geometry", "contact_law", "scatter", "kick_drift", "post_kick"):
+    for name in ("gather_geometry", "contact_law", "scatter", "kick_drift", "pair_passes"):
         assert re.search(rf"\b{name} \d+\.\d", lines[1]), lines[1]
     # and the start-up: process start -> loaded kernel, a positive time below a minute
     # (numba's cache is warm after the other tests; a cold compile takes ~30 s)

@@ -77,6 +77,11 @@ def test_disagreement_and_overlap_are_found(tmp_path: Path, capsys) -> None:
         ("lammps_bench.py", ["many"]),  # N must be an integer
         ("lammps_bench.py", ["63"]),  # N must be even and >= 64
         ("lammps_bench.py", ["1000", "2000", "3"]),  # at most 2 arguments
+        ("lammps_moduli.py", ["--n", "63"]),  # N must be even
+        ("lammps_moduli.py", ["--rows", "sticking,nonsense"]),  # an unknown regime
+        ("lammps_moduli.py", ["--n", "abc"]),  # not an integer (argparse, one line)
+        ("bench_compare.py", ["{missing}", "{missing}"]),  # not checkouts
+        ("bench_compare.py", ["--rounds"]),  # an option without its value
     ],
 )
 def test_bad_input_is_one_line_and_exit_2(tmp_path: Path, script: str, args: list[str]) -> None:

@@ -6,8 +6,9 @@ omega = 1e-4 for ``steps`` steps on one thread. The first (JIT-compile) call is
 excluded; the figure is the best of ``repeats`` timed calls.
 
 :func:`pass_breakdown` times the kernel's passes one by one on the same state
-(gather, geometry, contact law, scatter, kick + drift, kinetic sums, estimate +
-checks), to show where a step goes.
+(gather + geometry, contact law, scatter, each over the chunks of the pair list; kick +
+drift with the kinetic sums and checks; and the three pair passes together as the
+kernel runs them), to show where a step goes.
 """
 
 from __future__ import annotations
@@ -17,8 +18,13 @@ import platform
 import time
 
 import numpy as np
+from numba import njit
 
+from jamshear.engine import integrator as K
+from jamshear.engine.integrator import pair_passes
+from jamshear.engine.pair_passes import CHUNK, contact_pass, gather_pairs, scatter_pairs
 from jamshear.engine.params import ContactParams
+from jamshear.engine.particle_passes import kick_drift
 from jamshear.engine.simulation import Oscillation, Simulation, fastmath_requested
 from jamshear.engine.state import State, bidisperse_diameters, box_length_for
 
@@ -124,45 +130,59 @@ def run_benchmark(
     }
 
 
+@njit(cache=True, error_model="numpy")
+def _repeat_pass(which, reps, work, pairs, delta, law, dt, shift, box, control):
+    """Run one pass ``reps`` times in compiled code (no Python call per repetition):
+    0 gather + geometry, 1 gather + contact law, 2 scatter, 3 kick + drift (on zeroed
+    forces, so that repeating it stays finite), 4 the three pair passes as the kernel
+    runs them; the pair passes chunk by chunk as in the kernel."""
+    m = pairs.pi.shape[0]
+    for _ in range(reps):
+        if which == 3:
+            work.fk[:] = 0.0
+            kick_drift(work, dt, 1e-8, 1e-9, 0.0, 0.0)
+        elif which == 4:
+            pair_passes(work, pairs, delta, law, dt, 1e-8, 1e-8, control, shift, box)
+        else:
+            if which == 2:
+                work.fk[:] = 0.0
+            for k0 in range(0, m, CHUNK):
+                k1 = min(k0 + CHUNK, m)
+                if which == 2:
+                    scatter_pairs(pairs, work.fk, k0, k1)
+                else:
+                    gather_pairs(work.pk, pairs, shift, box, k0, k1)
+                    if which == 1:
+                        contact_pass(pairs, delta, law, dt, 1e-8, 1e-8, False, k0, k1)
+
+
 def pass_breakdown(sim: Simulation, repeats: int = 200) -> dict[str, float]:
     """ns per particle of each pass of one kernel step, timed separately on copies of
-    the simulation's arrays (best of 3 x ``repeats`` calls from Python, so each figure
-    includes ~1 us of call overhead; at N = 4000 that is < 0.3 ns per particle).
-
-    The bundles come from the kernel's own setup (:func:`jamshear.engine.integrator.setup`);
-    the kick is timed on zeroed forces so that repeating it does not blow up.
+    the simulation's arrays, each repeated ``repeats`` times in compiled code
+    (:func:`_repeat_pass`; best of 3): gather + geometry, the contact law (timed with
+    its gather, less the gather's time), the scatter, the kick + drift with its sums
+    and checks, and the pair passes together (what a step's force evaluation costs).
+    The bundles come from the kernel's own setup (:func:`jamshear.engine.integrator.setup`).
     """
-    from jamshear.engine import integrator as K
-    from jamshear.engine import pair_passes as PP
-    from jamshear.engine import particle_passes as QP
-
     n = sim.n
     box = float(sim.sc[K.SC_BOX])
-    dt = sim.dt
     particles, verlet, law, stepping = sim.kernel_bundles()
     particles = K.Particles(*(a.copy() for a in particles))
     verlet = K.Verlet(*(a.copy() for a in verlet))
     work, pairs = K.setup(particles, verlet, box, stepping)
-    kick = work._replace(fk=np.zeros_like(work.fk), pk=work.pk.copy())
-    delta = verlet.delta
     shift = float(sim.strain) * box
-    cases = {
-        "gather": lambda: PP.gather_pairs(work.pk, pairs, shift, box),
-        "geometry": lambda: PP.geometry_pass(pairs),
-        "contact_law": lambda: PP.contact_pass(pairs, delta, law, dt, 1e-8, 1e-8, False),
-        "scatter": lambda: (work.fk.fill(0.0), PP.scatter_pairs(pairs, work.fk)),
-        "kick_drift": lambda: QP.kick_drift(kick, dt, 1e-8, 1e-9),
-        "kinetic": lambda: QP.kinetic_pass(kick, 0.0, 0.0),
-        "post_kick": lambda: QP.post_kick(kick, dt),
-    }
+    control = K.Control(0, 1, 0, 0.0, False)
+    names = {"gather_geometry": 0, "contact_law": 1, "scatter": 2, "kick_drift": 3}
+    names["pair_passes"] = 4
     out: dict[str, float] = {}
-    for name, fn in cases.items():
-        fn()
+    for name, which in names.items():
+        args = (work, pairs, verlet.delta, law, sim.dt, shift, box, control)
+        _repeat_pass(which, 1, *args)
         best = float("inf")
         for _ in range(3):
             t = time.perf_counter()
-            for _ in range(repeats):
-                fn()
+            _repeat_pass(which, repeats, *args)
             best = min(best, time.perf_counter() - t)
         out[name] = best / repeats / n * 1e9
+    out["contact_law"] -= out["gather_geometry"]
     return out

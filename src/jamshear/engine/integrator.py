@@ -28,21 +28,24 @@ Arguments come in named tuples (numba passes them as structs): :class:`Particles
 :class:`Stepping`, :class:`Drive` (the strain), :class:`Control` (steps, stop rule).
 
 Layout of a step (chosen by measurement, see docs/performance.md; the passes are in
-:mod:`jamshear.engine.pair_passes`, :mod:`jamshear.engine.particle_passes`): the half
-Verlet list is flattened into pair arrays
-(i, j, image offsets, d_ij) at every rebuild, then
+:mod:`jamshear.engine.pair_passes`, :mod:`jamshear.engine.particle_passes`, their
+vector loads and stores in :mod:`jamshear.engine.simd`): the half Verlet list is
+flattened into pair arrays (i, j, image offsets, d_ij) at every rebuild, then, chunk
+by chunk (:func:`pair_passes`: 2048 pairs, so that the per-pair buffers stay in cache),
 
-* ``gather_pairs`` (scalar gathers of packed 64-byte particle rows) writes the
-  separations and relative velocities of all pairs into contiguous arrays;
-* ``geometry_pass`` (vectorised) turns them into unit normals and overlaps;
+* ``gather_pairs`` loads the packed 64-byte particle rows of four pairs at a time as
+  vectors, takes their differences, transposes them into one vector per quantity and
+  computes the unit normals and overlaps on those vectors;
 * ``contact_pass`` applies the contact law (:func:`jamshear.engine.contact.pair_force`)
-  to all pairs with masks instead of branches, so that LLVM vectorises it -- a fused
-  gather + law loop is latency-bound (the sqrt -> division -> Coulomb test chain
-  does not overlap across pairs) and was 1.7x slower;
-* ``scatter_pairs`` adds the pair forces to the particles (Newton's third law);
-* ``kick_drift`` works on structure-of-arrays copies of the particle data and packs
-  the rows for the next gather, ``kinetic_pass`` takes the kinetic sums;
-* ``post_kick`` writes the dashpot velocity estimate and runs the checks.
+  to all pairs of the chunk with masks instead of branches, so that LLVM vectorises it
+  -- a fused gather + law loop is latency-bound (the sqrt -> division -> Coulomb test
+  chain does not overlap across pairs) and was 1.7x slower;
+* ``scatter_pairs`` adds the pair forces to the particles (Newton's third law), one
+  vector read-modify-write per particle row;
+
+then ``kick_drift`` kicks and drifts four particles at a time in vector lanes, packs
+the rows for the next gather with the dashpot velocity estimate, takes the kinetic sums
+in the fixed lanes and runs the checks.
 
 Arithmetic is strict IEEE everywhere (no fast-math flags: no re-association, no FMA
 contraction), so vectorised elementwise code gives the same bits for every vector
@@ -65,10 +68,12 @@ from jamshear.engine import trig
 from jamshear.engine.contact import NORMAL_HOOKE, TANGENTIAL_CONSTANT
 from jamshear.engine.neighbours import build_list, carry_history, wrap_positions
 from jamshear.engine.pair_passes import (
+    CHUNK,
+    ContactSums,
     contact_pass,
     contact_pass_fast,
+    contact_sums,
     gather_pairs,
-    geometry_pass,
     make_pairs,
     scatter_pairs,
 )
@@ -76,7 +81,6 @@ from jamshear.engine.particle_passes import (
     kick_drift,
     kick_drift_fast,
     kinetic_energies,
-    kinetic_pass,
     make_work,
     post_kick,
 )
@@ -223,10 +227,10 @@ def advance(particles, verlet, sc, law, stepping, drive, control, out, status):
     receives the observables at t_n of every step done; ``sc`` the box scalars
     (SC_*), ``status`` the counters (ST_*).
 
-    Each step runs the passes gather -> geometry -> contact law -> scatter over a flat
-    pair list (so that geometry and contact law vectorise), then kick + drift on
-    structure-of-arrays copies of the particle data, the velocity estimate and checks
-    and, when the skin criterion trips, a rebuild.
+    Each step runs the passes gather + geometry -> contact law -> scatter over the
+    chunks of a flat pair list (:func:`pair_passes`), then kick + drift with the
+    velocity estimate, the kinetic sums and the checks on structure-of-arrays copies
+    of the particle data and, when the skin criterion trips, a rebuild.
     """
     n = particles.pos.shape[0]
     diam = particles.diam
@@ -277,27 +281,22 @@ def advance(particles, verlet, sc, law, stepping, drive, control, out, status):
         else:
             gdot_half = 0.0
         # forces at t_n
-        gather_pairs(work.pk, pairs, shift, box)
-        geometry_pass(pairs)
         if fast_law:
-            cs = contact_pass_fast(pairs, delta, law, dt, gdot, gdot_half, control.want_energy)
+            cs = _pair_passes_fast(
+                work, pairs, delta, law, dt, gdot, gdot_half, control, shift, box
+            )
         else:
-            cs = contact_pass(pairs, delta, law, dt, gdot, gdot_half, control.want_energy)
+            cs = pair_passes(work, pairs, delta, law, dt, gdot, gdot_half, control, shift, box)
         status[ST_SLIDE_GAIN] += int(cs.n_slide_gain)
-        work.fk[:] = 0.0
-        scatter_pairs(pairs, work.fk)
         # kick + drift
         dgamma = gamma_np1 - gamma_n
         if fast:
             ks = kick_drift_fast(work, dt, gdot, dgamma, ke_old, kr_old)
+            err, dmax2 = post_kick(work, dt)
         else:
-            # three passes, not one: a fused kick + sums + estimate loop measured 1.5x
-            # slower (docs/performance.md, "What limits the kernel")
-            kick_drift(work, dt, gdot, dgamma)
-            ks = kinetic_pass(work, ke_old, kr_old)
+            ks, err, dmax2 = kick_drift(work, dt, gdot, dgamma, ke_old, kr_old)
         ke_old = ks.ke
         kr_old = ks.ke_rot
-        err, dmax2 = post_kick(work, dt)
         sc[SC_STRAIN] = gamma_np1
         sc[SC_TV] += abs(dgamma)
         temp = ks.ke / n
@@ -358,6 +357,52 @@ def advance(particles, verlet, sc, law, stepping, drive, control, out, status):
             particles.tprev[i] = work.fk[4 * i + 2]
     _codes_to_inc(pairs.code, verlet.inc)
     return verlet
+
+
+@njit(cache=True, error_model="numpy")
+def pair_passes(work, pairs, delta, law, dt, gdot, gdot_half, control, shift, box):
+    """The forces at t_n: gather -> contact law -> scatter on one chunk of the pair list
+    after the other (:data:`jamshear.engine.pair_passes.CHUNK` pairs), so that the
+    chunk buffers stay in cache. Every pair's arithmetic is that of one pass over all
+    pairs, the scatter adds the pairs in list order and the sums are taken after the
+    last chunk: the bits do not depend on the chunk size. Returns the
+    :class:`jamshear.engine.pair_passes.ContactSums`."""
+    work.fk[:] = 0.0
+    m = pairs.pi.shape[0]
+    nc = 0
+    ns = 0
+    for k0 in range(0, m, CHUNK):
+        k1 = min(k0 + CHUNK, m)
+        gather_pairs(work.pk, pairs, shift, box, k0, k1)
+        c, g = contact_pass(pairs, delta, law, dt, gdot, gdot_half, control.want_energy, k0, k1)
+        nc += c
+        ns += g
+        scatter_pairs(pairs, work.fk, k0, k1)
+    return contact_sums(pairs, control.want_energy, nc, ns)
+
+
+@njit(cache=True, error_model="numpy")
+def _pair_passes_fast(work, pairs, delta, law, dt, gdot, gdot_half, control, shift, box):
+    """:func:`pair_passes` with the fast-math contact pass (opt-in): the chunks' sums
+    added (results depend on the CPU in any case)."""
+    work.fk[:] = 0.0
+    m = pairs.pi.shape[0]
+    sig = 0.0
+    vir = 0.0
+    u_el = 0.0
+    nc = 0.0
+    ns = 0.0
+    for k0 in range(0, m, CHUNK):
+        k1 = min(k0 + CHUNK, m)
+        gather_pairs(work.pk, pairs, shift, box, k0, k1)
+        cs = contact_pass_fast(pairs, delta, law, dt, gdot, gdot_half, control.want_energy, k0, k1)
+        sig += cs.sigma_c
+        vir += cs.virial
+        u_el += cs.u_el
+        nc += cs.n_contact
+        ns += cs.n_slide_gain
+        scatter_pairs(pairs, work.fk, k0, k1)
+    return ContactSums(sig, vir, u_el, nc, ns)
 
 
 @njit(cache=True)
