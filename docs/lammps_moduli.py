@@ -89,8 +89,8 @@ ROWS = {
         Row("frictionless", 0.0, "coulomb-truncate", "hooke", "constant", 1e-5),
         Row("sticking", 1.0, "coulomb-truncate", "hooke", "constant", 1e-5),
         Row("sliding", 0.01, "coulomb-truncate", "hooke", "constant", 1e-3),
-        Row("hertz", 1.0, "coulomb-truncate", "hertz", "constant", 1e-5),
-        Row("hertz-mindlin", 1.0, "coulomb-truncate", "hertz", "mindlin", 1e-5),
+        Row("hertz", 100.0, "coulomb-truncate", "hertz", "constant", 1e-5),
+        Row("hertz-mindlin", 100.0, "coulomb-truncate", "hertz", "mindlin", 1e-5),
     )
 }
 
@@ -326,9 +326,9 @@ def main(argv: list[str] | None = None) -> int:
     )
     print(
         "| regime | mu | gamma0 | contacts (sliding) | G jamshear | G LAMMPS | dG | "
-        "G'' jamshear | G'' LAMMPS | G'' LAMMPS + affine | dG'' |"
+        "G'' jamshear | G'' LAMMPS | dG'' |"
     )
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     res = {"n": a.n, "phi": a.phi, "omega": a.omega, "periods": a.periods, "dt": a.dt, "rows": {}}
     for name in a.rows:
         row = ROWS[name]

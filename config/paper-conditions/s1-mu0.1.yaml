@@ -34,6 +34,10 @@ shear:
 phi_c:
   seeds: [1]
   omega: 2.0e-3
+cost:
+  # the kernel of issue 29 (13.6 ns at N = 4000 on the Zen 5 VM, ~24 ns on Zen 3 by the
+  # same ratio): a bound for the slower of the two CPUs, so that SLURM runtimes hold
+  ns_per_particle_step: 25.0
 analysis:
   scaling_mu: [0.1]
 figures:

@@ -195,10 +195,32 @@ def test_a_variant_that_would_share_files_inconsistently_is_rejected(over, key, 
 def test_variant_configs_needs_one_baseline():
     with pytest.raises(JamshearError, match="exactly one baseline"):
         psy.variant_configs([REPO / "config/systematics/periods8.yaml"])
-    with pytest.raises(JamshearError, match="not a systematics variant"):
+    with pytest.raises(JamshearError, match="not a study config"):
         psy.variant_configs([DEFAULT])
     names = [c["systematics"]["name"] for _, c in psy.variant_configs()]
     assert names[0] == "baseline"
+
+
+def test_a_config_of_another_group_is_refused_in_one_line(tmp_path: Path):
+    """The studies of one group are found by one function (jamshear.pipeline.studies),
+    which checks each config's group: a beyond or paper-conditions config given as a
+    systematics variant is one error line naming the file and both groups, exit 2."""
+    from jamshear.pipeline.studies import KINDS, group_configs
+
+    wrong = REPO / "config/beyond/omega.yaml"
+    with pytest.raises(JamshearError, match="of group 'beyond', not 'systematics'"):
+        psy.variant_configs([REPO / "config/systematics/baseline.yaml", wrong])
+    for group in KINDS:  # every shipped config sits in its group's folder
+        for path, cfg in group_configs(group):
+            assert (cfg["systematics"].get("group") or "systematics") == group, path
+    r = subprocess.run(
+        [sys.executable, "-m", "jamshear.cli", "studies", "cost", str(wrong)],
+        cwd=tmp_path, capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert r.returncode == 2, r.stderr
+    lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "of group 'beyond', not 'systematics'" in lines[0], r.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == []
 
 
 # ----------------------------------------------------------------------------- dry runs

@@ -2,8 +2,7 @@
 
 Engine:   prepare, compress, shear, run, moduli, bench       (:mod:`.engine_commands`)
 Pipeline: aggregate, phi-c, analyze, figures, captions, report, systematics, beyond,
-estimate,
-          fingerprint
+          paper-conditions, archive, estimate, fingerprint
           (:mod:`.pipeline_commands`); the parser in :mod:`.parser`, the argument
           types and checks in :mod:`.args`
 
@@ -37,6 +36,7 @@ from jamshear.cli.pipeline_commands import (
     cmd_estimate,
     cmd_figures,
     cmd_fingerprint,
+    cmd_paper_conditions,
     cmd_phi_c,
     cmd_phi_c_bisect,
     cmd_report,
@@ -62,6 +62,7 @@ COMMANDS = {
     "report": cmd_report,
     "systematics": cmd_systematics,
     "beyond": cmd_beyond,
+    "paper-conditions": cmd_paper_conditions,
     "archive": cmd_archive,
     "estimate": cmd_estimate,
     "fingerprint": cmd_fingerprint,

@@ -267,7 +267,8 @@ def _output_commands(sub: argparse._SubParsersAction) -> None:
 
 
 def _study_commands(sub: argparse._SubParsersAction) -> None:
-    """The subcommands systematics, beyond, archive: the studies' pages and their archive."""
+    """The subcommands systematics, beyond, paper-conditions, archive: the studies' pages
+    and their archive."""
     p = sub.add_parser(
         "systematics",
         help="the systematics table of issue 17 (docs/systematics.md) from the finished "
@@ -302,6 +303,19 @@ def _study_commands(sub: argparse._SubParsersAction) -> None:
         "own run set and seeds; else the default run's results/analysis/exponents.json; "
         "skipped where neither is)",
     )
+
+    p = sub.add_parser(
+        "paper-conditions",
+        help="b1, b2, c at the paper's own conditions (issue 31, docs/paper_conditions.md) "
+        "from the finished pieces of config/paper-conditions/, live or archived",
+    )
+    _summary_args(
+        p,
+        "piece configs (default: config/paper-conditions/*.yaml)",
+        "docs/paper_conditions.md",
+        "default results/paper-conditions/summary.json under --root",
+    )
+    p.add_argument("--ns", type=POS, default=None, help="ns per particle-step (cost model)")
 
     p = sub.add_parser(
         "archive",

@@ -251,19 +251,18 @@ def _default_reference(root: str | Path, archive: Path | None) -> tuple[str, str
 
 def cmd_beyond(a: argparse.Namespace) -> None:
     from jamshear.pipeline.archive import resolve
-    from jamshear.pipeline.config import load_config
     from jamshear.pipeline.paths import BEYOND_SUMMARY
     from jamshear.pipeline.repo import repo_root
+    from jamshear.pipeline.studies import group_configs
     from jamshear.report.beyond import build_summary, render_markdown, study_configs
 
     js = Path(a.json) if a.json else Path(a.root) / BEYOND_SUMMARY
     check_out(a.out)  # both outputs checked before any work
     check_out(str(js), "--json")
     if a.configs:
-        studies = [(Path(c), load_config(c)) for c in a.configs]
+        studies = group_configs("beyond", a.configs)
     else:
         studies = study_configs(repo_root())
-    _check_studies(studies)
     archive = _archive(a)
     reference, ref_config = (
         (a.reference, None) if a.reference else _default_reference(a.root, archive)
@@ -276,6 +275,20 @@ def cmd_beyond(a: argparse.Namespace) -> None:
     summary = build_summary(
         studies, a.root, reference=reference, archive=archive, reference_config=ref_config
     )
+    _write_page(a.out, summary, render_markdown)
+    _write_summary(js, summary)
+
+
+def cmd_paper_conditions(a: argparse.Namespace) -> None:
+    from jamshear.pipeline.paper_conditions import pieces
+    from jamshear.pipeline.paths import PAPER_CONDITIONS
+    from jamshear.report.paper_conditions import build_summary, render_markdown
+
+    js = Path(a.json) if a.json else Path(a.root) / PAPER_CONDITIONS / "summary.json"
+    check_out(a.out)  # both outputs checked before any work
+    check_out(str(js), "--json")
+    found = pieces(a.root, _archive(a), a.configs)
+    summary = build_summary(found, a.root, _archive(a), a.ns)
     _write_page(a.out, summary, render_markdown)
     _write_summary(js, summary)
 

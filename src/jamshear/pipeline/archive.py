@@ -21,7 +21,8 @@ exists, else the archived copy: a live run always wins.
   a study's files from the archive, only while its config is the one archived with it
   and it has not run under the root) or any one file;
 * :func:`archived_info` -- whether (from which commit, and whether stale) a study is
-  read from the archive.
+  read from the archive;
+* :func:`load_sample` -- a finished study's Eq. 17 sample, live or archived.
 """
 
 from __future__ import annotations
@@ -43,6 +44,7 @@ __all__ = [
     "archived_info",
     "default_archive",
     "kept_files",
+    "load_sample",
     "ran_here",
     "resolve",
     "stale_keys",
@@ -82,11 +84,17 @@ def resolve(root: str | Path, rel: str | Path, archive: str | Path | None = None
 
 def archived_files(cfg: Mapping[str, Any]) -> list[str]:
     """The outputs of a study that the archive keeps (paths relative to the repository
-    root): dataset, phi_c table, exponents, resolved config. The runs, states and
-    figures are left out: the pages are rebuilt from these, and they are what a rerun
-    reproduces bit for bit."""
+    root), as its kind registers them (:data:`jamshear.pipeline.studies.KINDS`): the
+    dataset, phi_c table, resolved config and, where the study has them, its exponents.
+    The runs, states and figures are left out: the pages are rebuilt from these, and
+    they are what a rerun reproduces bit for bit."""
+    from jamshear.pipeline.studies import group_of, study_kind
+
     p = paths(cfg)
-    return [p["dataset"], p["phi_c"], p["exponents"], p["config"]]
+    group = group_of(cfg)
+    if group is None:
+        raise JamshearError("only a study config (a systematics block) can be archived")
+    return [p[k] for k in study_kind(group).archive_keys]
 
 
 def _measured_path(cfg: Mapping[str, Any], archive: str | Path) -> Path:
@@ -225,3 +233,24 @@ def archive_study(
         Path(tmp).write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
     written.append(mp)
     return written
+
+
+def load_sample(
+    cfg: Mapping[str, Any], root: str | Path = ".", archive: str | Path | None = None
+) -> Any:
+    """The :class:`jamshear.analysis.systematics.Sample` of a finished study (its
+    dataset and the phi_c table it used, both from ``root`` where the study ran there,
+    else both from ``archive``: :func:`jamshear.pipeline.archive.study_file`, with its
+    staleness check), None where either file is missing."""
+    import xarray as xr
+
+    from jamshear.analysis import read_phi_c_csv
+    from jamshear.analysis.systematics import sample_from_dataset
+
+    ds_path = study_file(cfg, "dataset", root, archive)
+    pc_path = study_file(cfg, "phi_c", root, archive)
+    if not (ds_path.is_file() and pc_path.is_file()):
+        return None
+    with xr.open_dataset(ds_path, engine="h5netcdf") as ds:
+        ds.load()
+        return sample_from_dataset(cfg["systematics"]["name"], ds, read_phi_c_csv(pc_path), cfg)

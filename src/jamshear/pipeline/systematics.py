@@ -29,14 +29,15 @@ from pathlib import Path
 from typing import Any
 
 from jamshear.errors import JamshearError
+from jamshear.pipeline.archive import load_sample
 from jamshear.pipeline.benchmarks import read_benchmark
-from jamshear.pipeline.config import base_config, load_config, shares_sim_tree
+from jamshear.pipeline.config import base_config, shares_sim_tree
 from jamshear.pipeline.paths import SYSTEMATICS, output_root, paths, side_path
-from jamshear.pipeline.repo import rel_path, repo_root
+from jamshear.pipeline.repo import rel_path
+from jamshear.pipeline.studies import group_configs
 
 __all__ = [
     "AXIS_ORDER",
-    "CONFIG_DIR",
     "SUMMARY_SCHEMA",
     "SYSTEMATICS",
     "WALL_TIME_FILE",
@@ -44,7 +45,6 @@ __all__ = [
     "build_summary",
     "cost_rows",
     "format_costs",
-    "load_sample",
     "measured",
     "variant_configs",
 ]
@@ -53,8 +53,6 @@ __all__ = [
 #: summary.json, results/studies/systematics.json; read by jamshear.report.systematics)
 SUMMARY_SCHEMA = ("jamshear.systematics", 1)
 
-#: where the variant configs live (relative to the repository root)
-CONFIG_DIR = Path("config") / "systematics"
 #: the driver's wall clock of one variant, beside its outputs
 WALL_TIME_FILE = "wall_time.json"
 #: the order of the axes in the table (others after them, by name)
@@ -70,25 +68,12 @@ def _order(cfg: Mapping[str, Any]) -> tuple[int, str]:
 def variant_configs(
     configs: Sequence[str | Path] | None = None,
 ) -> list[tuple[Path, dict[str, Any]]]:
-    """(path, loaded config) of every variant: ``configs`` or ``config/systematics/*.yaml``,
-    the baseline first, then by axis (:data:`AXIS_ORDER`) and name. Raises
-    :class:`JamshearError` for a config without a ``systematics`` block, two variants of
-    one name, or not exactly one baseline (axis ``baseline``)."""
-    files = (
-        [Path(c) for c in configs] if configs else sorted((repo_root() / CONFIG_DIR).glob("*.yaml"))
-    )
-    if not files:
-        raise JamshearError(f"no variant configs in {repo_root() / CONFIG_DIR}")
-    out = []
-    for f in files:
-        cfg = load_config(f)
-        if not cfg.get("systematics"):
-            raise JamshearError(f"{f}: not a systematics variant (no systematics block)")
-        out.append((f, cfg))
-    names = [c["systematics"]["name"] for _, c in out]
-    dup = sorted({n for n in names if names.count(n) > 1})
-    if dup:
-        raise JamshearError(f"two variant configs named {dup[0]}")
+    """(path, loaded config) of every variant: ``configs`` or ``config/systematics/*.yaml``
+    (:func:`jamshear.pipeline.studies.group_configs`: each of group systematics), the
+    baseline first, then by axis (:data:`AXIS_ORDER`) and name. Raises
+    :class:`JamshearError` for a config that is not a systematics variant, two variants
+    of one name, or not exactly one baseline (axis ``baseline``)."""
+    out = group_configs("systematics", configs)
     base = [f for f, c in out if c["systematics"]["axis"] == "baseline"]
     if len(base) != 1:
         raise JamshearError(
@@ -237,27 +222,6 @@ def measured(
         return None
     core_h = total / 3600.0
     return {"core_h": core_h, "wall_h_packed": core_h / cores, "jobs": n, "wall_h": wall}
-
-
-def load_sample(
-    cfg: Mapping[str, Any], root: str | Path = ".", archive: str | Path | None = None
-) -> Any:
-    """The :class:`jamshear.analysis.systematics.Sample` of a finished variant (its
-    dataset and the phi_c table it used, each from ``root`` or else ``archive``), None
-    where either file is missing."""
-    import xarray as xr
-
-    from jamshear.analysis import read_phi_c_csv
-    from jamshear.analysis.systematics import sample_from_dataset
-    from jamshear.pipeline.archive import study_file
-
-    ds_path = study_file(cfg, "dataset", root, archive)
-    pc_path = study_file(cfg, "phi_c", root, archive)
-    if not (ds_path.is_file() and pc_path.is_file()):
-        return None
-    with xr.open_dataset(ds_path, engine="h5netcdf") as ds:
-        ds.load()
-        return sample_from_dataset(cfg["systematics"]["name"], ds, read_phi_c_csv(pc_path), cfg)
 
 
 def _settings(

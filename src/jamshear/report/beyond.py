@@ -83,9 +83,9 @@ def study_configs(root: str | Path = ".") -> list[tuple[Path, dict[str, Any]]]:
     """(path, loaded config) of every study in config/beyond/: the contact laws in the
     order of :data:`ALPHA` and :data:`BETA` (the paper's conjecture first), then the rest
     by file name."""
-    from jamshear.pipeline.config import load_config
+    from jamshear.pipeline.studies import group_configs
 
-    found = [(p, load_config(p)) for p in sorted((Path(root) / CONFIG_DIR).glob("*.yaml"))]
+    found = group_configs("beyond", root=root, required=False)
 
     def order(pc: tuple[Path, dict[str, Any]]) -> tuple[int, int, str]:
         s = pc[1]["system"]

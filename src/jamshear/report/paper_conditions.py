@@ -1,0 +1,236 @@
+"""docs/paper_conditions.md: b1, b2, c at the paper's own conditions (issue 31).
+
+The pieces of :mod:`jamshear.pipeline.paper_conditions` (one per sample and mu) that
+have finished, live or archived, are joined into one sample; b1, b2, c come from both
+estimators of the default report (the Eq. E1 fit and the model-free gamma_c regression,
+:func:`jamshear.analysis.systematics.intervals`: intervals over the samples, widened by
+phi_c -+ its error) and are judged by the report's rule against the paper's band
+(:func:`jamshear.report.verdict.judge_entry`, decided only where the two estimates
+agree). Where the two estimates disagree, the page shows the E1 fit's residuals per x
+range: the points that drive the disagreement. A piece not yet run is listed with its
+cost; no number is typed in by hand.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from jamshear import paper
+from jamshear.report.verdict import (
+    EXPONENT_TOL,
+    band_value,
+    combine_estimates,
+    judge_entry,
+)
+
+__all__ = ["SUMMARY_SCHEMA", "build_summary", "render_markdown"]
+
+#: schema and version of the summary (results/paper-conditions/summary.json)
+SUMMARY_SCHEMA = ("jamshear.paper_conditions", 1)
+_ESTIMATES = (("E1", "E1 fit"), ("model_free", "model-free"))
+#: x = gamma0 / (mu dphi) ranges of the residual table
+_X_RANGES = ((0.0, 0.3), (0.3, 1.0), (1.0, 3.0), (3.0, 10.0), (10.0, math.inf))
+
+
+def _entry(e: Mapping[str, Any]) -> dict[str, Any]:
+    """An :func:`~jamshear.analysis.systematics.intervals` entry as an exponents.json
+    block (what the report's rule reads)."""
+    if e.get("low") is None:
+        return {"value": e.get("value")}
+    return {
+        "value": e["value"],
+        "interval": {
+            "low": e["low"],
+            "high": e["high"],
+            "n_samples": e["n_samples"],
+            "method": e.get("method"),
+        },
+    }
+
+
+def _residuals(sample: Any, st: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """The E1 fit's residuals ln(G / G_lin) - ln F(gamma0 / (mu^b1 dphi^b2)) (what it
+    minimises, Eq. E1) per range of the nominal x = gamma0 / (mu dphi): count, mean and
+    rms, where the fit is defined (empty otherwise)."""
+    import numpy as np
+
+    from jamshear.analysis.scaling import e1_values, scaling_function
+    from jamshear.analysis.systematics import _points
+
+    d, _, _ = _points(sample, st, 0)
+    fit = e1_values(d, dict(st)) if len(d) else {}
+    if not fit:
+        return []
+    g0, mu, dphi = (d[k].to_numpy(dtype=float) for k in ("gamma0", "mu", "dphi"))
+    y = d["G_storage"].to_numpy(dtype=float) / d["G_lin"].to_numpy(dtype=float)
+    xf = g0 / (mu ** fit["b1"] * dphi ** fit["b2"])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        res = np.log(y) - np.log(scaling_function(xf, fit["A0"], fit["A1"]))
+    x = g0 / (mu * dphi)
+    out = []
+    for lo, hi in _X_RANGES:
+        sel = (x >= lo) & (x < hi) & np.isfinite(res)
+        if np.any(sel):
+            out.append(
+                {
+                    "x_low": lo,
+                    "x_high": hi,
+                    "n": int(np.count_nonzero(sel)),
+                    "mean": float(np.mean(res[sel])),
+                    "rms": float(np.sqrt(np.mean(res[sel] ** 2))),
+                }
+            )
+    return out
+
+
+def build_summary(
+    all_pieces: Sequence[Any],
+    root: str | Path = ".",
+    archive: str | Path | None = None,
+    ns_per_particle_step: float | None = None,
+) -> dict[str, Any]:
+    """The summary (schema :data:`SUMMARY_SCHEMA`): each piece (where it is read from,
+    its estimated cost), the samples whose pieces have finished, b1, b2, c of both
+    estimators with intervals and the verdicts, and the E1 residuals per x range."""
+    from jamshear.analysis.systematics import intervals, nest
+    from jamshear.pipeline.cost import estimate
+    from jamshear.pipeline.paper_conditions import combined_sample, scaling_settings
+    from jamshear.provenance import provenance
+
+    rows = []
+    for p in all_pieces:
+        core_h = estimate(p.cfg, ns_per_particle_step)["total"]
+        rows.append(
+            {
+                "name": p.name,
+                "config": str(p.path),
+                "seed": p.seed,
+                "mu": p.mu,
+                "source": p.source,
+                "detail": p.detail,
+                "estimate_core_h": core_h,
+            }
+        )
+    st = scaling_settings(all_pieces)
+    sample = combined_sample(all_pieces, root, archive)
+    out: dict[str, Any] = {
+        "schema": list(SUMMARY_SCHEMA),
+        "provenance": provenance(),
+        "ns_per_particle_step": ns_per_particle_step,
+        "pieces": rows,
+        "samples": sample.seeds if sample is not None else [],
+        "mu": sorted({p.mu for p in all_pieces if p.finished}),
+        "exponents": None,
+        "claims": {},
+        "residuals": [],
+    }
+    if sample is None:
+        return out
+    ex = nest(intervals(sample, st))
+    out["exponents"] = ex
+    for name in ("b1", "b2", "c"):
+        band = band_value(name, EXPONENT_TOL)
+        parts = []
+        claim = {"paper": paper.value(name), "band": [band.low, band.high], "rows": []}
+        for key, label in _ESTIMATES:
+            o = judge_entry(_entry(ex.get(key, {}).get(name, {})), band)
+            parts.append(o)
+            claim["rows"].append({"estimate": label, "ours": o.ours, "verdict": o.verdict})
+        c = combine_estimates(parts)
+        claim["verdict"], claim["decide"] = c.verdict, c.decide
+        out["claims"][name] = claim
+    out["residuals"] = _residuals(sample, st)
+    return out
+
+
+def _fmt(x: Any, digits: int = 3) -> str:
+    return f"{x:.{digits}g}" if isinstance(x, (int, float)) and math.isfinite(x) else "-"
+
+
+def render_markdown(summary: Mapping[str, Any]) -> str:
+    """docs/paper_conditions.md from the summary."""
+    pieces = summary["pieces"]
+    done = [p for p in pieces if p["source"] in ("live", "archived")]
+    left = sum(p["estimate_core_h"] for p in pieces if p not in done)
+    total = sum(p["estimate_core_h"] for p in pieces)
+    ns = summary.get("ns_per_particle_step")
+    speed = f"{ns:g} ns per particle-step" if ns else "the configs' cost.ns_per_particle_step"
+    out = [
+        "# b1, b2, c at the paper's own conditions (issue 31)",
+        "",
+        "<!-- generated by `jamshear paper-conditions` (jamshear.report.paper_conditions); "
+        "do not edit by hand -->",
+        "",
+        "The Eq. 17 set at the paper's N = 4000 and omega = 1e-4 on every block (the "
+        "paper's Fig. 5 offsets phi - phi_c = 1e-4 ... 3e-2 and its x range 0.1 ... 30, "
+        "the x >> 1 tail at gamma0 = 1e-3, 5e-3, Fig. 9's gamma0 = 1e-7), mu = 0.01 and "
+        "0.1, 2 periods per run with the second measured (docs/periods.md at this "
+        "omega), each sample with its own packing, compressions and phi_c (scanned at "
+        "the default's omega = 2e-3). It runs in pieces, one per sample and mu "
+        "(config/paper-conditions/), each a few hours on 2 cores; a finished piece is "
+        "archived (docs/archive/), and this page combines the pieces that have "
+        "finished, live or archived.",
+        "",
+        "```sh",
+        "snakemake --cores 2 results/paper-conditions/s1-mu0.01/dataset.nc "
+        "--configfile config/paper-conditions/s1-mu0.01.yaml",
+        "jamshear archive config/paper-conditions/s1-mu0.01.yaml   # once it has finished",
+        "jamshear paper-conditions                                  # this page",
+        "```",
+        "",
+        "On a cluster every piece at once: the same targets with `--profile profiles/slurm` "
+        "(docs/slurm.md); the pieces share no job but a sample's prepare, so they run "
+        f"side by side. Cost at {speed}: {total:.1f} core-hours in all, "
+        f"{left:.1f} still to run.",
+        "",
+        "## Pieces",
+        "",
+        "| piece | sample | mu | read from | estimate (core-h) |",
+        "|---|---|---|---|---|",
+    ]
+    for p in pieces:
+        src = p["source"] + (f" ({p['detail']})" if p["detail"] else "")
+        out.append(
+            f"| {p['name']} | {p['seed']} | {p['mu']:g} | {src} | {p['estimate_core_h']:.2f} |"
+        )
+    out += ["", "## b1, b2, c", ""]
+    if not summary["claims"]:
+        out += ["No piece has finished yet: no number to show.", ""]
+        return "\n".join(out)
+    out += [
+        f"Samples: {', '.join(str(s) for s in summary['samples'])}; mu: "
+        f"{', '.join(f'{m:g}' for m in summary['mu'])}. Intervals over the samples "
+        "(jackknife-t below 8), widened by phi_c -+ its error; the verdict by the "
+        "report's rule (each interval inside the paper's band, decided only where "
+        "the estimates agree).",
+        "",
+        "| exponent | paper (band) | E1 fit | model-free | verdict |",
+        "|---|---|---|---|---|",
+    ]
+    for name, c in summary["claims"].items():
+        e1, mf = (r["ours"] or "n/a" for r in c["rows"])
+        verdict = c["verdict"] + (f" ({c['decide']})" if c["decide"] else "")
+        out.append(
+            f"| {name} | {c['paper']:g} ([{c['band'][0]:.3g}, {c['band'][1]:.3g}]) | "
+            f"{e1} | {mf} | {verdict} |"
+        )
+    if summary["residuals"]:
+        out += [
+            "",
+            "The E1 fit's residuals, ln(G / G_lin) minus ln F at the fitted b1, b2, A0, A1,"
+            " per range of x = gamma0 / (mu dphi) (where E1 and the model-free estimate"
+            " disagree, the ranges with large mean residuals drive it):",
+            "",
+            "| x range | points | mean | rms |",
+            "|---|---|---|---|",
+        ]
+        for r in summary["residuals"]:
+            out.append(
+                f"| [{_fmt(r['x_low'])}, {_fmt(r['x_high'])}) | {r['n']} | "
+                f"{_fmt(r['mean'])} | {_fmt(r['rms'])} |"
+            )
+    out.append("")
+    return "\n".join(out)

@@ -1,0 +1,186 @@
+"""Issue 31's study in pieces (jamshear.pipeline.paper_conditions,
+jamshear.report.paper_conditions): pieces read live or archived per piece, joined
+without loss into one sample, and bad pieces refused in one line.
+
+The data are real: the archived systematics baseline (N = 1000, seeds 1-2, mu = 1e-3,
+1e-2, 0.1) cut into one piece per sample and mu, two of them live under a results root,
+two in an archive, one not run. The combined study must give exactly the exponents
+of the baseline's runs at those samples and mu analysed as one sample.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import xarray as xr
+import yaml
+
+from jamshear.analysis import read_phi_c_csv
+from jamshear.analysis.systematics import intervals, sample_from_dataset
+from jamshear.errors import JamshearError
+from jamshear.pipeline import paper_conditions as pcn
+from jamshear.pipeline.archive import archive_study
+from jamshear.pipeline.config import load_config
+from jamshear.pipeline.paths import paths
+from jamshear.report.paper_conditions import build_summary, render_markdown
+from jamshear.report.verdict import FAILS, HOLDS, INCONCLUSIVE, NOT_TESTED, outcome_of
+
+REPO = Path(__file__).resolve().parents[2]
+ARCHIVE = REPO / "docs" / "archive" / "results"
+BASE_DS = ARCHIVE / "systematics" / "baseline" / "dataset.nc"
+BASE_PC = ARCHIVE / "analysis" / "phi_c.csv"
+
+PIECE = """systematics:
+  name: {name}
+  group: paper-conditions
+  axis: paper-conditions
+  label: "test piece {name}"
+  base: {base}
+  phi_c: own
+seeds: [{seed}]
+figure_seeds: [{seed}]
+select:
+  figures: [fig05]
+  mu: [{mu}]
+analysis:
+  scaling_mu: [{mu}]
+figures:
+  fig05:
+    runs:
+      - mu: [{mu}]
+        phi_offset: [5.0e-4, 2.0e-3, 1.0e-2, 3.0e-2]
+        gamma0: [1.0e-6, 1.0e-5, 1.0e-4]
+"""
+
+
+def _piece(tmp: Path, seed: int, mu: float) -> Path:
+    name = f"s{seed}-mu{mu:g}"
+    path = tmp / "configs" / f"{name}.yaml"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(PIECE.format(name=name, base=REPO / "config" / "config.yaml", seed=seed, mu=mu))
+    return path
+
+
+def _write_outputs(root: Path, cfg: dict, seed: int, mu: float) -> None:
+    """The piece's outputs as a run would leave them: the baseline's runs of this sample
+    and mu, the phi_c rows of this sample and mu, the resolved config."""
+    p = paths(cfg)
+    with xr.open_dataset(BASE_DS, engine="h5netcdf") as ds:
+        keep = (ds["seed"].values == seed) & np.isclose(ds["mu"].values, mu)
+        part = ds.isel(run=np.flatnonzero(keep)).load()
+    (root / p["dataset"]).parent.mkdir(parents=True, exist_ok=True)
+    part.to_netcdf(root / p["dataset"], engine="h5netcdf")
+    pc = pd.read_csv(BASE_PC, dtype={"seed": str})
+    pc = pc[(pc["seed"] == str(seed)) & np.isclose(pc["mu"], mu)]
+    (root / p["phi_c"]).parent.mkdir(parents=True, exist_ok=True)
+    pc.to_csv(root / p["phi_c"], index=False)
+    (root / p["config"]).write_text(yaml.safe_dump(cfg))
+
+
+@pytest.fixture(scope="module")
+def study(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("paper_conditions")
+    root, stage, archive = tmp / "root", tmp / "stage", tmp / "archive"
+    configs = []
+    for seed, mu, where in (
+        (1, 0.01, root),
+        (1, 0.1, root),
+        (2, 0.01, stage),
+        (2, 0.1, stage),
+        (3, 0.01, None),
+    ):
+        path = _piece(tmp, seed, mu)
+        configs.append(path)
+        if where is not None:
+            cfg = load_config(path)
+            _write_outputs(where, cfg, seed, mu)
+            if where == stage:
+                archive_study(cfg, stage, archive)
+    root.mkdir(exist_ok=True)
+    return root, archive, configs
+
+
+def test_pieces_are_read_live_or_archived_each_on_its_own(study):
+    root, archive, configs = study
+    found = pcn.pieces(root, archive, configs)
+    assert [(p.seed, p.mu, p.source) for p in found] == [
+        (1, 0.01, pcn.LIVE),
+        (1, 0.1, pcn.LIVE),
+        (2, 0.01, pcn.ARCHIVED),
+        (2, 0.1, pcn.ARCHIVED),
+        (3, 0.01, pcn.MISSING),
+    ]
+    # without the archive only the live pieces count
+    assert [p.finished for p in pcn.pieces(root, None, configs)] == [1, 1, 0, 0, 0]
+
+
+def test_the_combined_study_is_the_baseline_at_those_samples(study):
+    """Joining the pieces loses nothing: b1, b2, c and their intervals are those of
+    the baseline's runs at seeds 1-2 and mu 0.01, 0.1 analysed as one sample."""
+    root, archive, configs = study
+    found = pcn.pieces(root, archive, configs)
+    st = pcn.scaling_settings(found)
+    assert st["scaling_mu"] == [0.01, 0.1]
+    joined = pcn.combined_sample(found, root, archive)
+    assert joined.seeds == [1, 2] and joined.n == 1000
+    with xr.open_dataset(BASE_DS, engine="h5netcdf") as ds:
+        ds.load()
+    cfg = load_config(configs[0])
+    pc = read_phi_c_csv(BASE_PC)  # the rows of the pieces' samples and mu
+    pc = pc[pc["seed"].isin(["1", "2"]) & pc["mu"].isin([0.01, 0.1])]
+    whole = sample_from_dataset("whole", ds, pc, cfg)
+    whole.runs = whole.runs[whole.runs["mu"].isin([0.01, 0.1])]
+    a, b = intervals(joined, st), intervals(whole, st)
+    for k in ("E1.b1", "E1.b2", "E1.c", "model_free.b1", "model_free.b2", "model_free.c"):
+        for f in ("value", "low", "high", "n_samples"):
+            assert a[k][f] == pytest.approx(b[k][f], rel=1e-12, nan_ok=True), (k, f)
+    assert np.isfinite(a["E1.b2"]["value"]) and a["E1.b2"]["n_samples"] == 2
+
+
+def test_summary_and_page(study):
+    root, archive, configs = study
+    found = pcn.pieces(root, archive, configs)
+    s = build_summary(found, root, archive, ns_per_particle_step=25.0)
+    assert s["samples"] == [1, 2] and sorted(s["claims"]) == ["b1", "b2", "c"]
+    for c in s["claims"].values():
+        assert [r["estimate"] for r in c["rows"]] == ["E1 fit", "model-free"]
+        assert outcome_of(c["verdict"]) in (HOLDS, FAILS, INCONCLUSIVE, NOT_TESTED)
+    page = render_markdown(s)
+    assert "| s3-mu0.01 | 3 | 0.01 | not run |" in page
+    assert "| s2-mu0.1 | 2 | 0.1 | archived (" in page
+    assert "| b2 | 0.9 (" in page  # the paper's value and band beside ours
+
+
+def test_a_bad_piece_is_one_line_and_nothing_is_written(tmp_path: Path, study):
+    _, _, configs = study
+    two = tmp_path / "two.yaml"
+    two.write_text(Path(configs[0]).read_text().replace("seeds: [1]", "seeds: [1, 2]"))
+    with pytest.raises(JamshearError, match="one sample and one mu"):
+        pcn.pieces(tmp_path, None, [two])
+    wrong = REPO / "config" / "systematics" / "baseline.yaml"
+    out = tmp_path / "page.md"
+    r = subprocess.run(
+        [sys.executable, "-m", "jamshear.cli", "paper-conditions", "--configs", str(wrong),
+         "--root", str(tmp_path), "--out", str(out), "--json", str(tmp_path / "s.json")],
+        capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert r.returncode == 2, r.stderr
+    lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "not 'paper-conditions'" in lines[0], r.stderr
+    assert not out.exists() and not (tmp_path / "s.json").exists()
+
+
+def test_the_shipped_pieces_cover_three_samples_and_two_mu():
+    found = pcn.pieces(REPO, None)
+    assert sorted({p.seed for p in found}) == [1, 2, 3]
+    assert sorted({p.mu for p in found}) == [0.01, 0.1]
+    for p in found:
+        c = p.cfg
+        assert c["system"]["N"] == 4000 and c["shear"]["omega"] == pytest.approx(1e-4)
+        offs = {o for b in c["figures"]["fig05"]["runs"] for o in b["phi_offset"]}
+        assert {1e-4, 2e-4, 5e-4, 1e-3, 1e-2, 3e-2} <= offs
