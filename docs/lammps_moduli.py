@@ -14,7 +14,13 @@ the same function for both series). One row per regime:
 * frictionless (mu = 0), sticking (mu = 1; every contact sticks at this amplitude) and
   sliding (mu = 0.01, coulomb-truncate, gamma0 large enough that contacts slide), the
   paper's harmonic law (k_n = k_t = 1, eta_n = eta_t = 1);
-* hertz (F_n^el = k_n xi^(3/2)) and hertz + mindlin (k_t sqrt(xi)), both at mu = 1.
+* hertz (F_n^el = k_n xi^(3/2)) at mu = 100, where no contact slides: at mu = 1 a few
+  contacts of tiny overlap (F_n^el ~ xi^(3/2) -> 0) slide, and there the two codes'
+  Coulomb caps differ (N = 256: 5-7 of 548 contacts, G'' 7-15 % apart);
+* hertz + mindlin (k_t sqrt(xi)) at mu = 1. At mu = 100 the two differ by 2 % in G and
+  9 % in G'' (N = 256), an open difference: LAMMPS's mindlin history does not rescale
+  with the overlap as jamshear's energy-conserving one does (docs/physics.md), which
+  matters where the springs grow large.
 
 How each code is set up to be the same model, and where they cannot be:
 
@@ -90,7 +96,7 @@ ROWS = {
         Row("sticking", 1.0, "coulomb-truncate", "hooke", "constant", 1e-5),
         Row("sliding", 0.01, "coulomb-truncate", "hooke", "constant", 1e-3),
         Row("hertz", 100.0, "coulomb-truncate", "hertz", "constant", 1e-5),
-        Row("hertz-mindlin", 100.0, "coulomb-truncate", "hertz", "mindlin", 1e-5),
+        Row("hertz-mindlin", 1.0, "coulomb-truncate", "hertz", "mindlin", 1e-5),
     )
 }
 

@@ -4,9 +4,9 @@ not changed the physics. Skipped where LAMMPS is not installed or does not load
 (``pip install lammps mpich``).
 
 Small and short (N = 64, omega = 1e-2, 2 periods, dt = 0.01: ~15 s), all five regimes:
-frictionless, sticking (mu = 1), sliding (mu = 0.01, coulomb-truncate), hertz and
-hertz + mindlin. At N = 64 the two codes agree to 0.2 % in G and 0.6 % in G''; the
-tolerance is the issue's 1 %.
+frictionless, sticking (mu = 1), sliding (mu = 0.01, coulomb-truncate), hertz (mu =
+100) and hertz + mindlin (mu = 1). At N = 64 the two codes agree to 0.2 % in G and
+0.6 % in G''; the tolerance is the issue's 1 %.
 """
 
 from __future__ import annotations
