@@ -26,7 +26,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from lammps_common import open_lammps, write_data
+from lammps_common import PREAMBLE_2D, open_lammps, write_data
 
 from jamshear.errors import JamshearError, script_exit
 
@@ -59,12 +59,8 @@ PAIR_STYLES = {
 def _time_lammps(data: Path, style: str, coeff: str, n: int, steps: int) -> float:
     lmp = open_lammps()
     lmp.commands_string(
-        f"""
-        units lj
-        dimension 2
-        atom_style sphere
-        boundary p p p
-        comm_modify vel yes
+        PREAMBLE_2D
+        + f"""
         read_data {data}
         {style}
         {coeff}

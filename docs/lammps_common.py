@@ -17,6 +17,14 @@ from jamshear.errors import JamshearError
 
 #: area density of the disks: a disk of diameter d has jamshear's mass d^2
 RHO_2D = 4.0 / math.pi
+#: the start of every LAMMPS input here: 2d disks (atom_style sphere), periodic, the
+#: ghost atoms' velocities communicated (the granular dashpots read them)
+PREAMBLE_2D = """units lj
+dimension 2
+atom_style sphere
+boundary p p p
+comm_modify vel yes
+"""
 
 
 def _preload_mpi() -> None:

@@ -64,7 +64,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from lammps_common import open_lammps, write_data
+from lammps_common import PREAMBLE_2D, open_lammps, write_data
 
 from jamshear.cli.args import Parser
 from jamshear.errors import JamshearError, script_exit
@@ -151,12 +151,8 @@ def make_packing(
         data = Path(tmp) / "init.data"
         write_data(data, rng.random((n, 2)) * box0, diam, box0, types=types)
         lmp.commands_string(
-            f"""
-            units lj
-            dimension 2
-            atom_style sphere
-            boundary p p p
-            comm_modify vel yes
+            PREAMBLE_2D
+            + f"""
             atom_modify map array
             read_data {data}
             pair_style granular
@@ -279,11 +275,7 @@ def run_lammps(pos, diam, box, row: Row, omega: float, periods: int, dt: float) 
         lmp.commands_string(
             "\n".join(
                 [
-                    "units lj",
-                    "dimension 2",
-                    "atom_style sphere",
-                    "boundary p p p",
-                    "comm_modify vel yes",
+                    PREAMBLE_2D,
                     f"read_data {data}",
                     "pair_style granular",
                     *_pair_coeffs(row),

@@ -385,9 +385,21 @@ def _on_compressiongrid(cfg: Mapping[str, Any], phi: float) -> bool:
 
 
 def _check_semantics(cfg: dict[str, Any]) -> None:
-    sysc = cfg["system"]
-    comp = cfg["compression"]
-    p0 = sysc["phi_init"]
+    """The cross-field checks of a config that its schema cannot state, in order: the
+    shear and seed choices, the compression's saved sets, the phi_c scan, the figures'
+    run blocks, ``select``. The first failure is one :func:`bad_config` error."""
+    _check_shear_and_seeds(cfg)
+    _check_compression(cfg)
+    _check_phi_c(cfg)
+    for f in FIGURES:
+        _check_figure(cfg, f)
+    for i, v in enumerate(cfg["select"].get("mu", [])):
+        if not any(close(v, m) for m in _all_config_mus(cfg)):
+            bad_config(f"select.mu[{i}]", f"{v} is not a mu of any figure or of phi_c")
+
+
+def _check_shear_and_seeds(cfg: Mapping[str, Any]) -> None:
+    """shear.measure_period within the periods; every figure seed a seed."""
     seeds = cfg["seeds"]
     sh = cfg["shear"]
     if sh["measure_period"] is not None and sh["measure_period"] > sh["periods"]:
@@ -398,7 +410,13 @@ def _check_semantics(cfg: dict[str, Any]) -> None:
     for i, s in enumerate(cfg["figure_seeds"]):
         if s not in seeds:
             bad_config(f"figure_seeds[{i}]", f"seed {s} is not listed in seeds {seeds}")
-    # saved sets on the compression grid
+
+
+def _check_compression(cfg: Mapping[str, Any]) -> None:
+    """Every saved set on the compression grid; the fine step divides the coarse one and
+    every fine window starts on the grid."""
+    comp = cfg["compression"]
+    p0 = cfg["system"]["phi_init"]
     entries = [("compression", comp)] + [
         (f"compression.overrides[{i}]", o) for i, o in enumerate(comp["overrides"])
     ]
@@ -441,7 +459,12 @@ def _check_semantics(cfg: dict[str, Any]) -> None:
                     f"start {canon(scan_phis(cfg, mu)[0])} (the fine compression window of "
                     f"mu={canon(mu)}) is not on the compression grid phi_init + k dphi",
                 )
-    # phi_c block
+
+
+def _check_phi_c(cfg: Mapping[str, Any]) -> None:
+    """The phi_c seeds among the seeds, the scan windows on grids of saved states, the
+    refinement's settings."""
+    seeds = cfg["seeds"]
     pc = cfg["phi_c"]
     if pc["seeds"] is not None:
         for i, s in enumerate(pc["seeds"]):
@@ -468,68 +491,69 @@ def _check_semantics(cfg: dict[str, Any]) -> None:
             "phi_c.T_start",
             f"{pc['T_start']} is the start of the bisection's runs; it needs phi_c.refine: true",
         )
-    # figures
-    sel = cfg["select"]
-    for f in FIGURES:
-        fig = cfg["figures"][f]
-        pcs = cfg["phi_c"]["seeds"] or seeds
-        for i, s in enumerate(fig.get("seeds", [])):
-            if s not in pcs:
-                bad_config(f"figures.{f}.seeds[{i}]", f"seed {s} is not a phi_c scan seed {pcs}")
-        for b, block in enumerate(fig["runs"]):
-            where = f"figures.{f}.runs[{b}]"
-            has_phi, has_off = "phi" in block, "phi_offset" in block
-            if has_phi == has_off:
-                bad_config(where, "give exactly one of phi, phi_offset")
-            bseeds = block.get("seeds", cfg["figure_seeds"])
-            for i, s in enumerate(bseeds):
-                if s not in seeds:
-                    bad_config(f"{where}.seeds[{i}]", f"seed {s} is not listed in seeds {seeds}")
-                if has_off and s not in pcs:
-                    bad_config(
-                        f"{where}.seeds[{i}]",
-                        f"seed {s} has no phi_c scan (phi_c seeds {pcs}); phi_offset needs one",
-                    )
-            if "x_window" in block:
-                win = block["x_window"]
-                if has_phi and win.get("b2", 0.0) != 0.0:
-                    bad_config(
-                        f"{where}.x_window.b2",
-                        f"{win['b2']} is not allowed with absolute phi: x = gamma0 / mu^b1 "
-                        "there (give b2: 0)",
-                    )
-                if not win["min"] < win["max"]:
-                    bad_config(
-                        f"{where}.x_window",
-                        f"min = {win['min']} must be < max = {win['max']}",
-                    )
-                if any(mu <= 0 for mu in block["mu"]):
-                    bad_config(f"{where}.mu", "x_window needs mu > 0 (x = gamma0 / mu^b1 ...)")
-            if has_phi:
-                for mu in block["mu"]:
-                    saved = saved_phis(cfg, mu)
-                    for j, phi in enumerate(block["phi"]):
-                        if not is_saved(saved, phi):
-                            bad_config(
-                                f"{where}.phi[{j}]",
-                                f"{phi} (mu={canon(mu)}) is not a saved compression state "
-                                f"({saved_desc(cfg, mu)})",
-                            )
-            else:
-                for mu in block["mu"]:
-                    saved = saved_phis(cfg, mu)
-                    top = max(scan_phis(cfg, mu))
-                    for j, off in enumerate(block["phi_offset"]):
-                        if top + off > max(saved) * (1 + REL_TOL):
-                            bad_config(
-                                f"{where}.phi_offset[{j}]",
-                                f"phi_c + {off} can reach {canon(top + off)} (scan up to "
-                                f"{canon(top)}) beyond the last saved state {canon(max(saved))} "
-                                f"for mu={canon(mu)}",
-                            )
-    for i, v in enumerate(sel.get("mu", [])):
-        if not any(close(v, m) for m in _all_config_mus(cfg)):
-            bad_config(f"select.mu[{i}]", f"{v} is not a mu of any figure or of phi_c")
+
+
+def _check_figure(cfg: Mapping[str, Any], f: str) -> None:
+    """One figure's run blocks: seeds with a phi_c scan where they need one, exactly one
+    of phi and phi_offset, a valid x window, every phi a saved state and every offset
+    reachable."""
+    seeds = cfg["seeds"]
+    fig = cfg["figures"][f]
+    pcs = cfg["phi_c"]["seeds"] or seeds
+    for i, s in enumerate(fig.get("seeds", [])):
+        if s not in pcs:
+            bad_config(f"figures.{f}.seeds[{i}]", f"seed {s} is not a phi_c scan seed {pcs}")
+    for b, block in enumerate(fig["runs"]):
+        where = f"figures.{f}.runs[{b}]"
+        has_phi, has_off = "phi" in block, "phi_offset" in block
+        if has_phi == has_off:
+            bad_config(where, "give exactly one of phi, phi_offset")
+        bseeds = block.get("seeds", cfg["figure_seeds"])
+        for i, s in enumerate(bseeds):
+            if s not in seeds:
+                bad_config(f"{where}.seeds[{i}]", f"seed {s} is not listed in seeds {seeds}")
+            if has_off and s not in pcs:
+                bad_config(
+                    f"{where}.seeds[{i}]",
+                    f"seed {s} has no phi_c scan (phi_c seeds {pcs}); phi_offset needs one",
+                )
+        if "x_window" in block:
+            win = block["x_window"]
+            if has_phi and win.get("b2", 0.0) != 0.0:
+                bad_config(
+                    f"{where}.x_window.b2",
+                    f"{win['b2']} is not allowed with absolute phi: x = gamma0 / mu^b1 "
+                    "there (give b2: 0)",
+                )
+            if not win["min"] < win["max"]:
+                bad_config(
+                    f"{where}.x_window",
+                    f"min = {win['min']} must be < max = {win['max']}",
+                )
+            if any(mu <= 0 for mu in block["mu"]):
+                bad_config(f"{where}.mu", "x_window needs mu > 0 (x = gamma0 / mu^b1 ...)")
+        if has_phi:
+            for mu in block["mu"]:
+                saved = saved_phis(cfg, mu)
+                for j, phi in enumerate(block["phi"]):
+                    if not is_saved(saved, phi):
+                        bad_config(
+                            f"{where}.phi[{j}]",
+                            f"{phi} (mu={canon(mu)}) is not a saved compression state "
+                            f"({saved_desc(cfg, mu)})",
+                        )
+        else:
+            for mu in block["mu"]:
+                saved = saved_phis(cfg, mu)
+                top = max(scan_phis(cfg, mu))
+                for j, off in enumerate(block["phi_offset"]):
+                    if top + off > max(saved) * (1 + REL_TOL):
+                        bad_config(
+                            f"{where}.phi_offset[{j}]",
+                            f"phi_c + {off} can reach {canon(top + off)} (scan up to "
+                            f"{canon(top)}) beyond the last saved state {canon(max(saved))} "
+                            f"for mu={canon(mu)}",
+                        )
 
 
 def _check_refine(cfg: Mapping[str, Any]) -> None:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import os
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -50,6 +51,175 @@ def sample_steps(n_total: int, omega: float, dt: float, samples_per_period: int)
 SAMPLE_KEYS = ("step", "gamma", "sigma", "sigma_contact", "sigma_kinetic", "pressure", "Z", "T")
 
 
+@dataclass
+class _Run:
+    """A shear run in progress: the simulation, its strain, the steps done, the stress
+    of every step so far and the sampled series (what a restart file holds)."""
+
+    sim: Simulation
+    osc: Oscillation
+    done: int
+    sigma: np.ndarray
+    samples: dict[str, list[float]]
+    relax_steps: int
+    T_at_start: float
+    startup_s: float
+
+
+def _check_args(
+    gamma0: float, omega: float, periods: int, measure_period: int | None, samples_per_period: int,
+    T_start: float | None,
+) -> int:  # fmt: skip
+    """Validate the run's arguments (one ParameterError naming the first bad one); returns
+    the first measured period."""
+    check_positive(gamma0, "gamma0")
+    check_positive(omega, "omega")
+    if not isinstance(periods, int) or periods < 1:
+        raise ParameterError("periods", periods, "must be an integer >= 1")
+    if measure_period is None:
+        measure_period = default_measure_period(periods)
+    if not (1 <= measure_period <= periods):
+        raise ParameterError("measure_period", measure_period, f"must be in 1..periods={periods}")
+    if samples_per_period < 4:
+        raise ParameterError("samples_per_period", samples_per_period, "must be >= 4")
+    if T_start is not None:
+        check_positive(T_start, "T_start")
+    return measure_period
+
+
+def _resume(state: State, out, fp: str, n_total: int, gamma0: float, omega: float, quiet: bool):
+    """The run resumed from its restart file (the newer of the two whose fingerprint
+    matches), or None where there is none."""
+    rpath, rprev = restart_paths(out)
+    for used in (rpath, rprev):
+        resumed = read_restart(used, fp, quiet)
+        if resumed is not None:
+            break
+    else:
+        return None
+    rstate, done, sig_done, samples = resumed
+    sim = Simulation(rstate)
+    sim.load_kernels()
+    startup_s = since_process_start()
+    sigma = np.empty(n_total)
+    sigma[:done] = sig_done
+    a = rstate.attrs
+    osc = Oscillation(gamma0, omega, int(a["shear_step0"]), float(a["shear_gamma_base"]))
+    log(f"shear: resuming from {used.name} at step {done}/{n_total}", quiet)
+    return _Run(
+        sim, osc, done, sigma, samples, int(a["relax_steps_before_shear"]),
+        float(a["T_at_start"]), startup_s,
+    )  # fmt: skip
+
+
+def _start(
+    state: State, n_total: int, gamma0: float, omega: float, T_start: float | None,
+    T_start_max_steps: int, quiet: bool,
+) -> _Run:  # fmt: skip
+    """A fresh run: relax to T < T_start first where asked, then start the strain."""
+    sim = Simulation(state)
+    sim.load_kernels()
+    startup_s = since_process_start()  # process start -> ready for the first step
+    relax_steps = 0
+    T_at_start = float("nan")
+    if T_start is not None:
+        relax_steps, ok, T_at_start = sim.relax(T_start, 1, T_start_max_steps)
+        if not ok:
+            log(
+                f"warning: T = {T_at_start:.3g} still above T_start = {T_start:g} after "
+                f"{relax_steps} steps; shearing anyway",
+                quiet,
+            )
+    osc = Oscillation(gamma0, omega, sim.step, sim.strain)
+    sim.slide_gain = 0  # count the paper-rule trap during the shear only
+    sim.attrs.update(
+        shear_step0=osc.step0,
+        shear_gamma_base=osc.gamma_base,
+        relax_steps_before_shear=relax_steps,
+        T_at_start=T_at_start,
+    )
+    samples: dict[str, list[float]] = {k: [] for k in SAMPLE_KEYS}
+    return _Run(sim, osc, 0, np.empty(n_total), samples, relax_steps, T_at_start, startup_s)
+
+
+def _sample(run: _Run, last: np.ndarray, gamma0: float, omega: float, dt: float) -> None:
+    """Record the sample of the step just done (``last``: its output row)."""
+    z, _, _ = run.sim.coordination()
+    n_s = run.done - 1
+    osc = run.osc
+    s = run.samples
+    s["step"].append(float(n_s))
+    s["gamma"].append(float(K.strain_at(osc.step0 + n_s, 0.0, gamma0, omega, osc.step0, dt)))
+    s["sigma"].append(float(last[K.OUT_SIGMA_C] + last[K.OUT_SIGMA_K]))
+    s["sigma_contact"].append(float(last[K.OUT_SIGMA_C]))
+    s["sigma_kinetic"].append(float(last[K.OUT_SIGMA_K]))
+    s["pressure"].append(float(last[K.OUT_PRESSURE]))
+    s["Z"].append(z if z > 0 else float("nan"))
+    s["T"].append(float(last[K.OUT_T]))
+
+
+def _advance(
+    run: _Run, out, fp: str, n_total: int, gamma0: float, omega: float,
+    samples_per_period: int, restart_every: int | None, quiet: bool,
+) -> None:  # fmt: skip
+    """Step the run to its end in chunks that stop at every sample step and restart
+    point; writes a restart file every ``restart_every`` steps and on SIGTERM (then
+    raises Preempted)."""
+    sim, dt = run.sim, run.sim.dt
+    rpath, rprev = restart_paths(out)
+    samp = sample_steps(n_total, omega, dt, samples_per_period)
+    chunk_max = chunk_steps(sim.n)
+    prog = Progress(f"shear gamma0={canon(gamma0)} omega={canon(omega)}", n_total, quiet=quiet)
+    prog.start_at(run.done)
+    next_restart = ((run.done // restart_every) + 1) * restart_every if restart_every else None
+    out_buf = np.empty((chunk_max + 1, K.OUT_SIZE))
+    si = int(np.searchsorted(samp, run.done))
+    while run.done < n_total:
+        stop_at = min(n_total, run.done + chunk_max)
+        if si < samp.size:
+            stop_at = min(stop_at, int(samp[si]) + 1)
+        if next_restart is not None:
+            stop_at = min(stop_at, next_restart)
+        k, _, o = sim.advance(stop_at - run.done, shear=run.osc, out=out_buf)
+        run.sigma[run.done : run.done + k] = o[:k, K.OUT_SIGMA_C] + o[:k, K.OUT_SIGMA_K]
+        run.done += k
+        if si < samp.size and run.done == int(samp[si]) + 1:
+            _sample(run, o[k - 1], gamma0, omega, dt)
+            si += 1
+        if next_restart is not None and run.done >= next_restart and run.done < n_total:
+            write_restart(rpath, rprev, sim, run.done, fp, run.sigma, run.samples)
+            next_restart += restart_every
+        if STOP.requested:
+            write_restart(rpath, rprev, sim, run.done, fp, run.sigma, run.samples)
+            raise Preempted(
+                f"shear: SIGTERM received at step {run.done}/{n_total}; restart written to {rpath}"
+            )
+        prog.update(run.done)
+    prog.finish(run.done, f"{sim.rebuilds} list rebuilds")
+
+
+def _measured(run: _Run, n_total: int, gamma0: float, omega: float, periods: int,
+              measure_period: int) -> tuple[dict[str, np.ndarray], dict[str, float]]:  # fmt: skip
+    """The moduli per period and the run's measured numbers (means over the measured
+    periods)."""
+    dt = run.sim.dt
+    mod = moduli_per_period(run.sigma, gamma0, omega, dt)
+    if mod["period"].size < periods:
+        raise JamshearError("internal error: fewer complete periods than requested")
+    pb = period_bounds(n_total, omega, dt)
+    sstep = np.asarray(run.samples["step"])
+    in_p = (sstep >= pb[measure_period - 1][0]) & (sstep < pb[-1][1])  # measured periods
+    zs = np.asarray(run.samples["Z"])[in_p]
+    res = {
+        **run_moduli(mod, measure_period),
+        "pressure": float(np.mean(np.asarray(run.samples["pressure"])[in_p])),
+        "Z": float(np.nanmean(zs)) if np.any(np.isfinite(zs)) else float("nan"),
+        "T_at_start": float(run.T_at_start),
+        "relax_steps_before_shear": int(run.relax_steps),
+    }
+    return mod, res
+
+
 def shear(
     state: State,
     out: str | os.PathLike[str],
@@ -75,19 +245,15 @@ def shear(
     a rerun with the same arguments resumes from it. Returns the measured moduli
     (with the temperature the shear started at, ``T_at_start``, and the relaxation
     steps it took, ``relax_steps_before_shear``).
+
+    The steps: validate (:func:`_check_args`), resume from a restart file or start
+    afresh (:func:`_resume`, :func:`_start`), step in chunks with sampling and restarts
+    (:func:`_advance`), measure (:func:`_measured`) and write the run file
+    (:func:`_write`).
     """
-    check_positive(gamma0, "gamma0")
-    check_positive(omega, "omega")
-    if not isinstance(periods, int) or periods < 1:
-        raise ParameterError("periods", periods, "must be an integer >= 1")
-    if measure_period is None:
-        measure_period = default_measure_period(periods)
-    if not (1 <= measure_period <= periods):
-        raise ParameterError("measure_period", measure_period, f"must be in 1..periods={periods}")
-    if samples_per_period < 4:
-        raise ParameterError("samples_per_period", samples_per_period, "must be >= 4")
-    if T_start is not None:
-        check_positive(T_start, "T_start")
+    measure_period = _check_args(
+        gamma0, omega, periods, measure_period, samples_per_period, T_start
+    )
     dt = state.dt
     n_total = steps_for_periods(periods, omega, dt)
     args = dict(
@@ -102,106 +268,11 @@ def shear(
         step=state.step,
     )
     fp = run_fingerprint(state, args)
-    rpath, rprev = restart_paths(out)
-    resumed, used = None, rpath
-    for used in (rpath, rprev):
-        resumed = read_restart(used, fp, quiet)
-        if resumed is not None:
-            break
-    if resumed is not None:
-        rstate, done, sig_done, samples = resumed
-        sim = Simulation(rstate)
-        sim.load_kernels()
-        startup_s = since_process_start()
-        sigma = np.empty(n_total)
-        sigma[:done] = sig_done
-        osc = Oscillation(
-            gamma0, omega, int(rstate.attrs["shear_step0"]), float(rstate.attrs["shear_gamma_base"])
-        )
-        relax_steps = int(rstate.attrs["relax_steps_before_shear"])
-        T_at_start = float(rstate.attrs["T_at_start"])
-        log(f"shear: resuming from {used.name} at step {done}/{n_total}", quiet)
-    else:
-        sim = Simulation(state)
-        sim.load_kernels()
-        startup_s = since_process_start()  # process start -> ready for the first step
-        relax_steps = 0
-        T_at_start = float("nan")
-        if T_start is not None:
-            relax_steps, ok, T_at_start = sim.relax(T_start, 1, T_start_max_steps)
-            if not ok:
-                log(
-                    f"warning: T = {T_at_start:.3g} still above T_start = {T_start:g} after "
-                    f"{relax_steps} steps; shearing anyway",
-                    quiet,
-                )
-        osc = Oscillation(gamma0, omega, sim.step, sim.strain)
-        sim.slide_gain = 0  # count the paper-rule trap during the shear only
-        sim.attrs.update(
-            shear_step0=osc.step0,
-            shear_gamma_base=osc.gamma_base,
-            relax_steps_before_shear=relax_steps,
-            T_at_start=T_at_start,
-        )
-        done = 0
-        sigma = np.empty(n_total)
-        samples = {k: [] for k in SAMPLE_KEYS}
-    samp = sample_steps(n_total, omega, dt, samples_per_period)
-    chunk_max = chunk_steps(sim.n)
-    prog = Progress(f"shear gamma0={canon(gamma0)} omega={canon(omega)}", n_total, quiet=quiet)
-    prog.start_at(done)
-    next_restart = ((done // restart_every) + 1) * restart_every if restart_every else None
-    out_buf = np.empty((chunk_max + 1, K.OUT_SIZE))
-    si = int(np.searchsorted(samp, done))
-    while done < n_total:
-        stop_at = min(n_total, done + chunk_max)
-        if si < samp.size:
-            stop_at = min(stop_at, int(samp[si]) + 1)
-        if next_restart is not None:
-            stop_at = min(stop_at, next_restart)
-        k, _, o = sim.advance(stop_at - done, shear=osc, out=out_buf)
-        sigma[done : done + k] = o[:k, K.OUT_SIGMA_C] + o[:k, K.OUT_SIGMA_K]
-        done += k
-        if si < samp.size and done == int(samp[si]) + 1:
-            last = o[k - 1]
-            z, _, _ = sim.coordination()
-            n_s = done - 1
-            samples["step"].append(float(n_s))
-            samples["gamma"].append(
-                float(K.strain_at(osc.step0 + n_s, 0.0, gamma0, omega, osc.step0, dt))
-            )
-            samples["sigma"].append(float(last[K.OUT_SIGMA_C] + last[K.OUT_SIGMA_K]))
-            samples["sigma_contact"].append(float(last[K.OUT_SIGMA_C]))
-            samples["sigma_kinetic"].append(float(last[K.OUT_SIGMA_K]))
-            samples["pressure"].append(float(last[K.OUT_PRESSURE]))
-            samples["Z"].append(z if z > 0 else float("nan"))
-            samples["T"].append(float(last[K.OUT_T]))
-            si += 1
-        if next_restart is not None and done >= next_restart and done < n_total:
-            write_restart(rpath, rprev, sim, done, fp, sigma, samples)
-            next_restart += restart_every
-        if STOP.requested:
-            write_restart(rpath, rprev, sim, done, fp, sigma, samples)
-            raise Preempted(
-                f"shear: SIGTERM received at step {done}/{n_total}; restart written to {rpath}"
-            )
-        prog.update(done)
-    prog.finish(done, f"{sim.rebuilds} list rebuilds")
-    mod = moduli_per_period(sigma, gamma0, omega, dt)
-    if mod["period"].size < periods:
-        raise JamshearError("internal error: fewer complete periods than requested")
-    pb = period_bounds(n_total, omega, dt)
-    sstep = np.asarray(samples["step"])
-    in_p = (sstep >= pb[measure_period - 1][0]) & (sstep < pb[-1][1])  # measured periods
-    zs = np.asarray(samples["Z"])[in_p]
-    res = {
-        **run_moduli(mod, measure_period),
-        "pressure": float(np.mean(np.asarray(samples["pressure"])[in_p])),
-        "Z": float(np.nanmean(zs)) if np.any(np.isfinite(zs)) else float("nan"),
-        "T_at_start": float(T_at_start),
-        "relax_steps_before_shear": int(relax_steps),
-    }
-    final = sim.to_state()
+    run = _resume(state, out, fp, n_total, gamma0, omega, quiet)
+    if run is None:
+        run = _start(state, n_total, gamma0, omega, T_start, T_start_max_steps, quiet)
+    _advance(run, out, fp, n_total, gamma0, omega, samples_per_period, restart_every, quiet)
+    mod, res = _measured(run, n_total, gamma0, omega, periods, measure_period)
     run_attrs = {
         **(attrs or {}),
         "phi": float(canon(state.phi)),
@@ -219,27 +290,25 @@ def shear(
         "steps_per_period": 2.0 * math.pi / (omega * dt),
         **{k: v for k, v in state.params.as_dict().items()},
         **res,
-        "n_slide_gain": int(sim.slide_gain),
-        "startup_s": round(float(startup_s), 3),
+        "n_slide_gain": int(run.sim.slide_gain),
+        "startup_s": round(float(run.startup_s), 3),
         "source": str((attrs or {}).get("source", "")),
     }
-    ts = {
-        "time": np.asarray(samples["step"]) * dt,
-        "gamma": np.asarray(samples["gamma"]),
-        "sigma": np.asarray(samples["sigma"]),
-        "sigma_contact": np.asarray(samples["sigma_contact"]),
-        "sigma_kinetic": np.asarray(samples["sigma_kinetic"]),
-        "pressure": np.asarray(samples["pressure"]),
-        "Z": np.asarray(samples["Z"]),
-        "T": np.asarray(samples["T"]),
-    }
+    _write(out, run, run_attrs, mod)
+    return res
+
+
+def _write(out, run: _Run, run_attrs: dict, mod: dict[str, np.ndarray]) -> None:
+    """The run file (atomic) with provenance, then the restart files removed."""
+    s, dt = run.samples, run.sim.dt
+    ts = {"time": np.asarray(s["step"]) * dt}
+    ts.update({k: np.asarray(s[k]) for k in SAMPLE_KEYS if k != "step"})
     for k, v in provenance().items():
         run_attrs.setdefault(k, v)
-    io.write_run(out, attrs=run_attrs, timeseries=ts, moduli=mod, final_state=final)
-    for pth in (rpath, rprev):
+    io.write_run(out, attrs=run_attrs, timeseries=ts, moduli=mod, final_state=run.sim.to_state())
+    for pth in restart_paths(out):
         if pth.exists():
             pth.unlink()
-    return res
 
 
 def run_steps(
