@@ -329,8 +329,12 @@ def cmd_bench(a: argparse.Namespace) -> None:
         f"step, best of {a.repeats}, 1 thread, {r['machine']}; {r['pairs_in_list'] / r['n']:.2f} "
         f"list pairs and {r['contacts'] / r['n']:.2f} contacts per particle)"
     )
-    parts = ", ".join(f"{k} {v:.1f}" for k, v in r["passes_ns_per_particle"].items())
-    print(f"  per pass, ns/particle (timed separately): {parts}")
+    per_pair = r.get("passes_ns_per_pair", {})
+    parts = ", ".join(
+        f"{k} {v:.1f}" + (f" ({per_pair[k]:.2f})" if k in per_pair else "")
+        for k, v in r["passes_ns_per_particle"].items()
+    )
+    print(f"  per pass, ns/particle (ns/list pair) (timed separately): {parts}")
     print(
         f"  start-up: {r['startup_s']:.2f} s from process start to the loaded step kernel "
         "(a shear job's cost before its first step)"

@@ -23,14 +23,20 @@ from pathlib import Path
 CACHE_ENV = "NUMBA_CACHE_DIR"
 
 
-def source_hash() -> str:
-    """sha256 (first 16 hex digits) of every .py file of the engine, by relative path."""
-    here = Path(__file__).resolve().parent
+def source_hash(root: Path | None = None) -> str:
+    """sha256 (first 16 hex digits) of the engine's compiled sources, by relative path:
+    every .py file of the engine that defines numba code (``njit`` or an ``intrinsic``),
+    so that an edit of the file layer or a protocol does not recompile the kernels.
+    ``root``: another copy of the engine's folder (tests)."""
+    here = Path(root) if root is not None else Path(__file__).resolve().parent
     h = hashlib.sha256()
     for path in sorted(here.rglob("*.py")):
+        text = path.read_bytes()
+        if b"njit" not in text and b"intrinsic" not in text:
+            continue
         h.update(str(path.relative_to(here)).encode())
         h.update(b"\0")
-        h.update(path.read_bytes())
+        h.update(text)
         h.update(b"\0")
     return h.hexdigest()[:16]
 

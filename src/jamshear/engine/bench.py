@@ -127,6 +127,10 @@ def run_benchmark(
         "numba_threads": int(os.environ.get("NUMBA_NUM_THREADS", "0") or 0),
         "kernel": "fastmath (CPU-dependent)" if fastmath_requested() else "portable",
         "passes_ns_per_particle": per_pass,
+        # the pair passes per list pair (the kick is per particle)
+        "passes_ns_per_pair": {
+            k: v * n / max(int(sim.nbr_j.size), 1) for k, v in per_pass.items() if k != "kick_drift"
+        },
     }
 
 
