@@ -15,9 +15,6 @@ from __future__ import annotations
 
 import shutil
 import signal
-import subprocess
-import sys
-import time
 from collections.abc import Callable
 from pathlib import Path
 from types import SimpleNamespace
@@ -28,8 +25,8 @@ import pytest
 
 from jamshear.cli import EXIT_PREEMPTED
 from jamshear.engine import io
+from processes import sigterm, start, wait_for
 
-JAMSHEAR = (sys.executable, "-m", "jamshear.cli")
 OUT = "run.h5"
 LATEST, PREV = f"{OUT}.restart.h5", f"{OUT}.restart.prev.h5"
 RESTART_EVERY = 3000
@@ -59,26 +56,6 @@ def finish(main: Main, args: list[str], cwd: Path) -> str:
     assert (cwd / OUT).exists()
     assert not (cwd / LATEST).exists() and not (cwd / PREV).exists(), "restarts not removed"
     return err
-
-
-def start(args: list[str], cwd: Path) -> subprocess.Popen[str]:
-    return subprocess.Popen(
-        [*JAMSHEAR, *args], cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
-    )
-
-
-def wait_for(proc: subprocess.Popen[str], paths: list[Path], timeout: float = 120) -> bool:
-    """Poll until every path exists (True) or the process ended first (False)."""
-    t0 = time.monotonic()
-    while not all(p.exists() for p in paths):
-        if proc.poll() is not None:
-            return False
-        if time.monotonic() - t0 > timeout:
-            proc.kill()
-            proc.wait()
-            raise AssertionError(f"no {[p.name for p in paths]} after {timeout} s")
-        time.sleep(0.002)
-    return True
 
 
 def attr(path: Path, key: str) -> int:
@@ -166,14 +143,8 @@ def test_sigterm_writes_a_restart_and_exits_143(
     packing: SimpleNamespace, jamshear_main: Main, reference: Path, tmp_path: Path
 ) -> None:
     proc = start(shear_args(packing.comp), tmp_path)
-    try:
-        assert wait_for(proc, [tmp_path / LATEST]), "the run ended before its first restart"
-        proc.send_signal(signal.SIGTERM)
-        _, err = proc.communicate(timeout=120)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
+    assert wait_for(proc, [tmp_path / LATEST]), "the run ended before its first restart"
+    err = sigterm(proc)
     assert proc.returncode == EXIT_PREEMPTED == 143, err
     assert "Traceback" not in err
     assert "SIGTERM" in err and f"restart written to {LATEST}" in err, err

@@ -11,9 +11,7 @@ own process with the same result.
 from __future__ import annotations
 
 import os
-import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 from types import SimpleNamespace
@@ -24,8 +22,8 @@ import pytest
 
 from jamshear.pipeline.benchmarks import read_benchmark, worker_cpu
 from jamshear.provenance import VOLATILE_ATTRS
+from processes import JAMSHEAR, sigterm, start, wait_for
 
-JAMSHEAR = (sys.executable, "-m", "jamshear.cli")
 CPU_MARK = "jamshear worker: child pid "
 
 
@@ -166,40 +164,14 @@ def test_another_import_time_environment_runs_in_its_own_process(
     same_run(tmp_path / "env.h5", tmp_path / "none.h5")
 
 
-def _start(args: list[str], cwd: Path, env: dict[str, str]) -> subprocess.Popen[str]:
-    return subprocess.Popen(
-        [*JAMSHEAR, *args],
-        cwd=cwd,
-        env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-
-
-def _wait_for(path: Path, proc: subprocess.Popen[str], timeout: float = 120) -> bool:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline and proc.poll() is None:
-        if path.exists():
-            return True
-        time.sleep(0.01)
-    return path.exists()
-
-
 def test_sigterm_reaches_the_run_and_a_rerun_resumes(
     packing: SimpleNamespace, worker: SimpleNamespace, tmp_path: Path
 ) -> None:
     ref = run(long_args(packing.comp, "ref.h5"), tmp_path, env_with(None))
     assert ref.returncode == 0, ref.stderr
-    proc = _start(long_args(packing.comp, "run.h5"), tmp_path, env_with(worker.sock))
-    try:
-        assert _wait_for(tmp_path / "run.h5.restart.h5", proc), "no restart before the end"
-        proc.send_signal(signal.SIGTERM)
-        _, err = proc.communicate(timeout=120)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
+    proc = start(long_args(packing.comp, "run.h5"), tmp_path, env_with(worker.sock))
+    assert wait_for(proc, [tmp_path / "run.h5.restart.h5"]), "no restart before the end"
+    err = sigterm(proc)
     assert proc.returncode == 143, err
     assert "SIGTERM" in err and "restart written" in err, err
     assert not (tmp_path / "run.h5").exists()
@@ -211,8 +183,8 @@ def test_sigterm_reaches_the_run_and_a_rerun_resumes(
 def test_a_killed_job_takes_its_run_down(
     packing: SimpleNamespace, worker: SimpleNamespace, tmp_path: Path
 ) -> None:
-    proc = _start(long_args(packing.comp, "k.h5"), tmp_path, env_with(worker.sock))
-    assert _wait_for(tmp_path / "k.h5.restart.h5", proc), "no restart before the end"
+    proc = start(long_args(packing.comp, "k.h5"), tmp_path, env_with(worker.sock))
+    assert wait_for(proc, [tmp_path / "k.h5.restart.h5"]), "no restart before the end"
     proc.kill()
     proc.wait()
     deadline = time.monotonic() + 60

@@ -56,17 +56,15 @@ __all__ = [
     "study_configs",
 ]
 
-#: schema and version of results/beyond/summary.json
-SUMMARY_SCHEMA = ("jamshear.beyond", 1)
-#: where the studies' configs live (relative to the repository root)
-CONFIG_DIR = "config/beyond"
+#: schema and version of results/beyond/summary.json; 2: estimate_h and cores
+SUMMARY_SCHEMA = ("jamshear.beyond", 2)
+CONFIG_DIR = "config/beyond"  # where the studies' configs live (from the repository root)
 #: exponent of dphi in the elastic normal force F_n ~ xi^alpha, xi ~ dphi, and in the
 #: tangential stiffness k_t ~ xi^beta (the law registry's, jamshear.engine.laws)
 ALPHA = {m.name: m.exponent for m in laws.NORMAL}
 BETA = {m.name: m.exponent for m in laws.TANGENTIAL}
-#: the omega study's Fig. 18 as docs/beyond.md shows it (relative to docs/)
+#: the omega study's Fig. 18 and a finished law arm's Fig. 5 in docs/beyond.md (from docs/)
 FIG18_DOC = "gallery/fig18_omega_study.png"
-#: a finished law arm's Fig. 5 (its collapse) as docs/beyond.md shows it
 LAW_FIG05_DOC = "gallery/fig05_{name}.png"
 #: the estimates of exponents.json, as the report labels them
 ESTIMATES = (("E1 fit", "scaling"), ("model-free", "scaling_model_free"))
@@ -273,6 +271,7 @@ def build_summary(
     reference: str | Path | None = None,
     archive: str | Path | None = None,
     reference_config: str | None = None,
+    cores: int = 2,
 ) -> dict[str, Any]:
     """The summary of the studies beyond the paper (schema :data:`SUMMARY_SCHEMA`): per
     contact-law study its :func:`law_arm`, the omega sweep's claims, and the paper's
@@ -280,7 +279,8 @@ def build_summary(
     None: no such row; ``reference_config``: the config that made it, by default the
     studies' base). A study (or the reference) that has not run under ``root`` is read
     from ``archive`` where it is kept there (:mod:`jamshear.pipeline.archive`; the
-    entry's ``archived`` names the commit its dataset was made with)."""
+    entry's ``archived`` names the commit its dataset was made with); ``estimate_h``:
+    the study's cost beyond its base's run, hours on ``cores`` cores."""
     from jamshear.pipeline.archive import archived_info, resolve, study_file
     from jamshear.pipeline.cost import beyond_base
     from jamshear.pipeline.repo import rel_path
@@ -292,6 +292,7 @@ def build_summary(
         "schema_version": SUMMARY_SCHEMA[1],
         **provenance(),
         "exponent_tol": EXPONENT_TOL,
+        "cores": cores,
         "laws": {},
         "omega": None,
         "reference": None,
@@ -303,7 +304,7 @@ def build_summary(
             "config": rel_path(Path(path)),
             "label": sy.get("label", ""),
             "description": sy.get("description", ""),
-            "estimate_h_2cores": cost["core_h"] / 2.0,
+            "estimate_h": cost["core_h"] / cores,
         }
         kept = archived_info(cfg, root, archive)
         if kept is not None:
@@ -368,7 +369,7 @@ def _law_section(summary: Mapping[str, Any]) -> list[str]:
         "where the E1 fit and the model-free estimate agree.",
         "",
         "| law | config | b2 predicted | b2 (E1) | b2 (model-free) | verdict "
-        "| estimate (h on 2 cores) |",
+        f"| estimate (h on {summary.get('cores', 2)} cores) |",
         "|---|---|---|---|---|---|---|",
     ]
     for name, arm in _law_rows(summary):
@@ -377,7 +378,7 @@ def _law_section(summary: Mapping[str, Any]) -> list[str]:
         verdict = arm.get("verdict", arm["status"])
         if arm.get("decide"):
             verdict += f" ({arm['decide']})"
-        est = arm.get("estimate_h_2cores")
+        est = arm.get("estimate_h")
         out.append(
             f"| {law} ({name}) | `{arm.get('config', '-')}` | {arm['b2_predicted']:g} | "
             f"{_num((ex.get('scaling') or {}).get('b2'))} | "
@@ -464,7 +465,7 @@ def _omega_section(summary: Mapping[str, Any]) -> list[str]:
         return out + [f"No omega study in {CONFIG_DIR}/.", ""]
     out += [
         f"{om.get('description', '').strip()} Config: `{om['config']}`; estimate "
-        f"{om['estimate_h_2cores']:.2f} h on 2 cores beyond the default's run.",
+        f"{om['estimate_h']:.2f} h on {summary.get('cores', 2)} cores beyond the default's run.",
         "",
     ]
     if om["status"] != "done":
@@ -560,12 +561,9 @@ def report_lines(summary: Mapping[str, Any], link: str | None = None) -> list[st
     """The report's section "Beyond the paper": one line per contact law (prediction, b2
     of both estimates, verdict) and per mu of the omega sweep (its G* claim), with a link
     to the page (docs/beyond.md) that has the rest."""
-    out = ["## Beyond the paper", ""]
     where = f" ([details]({link}))" if link else ""
-    out.append(
-        "Questions the paper leaves open, run by this pipeline (`jamshear beyond`)" + where + ":"
-    )
-    out.append("")
+    intro = f"Questions the paper leaves open, run by this pipeline (`jamshear beyond`){where}:"
+    out = ["## Beyond the paper", "", intro, ""]
     for name, arm in _law_rows(summary):
         ex = arm.get("exponents") or {}
         head = f"- Hertzian contacts, {arm['normal']} + {arm['tangential']} ({name}): "
