@@ -290,6 +290,25 @@ def _run_ids(cfg: Mapping[str, Any]) -> set[tuple[Any, ...]]:
     return {(k, protocol_tag(cfg, k.gamma0, k.omega), tree) for k in keys}
 
 
+def added_states(
+    cfg: Mapping[str, Any], base: Mapping[str, Any]
+) -> tuple[list[int], list[tuple[int, float]]]:
+    """The initial states (seeds) and compressions (seed, mu) a variant makes that its
+    base's run does not: all of them where the two do not share the sim tree
+    (:func:`jamshear.pipeline.config.shares_sim_tree`). The one rule by which both the
+    estimate (:func:`beyond_base`) and the measured cost of a finished variant
+    (:func:`jamshear.pipeline.systematics.measured`) count a variant's own jobs; its own
+    runs differ between the two only in that the measured cost resolves the runs
+    relative to phi_c with the phi_c table the variant used."""
+    same_tree = shares_sim_tree(cfg, base)
+    base_comps = {tuple(x) for x in compressions(base)} if same_tree else set()
+    base_seeds = set(prepare_seeds(base)) if same_tree else set()
+    return (
+        [s for s in prepare_seeds(cfg) if s not in base_seeds],
+        [tuple(sm) for sm in compressions(cfg) if tuple(sm) not in base_comps],
+    )
+
+
 def beyond_base(cfg: Mapping[str, Any], ns: float | None = None) -> dict[str, Any]:
     """What a systematics variant adds to its base config's finished run (issue 17).
 
@@ -318,11 +337,8 @@ def beyond_base(cfg: Mapping[str, Any], ns: float | None = None) -> dict[str, An
         "prepare": 0,
         "phi_c_bisect": 0,
     }
-    base_comps = set(compressions(base)) if same_tree else set()
-    new_comps = [sm for sm in compressions(cfg) if sm not in base_comps]
+    new_seeds, new_comps = added_states(cfg, base)
     steps["compress"] = sum(compress_steps(cfg, mu) for _, mu in new_comps)
-    base_seeds = set(prepare_seeds(base)) if same_tree else set()
-    new_seeds = [s for s in prepare_seeds(cfg) if s not in base_seeds]
     steps["prepare"] = len(new_seeds) * c["prepare_steps"]
     jobs = {
         "prepare": len(new_seeds),

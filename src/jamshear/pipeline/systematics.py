@@ -137,13 +137,8 @@ def _own_outputs(cfg: Mapping[str, Any], root: Path) -> list[str]:
     """The outputs of the jobs a finished variant added to its base's run: its new run
     files (relative runs resolved with the phi_c table it used), initial states,
     compressions and bisections of its own, and its aggregate ... report."""
-    from jamshear.pipeline.sweep import (
-        compressions,
-        phi_c_mus,
-        phi_c_seeds,
-        prepare_seeds,
-        run_path,
-    )
+    from jamshear.pipeline.cost import added_states
+    from jamshear.pipeline.sweep import phi_c_mus, phi_c_seeds, run_path
 
     base = base_config(cfg)
     assert base is not None
@@ -154,12 +149,9 @@ def _own_outputs(cfg: Mapping[str, Any], root: Path) -> list[str]:
         bp = root / paths(base)["phi_c"]
         mine -= {run_path(base, k) for k in _runs(base, bp)}
     out = sorted(mine)
-    base_comps = {tuple(x) for x in compressions(base)} if same else set()
-    for seed, mu in compressions(cfg):
-        if (seed, mu) not in base_comps:
-            out.append(p["compress"].format(seed=seed, mu=_canon(mu)))
-    base_seeds = set(prepare_seeds(base)) if same else set()
-    out += [p["initial"].format(seed=s) for s in prepare_seeds(cfg) if s not in base_seeds]
+    new_seeds, new_comps = added_states(cfg, base)
+    out += [p["compress"].format(seed=seed, mu=_canon(mu)) for seed, mu in new_comps]
+    out += [p["initial"].format(seed=s) for s in new_seeds]
     if cfg["systematics"]["phi_c"] == "own":
         out += [
             f"{p['bisect'].format(seed=s, mu=_canon(mu))}.h5"
