@@ -4,9 +4,8 @@
   against ``workflow/schemas/config.schema.yaml`` (JSON Schema draft 2020-12, filling
   its ``default`` values), fill the derived defaults and run the cross checks the
   schema cannot express (a phi that is not a saved compression state, a block with
-  both phi and phi_offset, ...). Every problem is one line
-  ``config error: <key path>: <problem>``; the Snakefile calls this before any job is
-  scheduled. ``config/README.md`` describes every key.
+  both phi and phi_offset, ...). Every problem is one line ``config error: <key path>:
+  <problem>``; the Snakefile calls it before any job. config/README.md has every key.
 * :func:`scan_config` -- the part of a config that the phi_c scan depends on.
 * :func:`base_config` -- the base config of a systematics variant (issue 17): a config
   with a ``systematics`` block is its ``systematics.base`` with the variant's keys
@@ -385,9 +384,8 @@ def _on_compressiongrid(cfg: Mapping[str, Any], phi: float) -> bool:
 
 
 def _check_semantics(cfg: dict[str, Any]) -> None:
-    """The cross-field checks of a config that its schema cannot state, in order: the
-    shear and seed choices, the compression's saved sets, the phi_c scan, the figures'
-    run blocks, ``select``. The first failure is one :func:`bad_config` error."""
+    """The cross-field checks the schema cannot state, in order; the first failure is
+    one :func:`bad_config` error."""
     _check_shear_and_seeds(cfg)
     _check_compression(cfg)
     _check_phi_c(cfg)
@@ -413,8 +411,7 @@ def _check_shear_and_seeds(cfg: Mapping[str, Any]) -> None:
 
 
 def _check_compression(cfg: Mapping[str, Any]) -> None:
-    """Every saved set on the compression grid; the fine step divides the coarse one and
-    every fine window starts on the grid."""
+    """Saved sets on the compression grid; the fine step and windows fit it."""
     comp = cfg["compression"]
     p0 = cfg["system"]["phi_init"]
     entries = [("compression", comp)] + [
@@ -462,8 +459,7 @@ def _check_compression(cfg: Mapping[str, Any]) -> None:
 
 
 def _check_phi_c(cfg: Mapping[str, Any]) -> None:
-    """The phi_c seeds among the seeds, the scan windows on grids of saved states, the
-    refinement's settings."""
+    """The phi_c seeds, the scan windows on saved states, the refinement."""
     seeds = cfg["seeds"]
     pc = cfg["phi_c"]
     if pc["seeds"] is not None:
@@ -494,9 +490,7 @@ def _check_phi_c(cfg: Mapping[str, Any]) -> None:
 
 
 def _check_figure(cfg: Mapping[str, Any], f: str) -> None:
-    """One figure's run blocks: seeds with a phi_c scan where they need one, exactly one
-    of phi and phi_offset, a valid x window, every phi a saved state and every offset
-    reachable."""
+    """One figure's run blocks: seeds, phi or phi_offset, x window, saved states."""
     seeds = cfg["seeds"]
     fig = cfg["figures"][f]
     pcs = cfg["phi_c"]["seeds"] or seeds
@@ -526,10 +520,7 @@ def _check_figure(cfg: Mapping[str, Any], f: str) -> None:
                     "there (give b2: 0)",
                 )
             if not win["min"] < win["max"]:
-                bad_config(
-                    f"{where}.x_window",
-                    f"min = {win['min']} must be < max = {win['max']}",
-                )
+                bad_config(f"{where}.x_window", f"min = {win['min']} must be < max = {win['max']}")
             if any(mu <= 0 for mu in block["mu"]):
                 bad_config(f"{where}.mu", "x_window needs mu > 0 (x = gamma0 / mu^b1 ...)")
         if has_phi:
