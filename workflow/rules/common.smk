@@ -18,6 +18,7 @@ from jamshear.pipeline.config import base_config, scan_config, shares_sim_tree
 from jamshear.pipeline.paths import STUDY_SUMMARIES as STUDY_SUMMARY_FILES
 from jamshear.pipeline.paths import side_path
 from jamshear.pipeline.periods import PROTOCOL_TAG_RE, path_protocol
+from jamshear.pipeline.studies import KINDS
 
 
 wildcard_constraints:
@@ -78,26 +79,36 @@ CONFIG_TEXT = {
         scan_config(SCAN_CFG), sort_keys=True, default_flow_style=None
     ),
 }
+#: the study kinds whose summary the default report reads (jamshear.pipeline.studies):
+#: rule study_summaries makes each with its own command, ``jamshear <group>``
+SUMMARY_KINDS = [k for k in KINDS.values() if k.summary]
 #: environment of every engine call: one thread per job (Snakemake schedules cores)
 ENV1 = "NUMBA_NUM_THREADS={threads} OMP_NUM_THREADS={threads} MKL_NUM_THREADS={threads}"
 
 
 def study_inputs():
-    """The study configs, archived files and live study outputs (see STUDY_INPUTS);
-    empty where neither an archive nor a live study exists."""
+    """The study configs, archived files and live study outputs (see STUDY_INPUTS) of
+    the study kinds that the report summarises (SUMMARY_KINDS); empty where neither an
+    archive nor a live study exists."""
     from jamshear.pipeline.archive import kept_files
     from jamshear.pipeline.paths import GROUPS
 
-    kept = [str(p) for p in kept_files()]
+    # the archive less the pieces of kinds the report does not summarise
+    unread = [
+        f"/{GROUPS[g]}/" for g in KINDS if g not in {k.group for k in SUMMARY_KINDS}
+    ]
+    kept = [str(p) for p in kept_files() if not any(u in str(p) for u in unread)]
     live = sorted(
         str(p)
-        for group in GROUPS.values()
-        for p in Path(group).glob("*/analysis/exponents.json")
+        for k in SUMMARY_KINDS
+        for p in Path(GROUPS[k.group]).glob("*/analysis/exponents.json")
     )
     if not kept and not live:
         return []
     configs = sorted(
-        str(p) for group in GROUPS for p in (ROOT / "config" / group).glob("*.yaml")
+        str(p)
+        for k in SUMMARY_KINDS
+        for p in (ROOT / "config" / k.group).glob("*.yaml")
     )
     return configs + kept + live
 

@@ -84,12 +84,11 @@ rule study_summaries:
     input:
         STUDY_INPUTS,
     output:
-        systematics=STUDY_SUMMARY_FILES["systematics"],
-        beyond=STUDY_SUMMARY_FILES["beyond"],
+        **{k.group: k.summary for k in SUMMARY_KINDS},
     log:
-        side("logs", STUDY_SUMMARY_FILES["systematics"]),
+        side("logs", SUMMARY_KINDS[0].summary),
     benchmark:
-        side("benchmarks", STUDY_SUMMARY_FILES["systematics"])
+        side("benchmarks", SUMMARY_KINDS[0].summary)
     localrule: True
     conda:
         "../envs/jamshear.yaml"
@@ -97,9 +96,10 @@ rule study_summaries:
         runtime=15,
         mem_mb=4000,
     params:
-        spage=lambda wildcards, output: output.systematics.replace(".json", ".md"),
-        bpage=lambda wildcards, output: output.beyond.replace(".json", ".md"),
+        # one `jamshear <group>` per kind: its page beside its summary JSON
+        commands=" && ".join(
+            f"jamshear {k.group} --root . --out {k.summary[:-5]}.md --json {k.summary}"
+            for k in SUMMARY_KINDS
+        ),
     shell:
-        "(jamshear systematics --root . --out {params.spage} --json {output.systematics}"
-        " && jamshear beyond --root . --out {params.bpage} --json {output.beyond})"
-        " > {log} 2>&1"
+        "({params.commands}) > {log} 2>&1"
