@@ -93,7 +93,8 @@ def pieces(
         elif info["stale"]:
             out.append(Piece(path, cfg, seed, mu, STALE, ", ".join(info["stale"])))
         else:
-            out.append(Piece(path, cfg, seed, mu, ARCHIVED, str(info.get("source_commit"))))
+            commit = str(info.get("source_commit") or "unknown")[:12]
+            out.append(Piece(path, cfg, seed, mu, ARCHIVED, f"commit {commit}"))
     keys = [(p.seed, canon(p.mu)) for p in out]
     dup = sorted({k for k in keys if keys.count(k) > 1})
     if dup:

@@ -21,9 +21,11 @@ from typing import Any
 from jamshear import paper
 from jamshear.report.verdict import (
     EXPONENT_TOL,
+    NOT_TESTED,
     band_value,
     combine_estimates,
     judge_entry,
+    outcome_of,
 )
 
 __all__ = ["SUMMARY_SCHEMA", "build_summary", "render_markdown"]
@@ -137,9 +139,12 @@ def build_summary(
         claim = {"paper": paper.value(name), "band": [band.low, band.high], "rows": []}
         for key, label in _ESTIMATES:
             o = judge_entry(_entry(ex.get(key, {}).get(name, {})), band)
+            o.verdict = o.verdict.replace(" in exponents.json", "")  # not read from one here
             parts.append(o)
             claim["rows"].append({"estimate": label, "ours": o.ours, "verdict": o.verdict})
         c = combine_estimates(parts)
+        if outcome_of(c.verdict) == NOT_TESTED:  # say why each estimate is not tested
+            c.verdict = "; ".join(dict.fromkeys(o.verdict for o in parts))
         claim["verdict"], claim["decide"] = c.verdict, c.decide
         out["claims"][name] = claim
     out["residuals"] = _residuals(sample, st)
