@@ -125,10 +125,11 @@ def _geometry(dx, dy, dij):
 def _geometry4(dx, dy, dij):
     """:func:`_geometry` of four pairs in vector lanes."""
     one = simd.splat4(1.0)
+    zero = simd.splat4(0.0)
     r2 = simd.vadd(simd.vmul(dx, dx), simd.vmul(dy, dy))
     r = simd.vsqrt(r2)
-    inv_r = simd.vdiv(one, simd.select_pos(r2, r, one))
-    nx = simd.select_pos(r2, simd.vmul(dx, inv_r), one)
+    inv_r = simd.vdiv(one, simd.select_gt(r2, zero, r, one))
+    nx = simd.select_gt(r2, zero, simd.vmul(dx, inv_r), one)
     return nx, simd.vmul(dy, inv_r), simd.vsub(dij, r)
 
 

@@ -28,11 +28,9 @@ __all__ = [
     "lane",
     "load4",
     "select_gt",
-    "select_pos",
     "splat4",
     "store4",
     "transpose4",
-    "vec_of",
     "vadd",
     "vdiv",
     "vmul",
@@ -111,20 +109,6 @@ def store4(typingctx, arr, index, v):
 
 
 @intrinsic
-def vec_of(typingctx, a, b, c, d):
-    """The vector (a, b, c, d) of four floats."""
-
-    def codegen(context, builder, sig, args):
-        v = ir.Constant(_V4, ir.Undefined)
-        for k, x in enumerate(args):
-            x = context.cast(builder, x, sig.args[k], types.float64)
-            v = builder.insert_element(v, x, _I32(k))
-        return v
-
-    return vec4(a, b, c, d), codegen
-
-
-@intrinsic
 def splat4(typingctx, a):
     """The vector (a, a, a, a)."""
 
@@ -175,18 +159,6 @@ def vsqrt(typingctx, a):
         return builder.call(fn, [args[0]])
 
     return vec4(vec4), codegen
-
-
-@intrinsic
-def select_pos(typingctx, c, a, b):
-    """Lane-wise ``a if c > 0 else b`` (an ordered compare: a NaN in c selects b)."""
-
-    def codegen(context, builder, sig, args):
-        zero = ir.Constant(_V4, [0.0, 0.0, 0.0, 0.0])
-        mask = builder.fcmp_ordered(">", args[0], zero)
-        return builder.select(mask, args[1], args[2])
-
-    return vec4(vec4, vec4, vec4), codegen
 
 
 @intrinsic
