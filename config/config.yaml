@@ -1,5 +1,6 @@
 # jamshear -- default configuration: a reduced-cost reproduction of all 17 figures of
-# Otsuki & Hayakawa, PRE 95, 062902 (2017) on a laptop (2 cores, 73 min measured; docs/performance.md).
+# Otsuki & Hayakawa, PRE 95, 062902 (2017) on a laptop (2 cores; measured wall time:
+# README.md and docs/performance.md).
 # Layout and every key: workflow/schemas/config.schema.yaml and docs/pipeline.md.
 # The paper's own parameters and grids are in config/paper.yaml.
 #
@@ -16,7 +17,7 @@
 #     fewer; phi_c is then known to 1e-3 instead of 1e-4, the phi grids below are
 #     multiples of 1e-3, and the smallest phi - phi_c offsets of Figs. 5 and 9-11
 #     (1e-4, 2e-4, 5e-4, 3e-4) are replaced by 1e-3 multiples.
-#   coarser gamma0 and phi grids, 3 seeds for phi_c, one seed for the figure runs.
+#   coarser gamma0 and phi grids; 4 samples (the paper averages phi_c over 10).
 # Check the cost with:  jamshear cost config/config.yaml --cores 2
 # (numbers written as 1.0e-3, not 1e-3: YAML 1.1 reads 1e-3 as a string; the loader
 # converts such strings back, but the explicit form is clearer.)
@@ -30,9 +31,13 @@ system:
   dt: 0.05
   history: paper
 
-seeds: [1, 2, 3]        # phi_c(mu) is averaged over these (App. D)
-figure_seeds: [1, 2]    # the figure runs use samples 1 and 2 (two samples: intervals over seeds);
-                        # display blocks (`seeds: first`) use the first of them
+seeds: [1, 2, 3, 4]        # phi_c(mu) is averaged over these (App. D)
+figure_seeds: [1, 2, 3, 4] # the figure runs use all four samples (intervals over seeds);
+                           # display blocks (`seeds: first`) use the first of them.
+                           # 3 and 2 samples until issue 31: with the kernel's savings the
+                           # claims whose verdict waited on the sample count (eq22,
+                           # nonlinear_merge, appA_G_omega, fig14's Q_peak) get 4.
+                           # The studies (config/systematics, config/beyond) keep 3 and 2
 
 compression:
   dphi: 1.0e-3
@@ -202,7 +207,8 @@ figures:
     phi_c_mu: *pc_mu
 
 cost:                   # measured on the 2-core dev machine (docs/performance.md)
-  ns_per_particle_step: 45.0
+  ns_per_particle_step: 14.0  # jamshear bench, N = 1000: 13.0 ns on the 2-core Zen 5 EPYC
+                              # (issue 29's kernel; 23.3 before it, 45 on the old Intel Xeon)
   engine_start_s: 2.0
   job_s: 1.5
   prepare_steps: 2700000  # cooling of the random gas at phi_init (Haff's law); seeds

@@ -84,3 +84,7 @@ cost:
   # jamshear bench at N = 1000 on the 2-core AMD EPYC (docs/performance.md): hooke
   # 54.8, hertz + mindlin 66.3 ns per particle-step -> the default's 45 x 66.3 / 54.8
   ns_per_particle_step: 54.4
+
+# the samples this study ran on: the default's until issue 31 (the default now has 4)
+seeds: [1, 2, 3]
+figure_seeds: [1, 2]

@@ -83,3 +83,7 @@ cost:
   # jamshear bench at N = 1000 on the 2-core AMD EPYC (docs/performance.md): hooke
   # 54.8, hertz 56.8 ns per particle-step -> the default's 45 x 56.8 / 54.8
   ns_per_particle_step: 46.6
+
+# the samples this study ran on: the default's until issue 31 (the default now has 4)
+seeds: [1, 2, 3]
+figure_seeds: [1, 2]

@@ -46,3 +46,7 @@ figures:
         omega: *tighe_omegas
   fig11:
     runs: *tighe
+
+# the samples this study ran on: the default's until issue 31 (the default now has 4)
+seeds: [1, 2, 3]
+figure_seeds: [1, 2]

@@ -20,3 +20,7 @@ system:
   N: 2000
 phi_c:
   seeds: [1, 2]
+
+# the samples this study ran on: the default's until issue 31 (the default now has 4)
+seeds: [1, 2, 3]
+figure_seeds: [1, 2]

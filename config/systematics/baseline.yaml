@@ -15,3 +15,7 @@ systematics:
 select:
   figures: [fig05, fig09]
   mu: [0.001, 0.01, 0.1]
+
+# the samples this study ran on: the default's until issue 31 (the default now has 4)
+seeds: [1, 2, 3]
+figure_seeds: [1, 2]

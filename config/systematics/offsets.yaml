@@ -30,3 +30,7 @@ figures:
     runs:
       - {mu: [0.001, 0.01, 0.1], phi_offset: [1.0e-4, 2.0e-4, 5.0e-4, 2.0e-3, 1.0e-2, 3.0e-2],
          gamma0: [1.0e-7]}
+
+# the samples this study ran on: the default's until issue 31 (the default now has 4)
+seeds: [1, 2, 3]
+figure_seeds: [1, 2]

@@ -17,3 +17,7 @@ select:
 shear:
   periods: 8
   measure_period: 4
+
+# the samples this study ran on: the default's until issue 31 (the default now has 4)
+seeds: [1, 2, 3]
+figure_seeds: [1, 2]

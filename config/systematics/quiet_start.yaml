@@ -16,3 +16,7 @@ select:
   mu: [0.001, 0.01, 0.1]
 shear:
   T_start: 1.0e-11
+
+# the samples this study ran on: the default's until issue 31 (the default now has 4)
+seeds: [1, 2, 3]
+figure_seeds: [1, 2]

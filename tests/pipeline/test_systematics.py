@@ -54,8 +54,12 @@ def test_every_variant_is_its_base_with_one_axis_changed():
         # the Eq. 17 set: fig05 and fig09 only
         assert cfg["select"]["figures"] == ["fig05", "fig09"], path
         # the keys a variant leaves alone are the default's
-        for key in ("seeds", "compression", "cost"):
+        for key in ("compression", "cost"):
             assert cfg[key] == default[key], (path, key)
+        # every variant on the samples the studies ran on (3 scanned, 2 figure samples;
+        # the default has 4 of each since issue 31), all of them the default's
+        assert cfg["seeds"] == [1, 2, 3] and cfg["figure_seeds"] == [1, 2], path
+        assert set(cfg["seeds"]) <= set(default["seeds"])
         assert cfg["analysis"] == default["analysis"], path
         # the resolved variant (results/systematics/<name>/config.yaml) loads to itself
         assert load_config(yaml.safe_load(yaml.safe_dump(cfg))) == cfg

@@ -98,19 +98,20 @@ def test_default_config_sizes_and_budget():
     # period 1 dropped, two measured (their spread checks the noise estimate)
     assert cfg["shear"]["periods"] == 3 and cfg["shear"]["measure_period"] is None
     assert cfg["compression"]["dphi"] == 1e-3
-    assert 3 <= len(cfg["seeds"]) <= 4
-    # two samples for the figure runs, so that their numbers get an interval over seeds
-    assert cfg["figure_seeds"] == [1, 2]
-    # the whole run (relative runs counted unresolved: an upper bound) within 90 min on
-    # 2 cores (the budget of issue 10) at the engine speed measured on this project's
-    # machine (cost.ns_per_particle_step: the portable kernel's jamshear bench gives
-    # 42-45 ns on the Intel Xeon; README "Run time")
+    assert len(cfg["seeds"]) == 4
+    # every scanned sample also runs the figures, so that their numbers get an interval
+    # over 4 seeds (issue 31: the claims whose verdict waited on the sample count)
+    assert cfg["figure_seeds"] == cfg["seeds"]
+    # the whole run (relative runs counted unresolved: an upper bound) within 70 min on
+    # 2 cores (issue 31's budget) at the engine speed measured on this project's machine
+    # (cost.ns_per_particle_step: jamshear bench gives 13 ns at N = 1000 on the Zen 5
+    # EPYC; README "Run time")
     est = cost.estimate(cfg, cfg["cost"]["ns_per_particle_step"])
-    assert cfg["cost"]["ns_per_particle_step"] >= 40
+    assert cfg["cost"]["ns_per_particle_step"] >= 13
     # the quiet start's cap leaves every jammed state of runs A and B its full
     # relaxation to 1e-11 (the slowest took 116,337 steps; docs/discontinuity_periods.md)
     assert cfg["phi_c"]["T_start"] == 1e-11 and cfg["phi_c"]["T_start_max_steps"] >= 116_337
-    assert est["total"] / 2 <= 90 / 60
+    assert est["total"] / 2 <= 70 / 60
 
 
 def _mutate(cfg: dict, path: str, value):
@@ -194,7 +195,7 @@ def test_string_numbers_are_numbers():
 
 def test_display_blocks_follow_the_first_figure_seed():
     # `seeds: first` is resolved once, at load: a second run on other samples
-    # (--config seeds=[4,5,6] figure_seeds=[4,5]) draws its display figures from seed 4
+    # (--config seeds=[5,6,7,8] figure_seeds=[6,5]) draws its display figures from seed 6
     cfg = raw("config")
     shown = load_config(cfg)
     firsts = [
@@ -205,13 +206,13 @@ def test_display_blocks_follow_the_first_figure_seed():
     ]
     assert {f for f, _ in firsts} == {"fig02", "fig03", "fig04", "fig12", "fig15"}
     assert all(shown["figures"][f]["runs"][i]["seeds"] == [1] for f, i in firsts)
-    cfg["seeds"], cfg["figure_seeds"] = [4, 5, 6], [5, 4]
+    cfg["seeds"], cfg["figure_seeds"] = [5, 6, 7, 8], [6, 5]
     other = load_config(cfg)
-    assert all(other["figures"][f]["runs"][i]["seeds"] == [5] for f, i in firsts)
+    assert all(other["figures"][f]["runs"][i]["seeds"] == [6] for f, i in firsts)
     # the two runs share no sample
     assert not set(sweep.phi_c_seeds(shown)) & set(sweep.phi_c_seeds(other))
     figure_keys = sweep.absolute_runs(other) + sweep.relative_runs(other)
-    assert {k.seed for k in figure_keys} == {4, 5}
+    assert {k.seed for k in figure_keys} == {5, 6}
 
 
 def test_unreadable_config(tmp_path):
