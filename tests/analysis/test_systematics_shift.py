@@ -153,3 +153,31 @@ def test_fit_scaling_linear_residuals():
     assert fit["b2"]["value"] == pytest.approx(B2, abs=1e-6)
     with pytest.raises(JamshearError, match="residuals"):
         an.fit_scaling(gam, mu, dp, G, G_lin, residuals="squared")
+
+
+def test_e1_residuals_per_x_range():
+    # Eq. 17 data with the paper's exponents and 2 % noise per point: the E1 fit's
+    # residuals ln(G / G_lin) - ln F are that noise, mean ~0 in every x range (each
+    # range holds >= 20 points: the mean's sd is <= 0.02 / sqrt(20) = 0.0045, 0.015 is
+    # > 3 sd) and rms ~ 0.02 (the noise of G and of G_lin, 0.015-0.04)
+    runs, st = scaling_runs(n_seeds=3, seed=7)
+    clean = sy.e1_residuals(sy.Sample("clean", runs), st)
+    assert [(r["x_low"], r["x_high"]) for r in clean] == list(sy.X_RANGES)
+    for r in clean:
+        assert r["n"] >= 20, r
+        assert abs(r["mean"]) < 0.015, r
+        assert 0.01 < r["rms"] < 0.04, r
+    # a tail 30 % above the scaling form at x = gamma0 / (mu dphi) >= 10 (a tail that
+    # the crossover does not share): the fit bends toward it (a larger c) and the
+    # residuals show where it strains: at the step, below it (3 <= x < 10, the fit
+    # overshoots: mean < -0.05, > 10 sd of the clean mean) and above it (> 0), while the
+    # plateau (x < 0.3) stays at the noise
+    bent = runs.copy()
+    x = bent["gamma0"] / (bent["mu"] * bent["dphi"])
+    bent.loc[x >= 10, "G_storage"] *= 1.3
+    res = {r["x_low"]: r for r in sy.e1_residuals(sy.Sample("bent", bent), st)}
+    assert res[3.0]["mean"] < -0.05 and res[10.0]["mean"] > 0.0
+    assert res[3.0]["rms"] > 2 * clean[3]["rms"]
+    assert abs(res[0.0]["mean"]) < 0.015 and res[0.0]["rms"] < 0.04
+    # no E1 fit (no points): no residuals
+    assert sy.e1_residuals(sy.Sample("empty", runs.iloc[:0]), st) == []

@@ -43,7 +43,7 @@ import pandas as pd
 
 from jamshear.analysis.exponents import analysis_frames
 from jamshear.analysis.frame import shift_phi_c
-from jamshear.analysis.scaling import e1_values, scaling_points
+from jamshear.analysis.scaling import e1_values, scaling_function, scaling_points
 from jamshear.analysis.scaling_free import gamma_c_table, model_free_values
 from jamshear.analysis.settings import analysis_settings
 from jamshear.analysis.uncertainty import LEVEL, resample_intervals, take_seeds, widen
@@ -201,6 +201,45 @@ def _points(
         pts = scaling_points(glin, runs, st_, exclude_glin_points=False)
         sample._cache[key] = (d, pts, gamma_c_table(pts))
     return sample._cache[key]
+
+
+#: the ranges of the nominal x = gamma0 / (mu dphi) (b1 = b2 = 1) over which
+#: :func:`e1_residuals` reports the E1 fit's residuals: the linear plateau, the
+#: crossover (x ~ 1) and the tail whose slope is c
+X_RANGES = ((0.0, 0.3), (0.3, 1.0), (1.0, 3.0), (3.0, 10.0), (10.0, math.inf))
+
+
+def e1_residuals(
+    sample: Sample, st: Mapping[str, Any], x_ranges: Sequence[tuple[float, float]] = X_RANGES
+) -> list[dict[str, Any]]:
+    """The E1 fit's residuals ln(G / G_lin) - ln F(gamma0 / (mu^b1 dphi^b2)) (what it
+    minimises, Eq. E1) per range of the nominal x = gamma0 / (mu dphi): count, mean and
+    rms, where the fit is defined (empty otherwise). Where the E1 fit and the model-free
+    estimate disagree, these say which points drive the fit (issue 31)."""
+    d, _, _ = _points(sample, st, 0)
+    fit = e1_values(d, dict(st)) if len(d) else {}
+    if not fit:
+        return []
+    g0, mu, dphi = (d[k].to_numpy(dtype=float) for k in ("gamma0", "mu", "dphi"))
+    y = d["G_storage"].to_numpy(dtype=float) / d["G_lin"].to_numpy(dtype=float)
+    xf = g0 / (mu ** fit["b1"] * dphi ** fit["b2"])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        res = np.log(y) - np.log(scaling_function(xf, fit["A0"], fit["A1"]))
+    x = g0 / (mu * dphi)
+    out = []
+    for lo, hi in x_ranges:
+        sel = (x >= lo) & (x < hi) & np.isfinite(res)
+        if np.any(sel):
+            out.append(
+                {
+                    "x_low": lo,
+                    "x_high": hi,
+                    "n": int(np.count_nonzero(sel)),
+                    "mean": float(np.mean(res[sel])),
+                    "rms": float(np.sqrt(np.mean(res[sel] ** 2))),
+                }
+            )
+    return out
 
 
 def _frozen(st: Mapping[str, Any]) -> tuple[Any, ...]:

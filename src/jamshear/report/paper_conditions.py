@@ -33,10 +33,9 @@ __all__ = ["SUMMARY_SCHEMA", "build_summary", "render_markdown"]
 #: schema and version of the summary (results/paper-conditions/summary.json)
 SUMMARY_SCHEMA = ("jamshear.paper_conditions", 1)
 _ESTIMATES = (("E1", "E1 fit"), ("model_free", "model-free"))
+
+
 #: x = gamma0 / (mu dphi) ranges of the residual table
-_X_RANGES = ((0.0, 0.3), (0.3, 1.0), (1.0, 3.0), (3.0, 10.0), (10.0, math.inf))
-
-
 def _entry(e: Mapping[str, Any]) -> dict[str, Any]:
     """An :func:`~jamshear.analysis.systematics.intervals` entry as an exponents.json
     block (what the report's rule reads)."""
@@ -53,41 +52,6 @@ def _entry(e: Mapping[str, Any]) -> dict[str, Any]:
     }
 
 
-def _residuals(sample: Any, st: Mapping[str, Any]) -> list[dict[str, Any]]:
-    """The E1 fit's residuals ln(G / G_lin) - ln F(gamma0 / (mu^b1 dphi^b2)) (what it
-    minimises, Eq. E1) per range of the nominal x = gamma0 / (mu dphi): count, mean and
-    rms, where the fit is defined (empty otherwise)."""
-    import numpy as np
-
-    from jamshear.analysis.scaling import e1_values, scaling_function
-    from jamshear.analysis.systematics import _points
-
-    d, _, _ = _points(sample, st, 0)
-    fit = e1_values(d, dict(st)) if len(d) else {}
-    if not fit:
-        return []
-    g0, mu, dphi = (d[k].to_numpy(dtype=float) for k in ("gamma0", "mu", "dphi"))
-    y = d["G_storage"].to_numpy(dtype=float) / d["G_lin"].to_numpy(dtype=float)
-    xf = g0 / (mu ** fit["b1"] * dphi ** fit["b2"])
-    with np.errstate(divide="ignore", invalid="ignore"):
-        res = np.log(y) - np.log(scaling_function(xf, fit["A0"], fit["A1"]))
-    x = g0 / (mu * dphi)
-    out = []
-    for lo, hi in _X_RANGES:
-        sel = (x >= lo) & (x < hi) & np.isfinite(res)
-        if np.any(sel):
-            out.append(
-                {
-                    "x_low": lo,
-                    "x_high": hi,
-                    "n": int(np.count_nonzero(sel)),
-                    "mean": float(np.mean(res[sel])),
-                    "rms": float(np.sqrt(np.mean(res[sel] ** 2))),
-                }
-            )
-    return out
-
-
 def build_summary(
     all_pieces: Sequence[Any],
     root: str | Path = ".",
@@ -97,7 +61,7 @@ def build_summary(
     """The summary (schema :data:`SUMMARY_SCHEMA`): each piece (where it is read from,
     its estimated cost), the samples whose pieces have finished, b1, b2, c of both
     estimators with intervals and the verdicts, and the E1 residuals per x range."""
-    from jamshear.analysis.systematics import intervals, nest
+    from jamshear.analysis.systematics import e1_residuals, intervals, nest
     from jamshear.pipeline.cost import estimate
     from jamshear.pipeline.paper_conditions import combined_sample, scaling_settings
     from jamshear.provenance import provenance
@@ -147,7 +111,7 @@ def build_summary(
             c.verdict = "; ".join(dict.fromkeys(o.verdict for o in parts))
         claim["verdict"], claim["decide"] = c.verdict, c.decide
         out["claims"][name] = claim
-    out["residuals"] = _residuals(sample, st)
+    out["residuals"] = e1_residuals(sample, st)
     return out
 
 
