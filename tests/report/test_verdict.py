@@ -189,6 +189,37 @@ def test_crossing_needs_q_peak_errors_below_the_values():
     assert noisy.verdict == INCONCLUSIVE and "Q_peak errors" in noisy.decide
 
 
+def test_an_unbracketed_crossing_says_why():
+    # the default run of issue 31 at phi = 0.845: mu* = 0.0086 between 0.007 and 0.01
+    # (both Q_peak intervals exclude 0), no mu* interval (two mu of one sample below),
+    # and Q_peak intervals containing 0 at 1e-3 and 4e-3: where Q_peak first changes
+    # sign is open -- inconclusive, not "no interval over samples"
+    q = {
+        "1e-05": block(0.22, stderr=0.006),
+        "0.0001": block(0.32, stderr=0.016),
+        "0.001": block(0.117, -0.068, 0.301, n=4),
+        "0.004": block(0.026, -0.061, 0.112, n=4),
+        "0.007": block(0.037, 0.007, 0.068, n=4),
+        "0.01": block(-0.027, -0.033, -0.022, n=4),
+    }
+    exps = {
+        "Q_peak": {"0.845": q},
+        "crossing_mu": {"0.845": block(0.0086, stderr=None)},
+        "paper": {"crossing_mu": {"0.845": 0.004}},
+    }
+    (c,) = claims_crossing(exps)
+    assert c.verdict == INCONCLUSIVE and "mu = 0.001, 0.004" in c.decide, c
+    # the same Q_peaks decided below the sign change: nothing open there, but no
+    # interval on mu* (the one-sample mu): not tested, naming them
+    for m in ("0.001", "0.004"):
+        v = q[m]["value"] = 0.2
+        q[m]["interval"].update(low=v - 0.05, high=v + 0.05)
+    (c,) = claims_crossing(exps)
+    assert (
+        c.verdict.startswith("not tested") and "samples: one sample at mu = 1e-5, 1e-4" in c.verdict
+    )
+
+
 # --------------------------------------------------------------------------- the jump
 
 

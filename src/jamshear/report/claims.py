@@ -256,6 +256,28 @@ def claims_crossing(exps: dict) -> list[Claim]:
     return out
 
 
+def _unbracketed(q: dict, mus: list, near: list) -> Outcome:
+    """The crossing's outcome where mu* has no interval (the analysis brackets it by the
+    crossings of the Q_peak interval ends, which needs an interval at every mu): below
+    the sign change, a Q_peak interval that contains 0 leaves open where Q_peak first
+    changes sign (inconclusive); Q_peaks of one sample (no interval) leave it untested."""
+    below = [m for m in mus if near and m < near[0]]
+    weak = [m for m in below if q[m][1] is not None and q[m][1].low <= 0 <= q[m][1].high]
+    single = [m for m in below if q[m][1] is None]
+    if weak:
+        return Outcome(
+            INCONCLUSIVE,
+            "Q_peak intervals contain 0 below the sign change (mu = "
+            + ", ".join(fmt(m) for m in weak)
+            + "): where Q_peak first changes sign is open; needs Q_peak intervals that "
+            "exclude 0 there",
+        )
+    why = "no interval over samples"
+    if single:
+        why += ": one sample at mu = " + ", ".join(fmt(m) for m in single)
+    return Outcome(not_tested(why))
+
+
 def _crossing_outcome(c: Claim, entry, q: dict, mus: list, pv: float, band: Band) -> Outcome:
     ms, iv, e, reason = interval_of(entry)
     if math.isfinite(ms) and ms > 0:
@@ -274,7 +296,7 @@ def _crossing_outcome(c: Claim, entry, q: dict, mus: list, pv: float, band: Band
             if math.isfinite(e) and e > 0:
                 iv = Interval(ms, ms - e, ms + e, 1, "fit stderr only")
             else:
-                return Outcome(not_tested("no interval over samples"))
+                return _unbracketed(q, mus, near)
         return judge(_log_interval(iv), band, "decades")
     c.ours = f"no sign change over mu = {fmt(mus[0])} .. {fmt(mus[-1])}"
     if not (len(mus) >= 2 and mus[0] < pv / CROSSING_FACTOR and mus[-1] > pv * CROSSING_FACTOR):

@@ -183,13 +183,22 @@ def _nonlinear_points(byg: dict[float, tuple], g: float) -> tuple | None:
     return xa[keep], ya[keep], na[keep]
 
 
-def _nonlinear_pick(byg: dict[float, tuple]) -> tuple | None:
-    """The largest gamma0 with >= 3 nonlinear points (:func:`_nonlinear_points`)."""
-    for g in sorted(byg, reverse=True):
-        pts = _nonlinear_points(byg, g)
-        if pts is not None:
-            return (g, *pts)
-    return None
+def _nonlinear_pick(per_seed: dict[int, dict[float, tuple]]) -> tuple[float, dict] | None:
+    """The largest gamma0 at which each of >= MIN_SAMPLES seeds has >= 3 nonlinear
+    points of its own (:func:`_nonlinear_points` on that seed's curves: the points the
+    per-seed fit uses), else the largest at which one seed has; with the seeds' points
+    (seed -> (dphi, G, noise)). Picking on the seeds pooled would count one phi of
+    several seeds (the phi = 0.87 runs, at a phi - phi_c of their own per seed) as
+    several phi - phi_c, where no seed has 3."""
+    gammas = sorted({g for byg in per_seed.values() for g in byg}, reverse=True)
+    best = None
+    for g in gammas:
+        pts = {s: p for s, byg in per_seed.items() if (p := _nonlinear_points(byg, g)) is not None}
+        if len(pts) >= MIN_SAMPLES:
+            return g, pts
+        if pts and best is None:
+            best = (g, pts)
+    return best
 
 
 def claim_continuous(ds: Any, an: AnalysisData, b2c: float) -> Claim:
@@ -202,27 +211,28 @@ def claim_continuous(ds: Any, an: AnalysisData, b2c: float) -> Claim:
         band=f"s > {CONTINUOUS_S_MIN:g}",
         criterion=f"for each mu > 0 the largest gamma0 with >= {MIN_POINTS_FIT} nonlinear "
         f"points above phi_c (G <= {NONLINEAR_DROP:g} x G at the smallest gamma0, same "
-        "phi - phi_c); power-law fit G = A (phi - phi_c)^s per seed; interval over seeds; "
+        f"phi - phi_c) in each of >= {MIN_SAMPLES} seeds; power-law fit G = A (phi - "
+        "phi_c)^s per seed; interval over seeds; "
         f"band s > {CONTINUOUS_S_MIN:g} (the discontinuous branch has s ~ 0); every mu",
     )
-    curves = _dphi_curves(ds, an)
-    picks = {mu: p for mu, byg in curves.items() if (p := _nonlinear_pick(byg)) is not None}
-    for mu in curves:
-        if mu not in picks:
-            c.details.append(f"mu = {fmt(mu)}: no gamma0 with >= {MIN_POINTS_FIT} nonlinear points")
-    if not picks:
-        c.verdict = not_tested("no mu > 0 reaches the nonlinear regime at >= 3 phi > phi_c")
-        return c
+    per_seed = {s: _dphi_curves(sel(ds, seed=s), an) for s in seeds_of(ds)}
+    mus = sorted({mu for curves in per_seed.values() for mu in curves})
     parts, ours = [], []
-    for mu, (g, x, _y, _n) in sorted(picks.items()):
-        per = {}
-        for s in seeds_of(ds):
-            byg = _dphi_curves(sel(ds, seed=s), an).get(mu, {})
-            pts = _nonlinear_points(byg, g) if byg else None
-            if pts is not None:
-                per[s] = fit_power(*pts)
-        iv = over_seeds(per, "fit stderr")
+    for mu in mus:
+        pick = _nonlinear_pick({s: cv[mu] for s, cv in per_seed.items() if mu in cv})
+        if pick is None:
+            c.details.append(
+                f"mu = {fmt(mu)}: no gamma0 with >= {MIN_POINTS_FIT} nonlinear points in a seed"
+            )
+            continue
+        g, pts = pick
+        iv = over_seeds({s: fit_power(*p) for s, p in pts.items()}, "fit stderr")
+        xs = np.concatenate([p[0] for p in pts.values()])
+        where = (
+            f"mu = {fmt(mu)}: gamma0 = {fmt(g)}, phi - phi_c = {fmt(xs.min())} .. {fmt(xs.max())}"
+        )
         if iv is None:
+            c.details.append(f"{where}: no finite power-law fit in any seed")
             continue
         band = Band(CONTINUOUS_S_MIN, math.inf)
         o = judge(iv, band)
@@ -232,12 +242,9 @@ def claim_continuous(ds: Any, an: AnalysisData, b2c: float) -> Claim:
         c.rows.append((f"mu = {fmt(mu)}", iv, o))
         c.band_range, c.combine = band, "all"
         ours.append(f"s(mu = {fmt(mu)}, gamma0 = {fmt(g)}) = {iv.text()}")
-        c.details.append(
-            f"mu = {fmt(mu)}: gamma0 = {fmt(g)}, phi - phi_c = {fmt(x.min())} .. {fmt(x.max())}: "
-            f"{o.verdict}" + (f" ({o.decide})" if o.decide else "")
-        )
+        c.details.append(f"{where}: {o.verdict}" + (f" ({o.decide})" if o.decide else ""))
     if not parts:
-        c.verdict = not_tested(f"no seed with >= {MIN_POINTS_FIT} nonlinear points")
+        c.verdict = not_tested("no mu > 0 reaches the nonlinear regime at >= 3 phi > phi_c")
         return c
     c.ours = "; ".join(ours)
     c.set(combine_all(parts))
