@@ -256,13 +256,18 @@ def claims_crossing(exps: dict) -> list[Claim]:
     return out
 
 
+def _straddling_zero(q: dict, mus: list) -> list:
+    """The mu among ``mus`` whose Q_peak interval contains 0 (sign undecided)."""
+    return [m for m in mus if q[m][1] is not None and q[m][1].low <= 0 <= q[m][1].high]
+
+
 def _unbracketed(q: dict, mus: list, near: list) -> Outcome:
     """The crossing's outcome where mu* has no interval (the analysis brackets it by the
     crossings of the Q_peak interval ends, which needs an interval at every mu): below
     the sign change, a Q_peak interval that contains 0 leaves open where Q_peak first
     changes sign (inconclusive); Q_peaks of one sample (no interval) leave it untested."""
-    below = [m for m in mus if near and m < near[0]]
-    weak = [m for m in below if q[m][1] is not None and q[m][1].low <= 0 <= q[m][1].high]
+    below = [m for m in mus if m < near[0]] if near else []
+    weak = _straddling_zero(q, below)
     single = [m for m in below if q[m][1] is None]
     if weak:
         return Outcome(
@@ -284,7 +289,7 @@ def _crossing_outcome(c: Claim, entry, q: dict, mus: list, pv: float, band: Band
         c.ours = f"mu* = {iv.text() if iv else pm(ms, e)}"
         near = [m for i, m in enumerate(mus[:-1]) if q[m][0] * q[mus[i + 1]][0] < 0]
         near = near[:1] + [mus[mus.index(near[0]) + 1]] if near else []
-        weak = [m for m in near if q[m][1] is not None and q[m][1].low <= 0 <= q[m][1].high]
+        weak = _straddling_zero(q, near)
         if weak:
             return Outcome(
                 INCONCLUSIVE,

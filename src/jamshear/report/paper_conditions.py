@@ -35,7 +35,6 @@ SUMMARY_SCHEMA = ("jamshear.paper_conditions", 1)
 _ESTIMATES = (("E1", "E1 fit"), ("model_free", "model-free"))
 
 
-#: x = gamma0 / (mu dphi) ranges of the residual table
 def _entry(e: Mapping[str, Any]) -> dict[str, Any]:
     """An :func:`~jamshear.analysis.systematics.intervals` entry as an exponents.json
     block (what the report's rule reads)."""
