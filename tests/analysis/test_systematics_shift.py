@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 import pytest
-from analysis_synthetic import B1, B2, eq17_F, scaling_runs
+from analysis_synthetic import A1, B1, B2, eq17_F, scaling_runs
 
 from jamshear import analysis as an
 from jamshear.analysis import systematics as sy
@@ -167,6 +167,12 @@ def test_e1_residuals_per_x_range():
         assert r["n"] >= 20, r
         assert abs(r["mean"]) < 0.015, r
         assert 0.01 < r["rms"] < 0.04, r
+        # the refit on the other ranges (>= 400 points of 2 % noise) finds the generating
+        # exponents to the fit's own error (~0.005 here): no range alone sets them
+        w = r["without"]
+        assert w["b1"] == pytest.approx(B1, abs=0.015), r
+        assert w["b2"] == pytest.approx(B2, abs=0.015), r
+        assert w["c"] == pytest.approx(A1, abs=0.015), r
     # a tail 30 % above the scaling form at x = gamma0 / (mu dphi) >= 10 (a tail that
     # the crossover does not share): the fit bends toward it (a larger c) and the
     # residuals show where it strains: at the step, below it (3 <= x < 10, the fit
@@ -179,5 +185,38 @@ def test_e1_residuals_per_x_range():
     assert res[3.0]["mean"] < -0.05 and res[10.0]["mean"] > 0.0
     assert res[3.0]["rms"] > 2 * clean[3]["rms"]
     assert abs(res[0.0]["mean"]) < 0.015 and res[0.0]["rms"] < 0.04
+    # leaving the bent tail out leaves the clean points only: the refit is the clean
+    # set's refit without its tail, to the last digit; leaving any other range out
+    # keeps the tail's pull (b2 of the full bent fit, not the clean one)
+    assert res[10.0]["without"] == clean[4]["without"]
+    full = sy.estimates(sy.Sample("bent", bent), st)
+    assert res[0.0]["without"]["b2"] == pytest.approx(full["E1.b2"], abs=1e-3)
+    assert abs(full["E1.b2"] - B2) > 5e-3
     # no E1 fit (no points): no residuals
     assert sy.e1_residuals(sy.Sample("empty", runs.iloc[:0]), st) == []
+
+
+def test_e1_residuals_per_curve():
+    # clean Eq. 17 data: every curve (mu, dphi) on the scaling form, mean ~0 (each
+    # curve holds 3 samples x 20 gamma0 past G_lin's points; its mean moves with the
+    # curve's G_lin, which all its points share: ~1 % per sample from the few gamma0
+    # it averages, up to 0.02 over 18 curves; the bent curve below sits at -0.1)
+    runs, st = scaling_runs(n_seeds=3, seed=7)
+    clean = sy.e1_residuals_per_curve(sy.Sample("clean", runs), st)
+    assert len(clean) == 3 * 6
+    assert all(abs(r["mean"]) < 0.03 and r["rms"] < 0.04 for r in clean), clean
+    # one curve whose gamma_c is half the scaling form's (mu = 0.01, dphi = 1e-3: G at
+    # twice the x): its mean is well below the others' (it sits below F past the
+    # crossover), and the refit without it finds the generating exponents back
+    bent = runs.copy()
+    one = np.isclose(bent["mu"], 1e-2) & np.isclose(bent["phi_offset"], 1e-3)
+    g = bent.loc[one, "gamma0"].to_numpy()
+    bent.loc[one, "G_storage"] *= eq17_F(2 * g, 1e-2, 1e-3) / eq17_F(g, 1e-2, 1e-3)
+    rows = {(r["mu"], r["phi_offset"]): r for r in sy.e1_residuals_per_curve(
+        sy.Sample("bent", bent), st)}  # fmt: skip
+    hit = rows[(0.01, 0.001)]
+    assert hit["mean"] < -0.1 and hit["rms"] > 0.2
+    others = [r for k, r in rows.items() if k != (0.01, 0.001)]
+    assert max(abs(r["mean"]) for r in others) < abs(hit["mean"]) / 3
+    w = hit["without"]
+    assert (w["b1"], w["b2"], w["c"]) == pytest.approx((B1, B2, A1), abs=0.015)

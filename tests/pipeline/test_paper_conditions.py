@@ -10,6 +10,7 @@ of the baseline's runs at those samples and mu analysed as one sample.
 
 from __future__ import annotations
 
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -154,6 +155,15 @@ def test_summary_and_page(study):
     assert "| s3-mu0.01 | 3 | 0.01 | not run |" in page
     assert "| s2-mu0.1 | 2 | 0.1 | archived (" in page
     assert "| b2 | 0.9 (" in page  # the paper's value and band beside ours
+    # the residuals per x range, each with the E1 refit on the points outside it; the
+    # plateau holds no point of the tail's slope, so leaving it out keeps c finite
+    assert s["residuals"] and all(set(r["without"]) == {"b1", "b2", "c"} for r in s["residuals"])
+    assert math.isfinite(s["residuals"][0]["without"]["c"])
+    assert "| x range | points | mean | rms | E1 without it: b1 | b2 | c |" in page
+    # and per curve: one row per (mu, offset) of the pieces' runs
+    curves = {(r["mu"], r["phi_offset"]) for r in s["residuals_per_curve"]}
+    assert {m for m, _ in curves} == {0.01, 0.1} and len(curves) >= 4
+    assert "| mu | phi - phi_c | points | mean | rms | E1 without it: b1 | b2 | c |" in page
 
 
 def test_a_bad_piece_is_one_line_and_nothing_is_written(tmp_path: Path, study):

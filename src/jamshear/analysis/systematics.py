@@ -59,8 +59,11 @@ __all__ = [
     "NOISE",
     "NO_INTERVAL",
     "TOWARD",
+    "X_RANGES",
     "AnalysisAxis",
     "Sample",
+    "e1_residuals",
+    "e1_residuals_per_curve",
     "estimates",
     "intervals",
     "sample_from_dataset",
@@ -209,37 +212,87 @@ def _points(
 X_RANGES = ((0.0, 0.3), (0.3, 1.0), (1.0, 3.0), (3.0, 10.0), (10.0, math.inf))
 
 
-def e1_residuals(
-    sample: Sample, st: Mapping[str, Any], x_ranges: Sequence[tuple[float, float]] = X_RANGES
-) -> list[dict[str, Any]]:
-    """The E1 fit's residuals ln(G / G_lin) - ln F(gamma0 / (mu^b1 dphi^b2)) (what it
-    minimises, Eq. E1) per range of the nominal x = gamma0 / (mu dphi): count, mean and
-    rms, where the fit is defined (empty otherwise). Where the E1 fit and the model-free
-    estimate disagree, these say which points drive the fit (issue 31)."""
+def _e1_residual_frame(sample: Sample, st: Mapping[str, Any]) -> pd.DataFrame | None:
+    """The E1 fit's points with their residual ``res`` = ln(G / G_lin) - ln F(gamma0 /
+    (mu^b1 dphi^b2)) at the fitted values (what Eq. E1 minimises) and the nominal ``x``
+    = gamma0 / (mu dphi); None where the fit is not defined."""
     d, _, _ = _points(sample, st, 0)
     fit = e1_values(d, dict(st)) if len(d) else {}
     if not fit:
-        return []
+        return None
     g0, mu, dphi = (d[k].to_numpy(dtype=float) for k in ("gamma0", "mu", "dphi"))
     y = d["G_storage"].to_numpy(dtype=float) / d["G_lin"].to_numpy(dtype=float)
     xf = g0 / (mu ** fit["b1"] * dphi ** fit["b2"])
     with np.errstate(divide="ignore", invalid="ignore"):
         res = np.log(y) - np.log(scaling_function(xf, fit["A0"], fit["A1"]))
-    x = g0 / (mu * dphi)
+    return d.assign(res=res, x=g0 / (mu * dphi))
+
+
+def _residual_rows(
+    d: pd.DataFrame, st: Mapping[str, Any], groups: Sequence[tuple[dict[str, Any], np.ndarray]]
+) -> list[dict[str, Any]]:
+    """Per group (its keys, its mask on ``d``): count, mean and rms of the residuals and
+    ``without``, the E1 refit's b1, b2, c on the points outside it (None where that refit
+    fails; b1 None where it keeps one mu, as in :func:`estimates`)."""
+    res = d["res"].to_numpy(dtype=float)
     out = []
-    for lo, hi in x_ranges:
-        sel = (x >= lo) & (x < hi) & np.isfinite(res)
-        if np.any(sel):
-            out.append(
-                {
-                    "x_low": lo,
-                    "x_high": hi,
-                    "n": int(np.count_nonzero(sel)),
-                    "mean": float(np.mean(res[sel])),
-                    "rms": float(np.sqrt(np.mean(res[sel] ** 2))),
-                }
-            )
+    for keys, mask in groups:
+        sel = mask & np.isfinite(res)
+        if not np.any(sel):
+            continue
+        kept = d[~mask]
+        rest = e1_values(kept, dict(st)) if len(kept) else {}
+        if rest and _n_distinct(kept["mu"].to_numpy()) < 2:
+            rest["b1"] = math.nan
+        out.append(
+            {
+                **keys,
+                "n": int(np.count_nonzero(sel)),
+                "mean": float(np.mean(res[sel])),
+                "rms": float(np.sqrt(np.mean(res[sel] ** 2))),
+                "without": {k: _finite(rest[k]) for k in ("b1", "b2", "c")} if rest else None,
+            }
+        )
     return out
+
+
+def e1_residuals(
+    sample: Sample, st: Mapping[str, Any], x_ranges: Sequence[tuple[float, float]] = X_RANGES
+) -> list[dict[str, Any]]:
+    """The E1 fit's residuals ln(G / G_lin) - ln F per range of the nominal x = gamma0
+    / (mu dphi) (``x_low``, ``x_high``): count, mean and rms, and ``without``: b1, b2, c
+    of the E1 refit on every point outside the range; empty where the fit is not
+    defined. Where the E1 fit and the model-free estimate disagree, these say which
+    points drive the fit (issue 31): a range whose residuals are large strains the
+    scaling form, and a range whose removal moves an exponent is the one that sets it."""
+    d = _e1_residual_frame(sample, st)
+    if d is None:
+        return []
+    x = d["x"].to_numpy(dtype=float)
+    groups = [({"x_low": lo, "x_high": hi}, (x >= lo) & (x < hi)) for lo, hi in x_ranges]
+    return _residual_rows(d, st, groups)
+
+
+def e1_residuals_per_curve(sample: Sample, st: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """The E1 fit's residuals per curve G(gamma0) of one (``mu``, ``phi_offset``), over
+    its samples, as :func:`e1_residuals` gives them per x range. A collapse that fails
+    curve by curve (means of opposite sign at small and large offsets at one mu) is a
+    b2 (or phi_c) that does not bring the offsets together; one that fails mu by mu is
+    b1; empty where the fit is not defined."""
+    d = _e1_residual_frame(sample, st)
+    if d is None:
+        return []
+    mu = np.array([canon(float(v)) for v in d["mu"]])
+    off = np.array([canon(float(v)) for v in d["phi_offset"]])
+    groups = [
+        ({"mu": float(m), "phi_offset": float(o)}, (mu == m) & (off == o))
+        for m, o in sorted(set(zip(mu.tolist(), off.tolist(), strict=True)))
+    ]
+    return _residual_rows(d, st, groups)
+
+
+def _finite(v: float) -> float | None:
+    return float(v) if math.isfinite(v) else None
 
 
 def _frozen(st: Mapping[str, Any]) -> tuple[Any, ...]:

@@ -7,7 +7,8 @@ estimators of the default report (the Eq. E1 fit and the model-free gamma_c regr
 phi_c -+ its error) and are judged by the report's rule against the paper's band
 (:func:`jamshear.report.verdict.judge_entry`, decided only where the two estimates
 agree). Where the two estimates disagree, the page shows the E1 fit's residuals per x
-range: the points that drive the disagreement. A piece not yet run is listed with its
+range and per curve (mu, phi - phi_c), each with the E1 refit without those points:
+the points that drive the disagreement. A piece not yet run is listed with its
 cost; no number is typed in by hand.
 """
 
@@ -59,8 +60,14 @@ def build_summary(
 ) -> dict[str, Any]:
     """The summary (schema :data:`SUMMARY_SCHEMA`): each piece (where it is read from,
     its estimated cost), the samples whose pieces have finished, b1, b2, c of both
-    estimators with intervals and the verdicts, and the E1 residuals per x range."""
-    from jamshear.analysis.systematics import e1_residuals, intervals, nest
+    estimators with intervals and the verdicts, and the E1 residuals per x range and per
+    curve."""
+    from jamshear.analysis.systematics import (
+        e1_residuals,
+        e1_residuals_per_curve,
+        intervals,
+        nest,
+    )
     from jamshear.pipeline.cost import estimate
     from jamshear.pipeline.paper_conditions import combined_sample, scaling_settings
     from jamshear.provenance import provenance
@@ -91,6 +98,7 @@ def build_summary(
         "exponents": None,
         "claims": {},
         "residuals": [],
+        "residuals_per_curve": [],
     }
     if sample is None:
         return out
@@ -111,6 +119,7 @@ def build_summary(
         claim["verdict"], claim["decide"] = c.verdict, c.decide
         out["claims"][name] = claim
     out["residuals"] = e1_residuals(sample, st)
+    out["residuals_per_curve"] = e1_residuals_per_curve(sample, st)
     return out
 
 
@@ -189,16 +198,37 @@ def render_markdown(summary: Mapping[str, Any]) -> str:
         out += [
             "",
             "The E1 fit's residuals, ln(G / G_lin) minus ln F at the fitted b1, b2, A0, A1,"
-            " per range of x = gamma0 / (mu dphi) (where E1 and the model-free estimate"
-            " disagree, the ranges with large mean residuals drive it):",
+            " per range of x = gamma0 / (mu dphi), and the E1 refit on every point outside"
+            " the range (all samples, no interval): where E1 and the model-free estimate"
+            " disagree, a range with large mean residuals strains the scaling form, and a"
+            " range whose removal moves an exponent is the one that sets it.",
             "",
-            "| x range | points | mean | rms |",
-            "|---|---|---|---|",
+            "| x range | points | mean | rms | E1 without it: b1 | b2 | c |",
+            "|---|---|---|---|---|---|---|",
         ]
         for r in summary["residuals"]:
-            out.append(
-                f"| [{_fmt(r['x_low'])}, {_fmt(r['x_high'])}) | {r['n']} | "
-                f"{_fmt(r['mean'])} | {_fmt(r['rms'])} |"
-            )
+            out.append(_residual_row(f"[{_fmt(r['x_low'])}, {_fmt(r['x_high'])})", r))
+    if summary.get("residuals_per_curve"):
+        out += [
+            "",
+            "The same per curve G(gamma0) of one mu and phi - phi_c (its samples together):"
+            " means of opposite sign at small and large offsets of one mu are a b2 (or a"
+            " phi_c) that does not bring the offsets onto one curve; a mean that follows"
+            " mu is b1.",
+            "",
+            "| mu | phi - phi_c | points | mean | rms | E1 without it: b1 | b2 | c |",
+            "|---|---|---|---|---|---|---|---|",
+        ]
+        for r in summary["residuals_per_curve"]:
+            out.append(_residual_row(f"{r['mu']:g} | {r['phi_offset']:g}", r))
     out.append("")
     return "\n".join(out)
+
+
+def _residual_row(label: str, r: Mapping[str, Any]) -> str:
+    """One row of a residual table: its label cells, count, mean, rms and the refit
+    without its points."""
+    w = r.get("without") or {}
+    cells = [label, str(r["n"]), _fmt(r["mean"]), _fmt(r["rms"])]
+    cells += [_fmt(w.get(k)) for k in ("b1", "b2", "c")]
+    return "| " + " | ".join(cells) + " |"
