@@ -220,3 +220,28 @@ def test_e1_residuals_per_curve():
     assert max(abs(r["mean"]) for r in others) < abs(hit["mean"]) / 3
     w = hit["without"]
     assert (w["b1"], w["b2"], w["c"]) == pytest.approx((B1, B2, A1), abs=0.015)
+
+
+def test_estimator_gap_is_paired_and_finds_a_bias_of_one_estimator():
+    # clean Eq. 17 data: both estimators find the generating exponents; their gap is
+    # E1 - model-free of the same refits, small (the two estimators' own biases on
+    # these grids, < 0.01) with a paired interval narrower than the band (0.05)
+    runs, st = scaling_runs(n_seeds=4, seed=7)
+    clean = sy.Sample("clean", runs)
+    gap, iv = sy.estimator_gap(clean, st), sy.intervals(clean, st)
+    for q in ("b1", "b2", "c"):
+        assert gap[q]["value"] == pytest.approx(
+            iv[f"E1.{q}"]["value"] - iv[f"model_free.{q}"]["value"], abs=1e-12
+        )
+        assert abs(gap[q]["value"]) < 0.01 and gap[q]["n_samples"] == 4
+        assert -0.015 < gap[q]["low"] <= gap[q]["value"] <= gap[q]["high"] < 0.015, q
+    # the x >= 10 tail 50 % high at dphi > scaling_tail_dphi_max only: points the E1
+    # fit uses and the model-free estimate does not (its c comes from dphi <= 3e-3, its
+    # b1, b2 from the crossover): E1's b2 moves, the gap in b2 is well outside 0 with
+    # an interval that says so, while c (set by the clean small-dphi tail in both) stays
+    bent = runs.copy()
+    x = bent["gamma0"] / (bent["mu"] * bent["dphi"])
+    bent.loc[(x >= 10) & (bent["dphi"] > st["scaling_tail_dphi_max"]), "G_storage"] *= 1.5
+    g = sy.estimator_gap(sy.Sample("bent", bent), st)
+    assert g["b2"]["low"] > 0.05
+    assert abs(g["c"]["value"]) < 0.02

@@ -28,7 +28,7 @@ from jamshear.pipeline import paper_conditions as pcn
 from jamshear.pipeline.archive import archive_study
 from jamshear.pipeline.config import load_config
 from jamshear.pipeline.paths import paths
-from jamshear.report.paper_conditions import build_summary, render_markdown
+from jamshear.report.paper_conditions import build_summary, gap_reading, render_markdown
 from jamshear.report.verdict import FAILS, HOLDS, INCONCLUSIVE, NOT_TESTED, outcome_of
 
 REPO = Path(__file__).resolve().parents[2]
@@ -151,7 +151,16 @@ def test_summary_and_page(study):
     for c in s["claims"].values():
         assert [r["estimate"] for r in c["rows"]] == ["E1 fit", "model-free"]
         assert outcome_of(c["verdict"]) in (HOLDS, FAILS, INCONCLUSIVE, NOT_TESTED)
+        # the paired gap E1 - model-free: the two values' difference, read against 0.05
+        g = c["gap"]
+        ex = s["exponents"]
+        name = next(k for k, v in s["claims"].items() if v is c)
+        assert g["value"] == pytest.approx(
+            ex["E1"][name]["value"] - ex["model_free"][name]["value"], abs=1e-12
+        )
+        assert g["reading"] == gap_reading(g, 0.05) and g["n_samples"] == 2
     page = render_markdown(s)
+    assert "| exponent | paper (band) | E1 fit | model-free | E1 - model-free | verdict |" in page
     assert "| s3-mu0.01 | 3 | 0.01 | not run |" in page
     assert "| s2-mu0.1 | 2 | 0.1 | archived (" in page
     assert "| b2 | 0.9 (" in page  # the paper's value and band beside ours
@@ -194,3 +203,14 @@ def test_the_shipped_pieces_cover_three_samples_and_two_mu():
         assert c["system"]["N"] == 4000 and c["shear"]["omega"] == pytest.approx(1e-4)
         offs = {o for b in c["figures"]["fig05"]["runs"] for o in b["phi_offset"]}
         assert {1e-4, 2e-4, 5e-4, 1e-3, 1e-2, 3e-2} <= offs
+
+
+def test_gap_reading():
+    # apart: the whole interval beyond the band's half-width on either side; agree:
+    # inside it; unresolved: across its edge; no interval: one sample
+    assert gap_reading({"low": 0.06, "high": 0.2}, 0.05) == "apart"
+    assert gap_reading({"low": -0.4, "high": -0.051}, 0.05) == "apart"
+    assert gap_reading({"low": -0.05, "high": 0.05}, 0.05) == "agree"
+    assert gap_reading({"low": 0.01, "high": 0.08}, 0.05) == "unresolved"
+    assert gap_reading({"low": -0.3, "high": 0.3}, 0.05) == "unresolved"
+    assert gap_reading({"value": 0.3, "low": None, "high": None}, 0.05) == "no interval"

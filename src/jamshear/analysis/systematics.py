@@ -65,6 +65,7 @@ __all__ = [
     "e1_residuals",
     "e1_residuals_per_curve",
     "estimates",
+    "estimator_gap",
     "intervals",
     "sample_from_dataset",
     "shift",
@@ -385,6 +386,23 @@ def intervals(
 
     def value_of(rep: Sequence[Any] | None, sign: int) -> dict[str, float]:
         return estimates(sample, st, ss if rep is None else rep, sign)
+
+    return _resampled(value_of, ss)
+
+
+def estimator_gap(
+    sample: Sample, st: Mapping[str, Any], seeds: Sequence[Any] | None = None
+) -> dict[str, dict[str, Any]]:
+    """E1 minus model-free, per quantity of :data:`QUANTITIES`, with its interval over
+    the seeds: paired (both estimates refitted on the same replicate, so the spread the
+    two share cancels), widened by the gap at phi_c -+ its error. An interval that
+    excludes 0 is a disagreement of the estimators beyond the samples' spread (issue
+    31: then that disagreement is the finding)."""
+    ss = list(seeds) if seeds is not None else sample.seeds
+
+    def value_of(rep: Sequence[Any] | None, sign: int) -> dict[str, float]:
+        e = estimates(sample, st, ss if rep is None else rep, sign)
+        return {q: e[f"E1.{q}"] - e[f"model_free.{q}"] for q in QUANTITIES}
 
     return _resampled(value_of, ss)
 

@@ -29,7 +29,7 @@ from jamshear.report.verdict import (
     outcome_of,
 )
 
-__all__ = ["SUMMARY_SCHEMA", "build_summary", "render_markdown"]
+__all__ = ["SUMMARY_SCHEMA", "build_summary", "gap_reading", "render_markdown"]
 
 #: schema and version of the summary (results/paper-conditions/summary.json)
 SUMMARY_SCHEMA = ("jamshear.paper_conditions", 1)
@@ -65,6 +65,7 @@ def build_summary(
     from jamshear.analysis.systematics import (
         e1_residuals,
         e1_residuals_per_curve,
+        estimator_gap,
         intervals,
         nest,
     )
@@ -104,6 +105,7 @@ def build_summary(
         return out
     ex = nest(intervals(sample, st))
     out["exponents"] = ex
+    gaps = estimator_gap(sample, st)
     for name in ("b1", "b2", "c"):
         band = band_value(name, EXPONENT_TOL)
         parts = []
@@ -117,10 +119,28 @@ def build_summary(
         if outcome_of(c.verdict) == NOT_TESTED:  # say why each estimate is not tested
             c.verdict = "; ".join(dict.fromkeys(o.verdict for o in parts))
         claim["verdict"], claim["decide"] = c.verdict, c.decide
+        gap = {k: gaps[name][k] for k in ("value", "low", "high", "n_samples")}
+        claim["gap"] = {**gap, "reading": gap_reading(gap, EXPONENT_TOL)}
         out["claims"][name] = claim
     out["residuals"] = e1_residuals(sample, st)
     out["residuals_per_curve"] = e1_residuals_per_curve(sample, st)
     return out
+
+
+def gap_reading(gap: Mapping[str, Any], tol: float) -> str:
+    """How far apart the two estimates are, from the paired interval of E1 minus
+    model-free: "apart" where the whole interval lies beyond +-``tol`` (the band's
+    half-width: a gap that size can put one estimate in the band and the other out),
+    "agree" where it lies within, "unresolved" where it straddles +-``tol``, "no
+    interval" without samples to spread over."""
+    lo, hi = gap.get("low"), gap.get("high")
+    if lo is None or hi is None:
+        return "no interval"
+    if lo > tol or hi < -tol:
+        return "apart"
+    if -tol <= lo and hi <= tol:
+        return "agree"
+    return "unresolved"
 
 
 def _fmt(x: Any, digits: int = 3) -> str:
@@ -182,17 +202,19 @@ def render_markdown(summary: Mapping[str, Any]) -> str:
         f"{', '.join(f'{m:g}' for m in summary['mu'])}. Intervals over the samples "
         "(jackknife-t below 8), widened by phi_c -+ its error; the verdict by the "
         "report's rule (each interval inside the paper's band, decided only where "
-        "the estimates agree).",
+        "the estimates agree). E1 - model-free: the gap of the two estimates refitted "
+        "on the same replicates (paired), apart where its whole interval lies beyond "
+        f"+-{EXPONENT_TOL:g} (the bands' half-width), agree where within, else unresolved.",
         "",
-        "| exponent | paper (band) | E1 fit | model-free | verdict |",
-        "|---|---|---|---|---|",
+        "| exponent | paper (band) | E1 fit | model-free | E1 - model-free | verdict |",
+        "|---|---|---|---|---|---|",
     ]
     for name, c in summary["claims"].items():
         e1, mf = (r["ours"] or "n/a" for r in c["rows"])
         verdict = c["verdict"] + (f" ({c['decide']})" if c["decide"] else "")
         out.append(
             f"| {name} | {c['paper']:g} ([{c['band'][0]:.3g}, {c['band'][1]:.3g}]) | "
-            f"{e1} | {mf} | {verdict} |"
+            f"{e1} | {mf} | {_gap_text(c.get('gap') or {})} | {verdict} |"
         )
     if summary["residuals"]:
         out += [
@@ -223,6 +245,16 @@ def render_markdown(summary: Mapping[str, Any]) -> str:
             out.append(_residual_row(f"{r['mu']:g} | {r['phi_offset']:g}", r))
     out.append("")
     return "\n".join(out)
+
+
+def _gap_text(gap: Mapping[str, Any]) -> str:
+    """'-0.33 [-0.41, -0.25], apart' (or the value alone without an interval)."""
+    if gap.get("value") is None:
+        return "-"
+    text = _fmt(gap["value"], 2)
+    if gap.get("low") is not None:
+        text += f" [{_fmt(gap['low'], 2)}, {_fmt(gap['high'], 2)}]"
+    return f"{text}, {gap['reading']}"
 
 
 def _residual_row(label: str, r: Mapping[str, Any]) -> str:
