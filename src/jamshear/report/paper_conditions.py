@@ -216,33 +216,26 @@ def render_markdown(summary: Mapping[str, Any]) -> str:
             f"| {name} | {c['paper']:g} ([{c['band'][0]:.3g}, {c['band'][1]:.3g}]) | "
             f"{e1} | {mf} | {_gap_text(c.get('gap') or {})} | {verdict} |"
         )
-    if summary["residuals"]:
-        out += [
-            "",
-            "The E1 fit's residuals, ln(G / G_lin) minus ln F at the fitted b1, b2, A0, A1,"
-            " per range of x = gamma0 / (mu dphi), and the E1 refit on every point outside"
-            " the range (all samples, no interval): where E1 and the model-free estimate"
-            " disagree, a range with large mean residuals strains the scaling form, and a"
-            " range whose removal moves an exponent is the one that sets it.",
-            "",
-            "| x range | points | mean | rms | E1 without it: b1 | b2 | c |",
-            "|---|---|---|---|---|---|---|",
-        ]
-        for r in summary["residuals"]:
-            out.append(_residual_row(f"[{_fmt(r['x_low'])}, {_fmt(r['x_high'])})", r))
-    if summary.get("residuals_per_curve"):
-        out += [
-            "",
-            "The same per curve G(gamma0) of one mu and phi - phi_c (its samples together):"
-            " means of opposite sign at small and large offsets of one mu are a b2 (or a"
-            " phi_c) that does not bring the offsets onto one curve; a mean that follows"
-            " mu is b1.",
-            "",
-            "| mu | phi - phi_c | points | mean | rms | E1 without it: b1 | b2 | c |",
-            "|---|---|---|---|---|---|---|---|",
-        ]
-        for r in summary["residuals_per_curve"]:
-            out.append(_residual_row(f"{r['mu']:g} | {r['phi_offset']:g}", r))
+    out += _residual_table(
+        "The E1 fit's residuals, ln(G / G_lin) minus ln F at the fitted b1, b2, A0, A1, "
+        "per range of x = gamma0 / (mu dphi), and the E1 refit on every point outside "
+        "the range (all samples, no interval): where E1 and the model-free estimate "
+        "disagree, a range with large mean residuals strains the scaling form, and a "
+        "range whose removal moves an exponent is the one that sets it.",
+        ["x range"],
+        [(f"[{_fmt(r['x_low'])}, {_fmt(r['x_high'])})", r) for r in summary["residuals"]],
+    )
+    out += _residual_table(
+        "The same per curve G(gamma0) of one mu and phi - phi_c (its samples together): "
+        "means of opposite sign at small and large offsets of one mu are a b2 (or a "
+        "phi_c) that does not bring the offsets onto one curve; a mean that follows mu "
+        "is b1.",
+        ["mu", "phi - phi_c"],
+        [
+            (f"{r['mu']:g} | {r['phi_offset']:g}", r)
+            for r in summary.get("residuals_per_curve") or []
+        ],
+    )
     out.append("")
     return "\n".join(out)
 
@@ -257,10 +250,18 @@ def _gap_text(gap: Mapping[str, Any]) -> str:
     return f"{text}, {gap['reading']}"
 
 
-def _residual_row(label: str, r: Mapping[str, Any]) -> str:
-    """One row of a residual table: its label cells, count, mean, rms and the refit
-    without its points."""
-    w = r.get("without") or {}
-    cells = [label, str(r["n"]), _fmt(r["mean"]), _fmt(r["rms"])]
-    cells += [_fmt(w.get(k)) for k in ("b1", "b2", "c")]
-    return "| " + " | ".join(cells) + " |"
+def _residual_table(
+    intro: str, label_cols: Sequence[str], rows: Sequence[tuple[str, Mapping[str, Any]]]
+) -> list[str]:
+    """A residual table (nothing where it has no row): the intro, then per row its label
+    cells, count, mean, rms and the E1 refit without its points."""
+    if not rows:
+        return []
+    cols = [*label_cols, "points", "mean", "rms", "E1 without it: b1", "b2", "c"]
+    out = ["", intro, "", "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    for label, r in rows:
+        w = r.get("without") or {}
+        cells = [label, str(r["n"]), _fmt(r["mean"]), _fmt(r["rms"])]
+        cells += [_fmt(w.get(k)) for k in ("b1", "b2", "c")]
+        out.append("| " + " | ".join(cells) + " |")
+    return out
