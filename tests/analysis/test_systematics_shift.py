@@ -220,6 +220,18 @@ def test_e1_residuals_per_curve():
     assert max(abs(r["mean"]) for r in others) < abs(hit["mean"]) / 3
     w = hit["without"]
     assert (w["b1"], w["b2"], w["c"]) == pytest.approx((B1, B2, A1), abs=0.015)
+    # a run placed on a saved compression state sits off its nominal offset, by sample
+    # (0.0097 for 0.01 in sample 1 only): alone it splits that curve in two; with the
+    # configured offsets it is one curve again, the same rows as the clean set's
+    snapped = runs.copy()
+    snapped.loc[(snapped["seed"] == 1) & np.isclose(snapped["phi_offset"], 1e-2), "phi_offset"] = (
+        0.0097
+    )
+    split = sy.e1_residuals_per_curve(sy.Sample("snapped", snapped), st)
+    assert len(split) == 3 * 6 + 3
+    nominal = (5e-4, 1e-3, 2e-3, 5e-3, 1e-2, 3e-2)
+    merged = sy.e1_residuals_per_curve(sy.Sample("snapped", snapped), st, nominal)
+    assert merged == clean
 
 
 def test_estimator_gap_is_paired_and_finds_a_bias_of_one_estimator():

@@ -274,22 +274,39 @@ def e1_residuals(
     return _residual_rows(d, st, groups)
 
 
-def e1_residuals_per_curve(sample: Sample, st: Mapping[str, Any]) -> list[dict[str, Any]]:
+def e1_residuals_per_curve(
+    sample: Sample, st: Mapping[str, Any], nominal: Sequence[float] | None = None
+) -> list[dict[str, Any]]:
     """The E1 fit's residuals per curve G(gamma0) of one (``mu``, ``phi_offset``), over
-    its samples, as :func:`e1_residuals` gives them per x range. A collapse that fails
-    curve by curve (means of opposite sign at small and large offsets at one mu) is a
-    b2 (or phi_c) that does not bring the offsets together; one that fails mu by mu is
-    b1; empty where the fit is not defined."""
+    its samples, as :func:`e1_residuals` gives them per x range. ``nominal``: the
+    configured offsets, to which each run's offset is assigned (the nearest in ln):
+    a run placed on a saved compression state sits up to half its grid step from its
+    nominal offset (:func:`jamshear.pipeline.sweep.snap_phi`: 0.0097 for 0.01), which
+    differs from sample to sample; None keeps each offset as it is. A collapse that
+    fails curve by curve (means of opposite sign at small and large offsets at one mu)
+    is a b2 (or phi_c) that does not bring the offsets together; one that fails mu by
+    mu is b1; empty where the fit is not defined."""
     d = _e1_residual_frame(sample, st)
     if d is None:
         return []
     mu = np.array([canon(float(v)) for v in d["mu"]])
-    off = np.array([canon(float(v)) for v in d["phi_offset"]])
+    raw = d["phi_offset"].to_numpy(dtype=float)
+    ok = np.isfinite(raw) & (raw > 0)
+    if nominal and np.any(ok):  # a run without a relative offset keeps its own (NaN)
+        nom = np.asarray(sorted(float(o) for o in nominal), dtype=float)
+        near = np.argmin(np.abs(np.log(raw[ok])[:, None] - np.log(nom)[None, :]), axis=1)
+        raw = raw.copy()
+        raw[ok] = nom[near]
+    off = np.array([canon(float(v)) for v in raw])
     groups = [
         ({"mu": float(m), "phi_offset": float(o)}, (mu == m) & (off == o))
-        for m, o in sorted(set(zip(mu.tolist(), off.tolist(), strict=True)))
+        for m, o in sorted(set(zip(mu.tolist(), off.tolist(), strict=True)), key=_by_value)
     ]
     return _residual_rows(d, st, groups)
+
+
+def _by_value(key: tuple[str, str]) -> tuple[float, float]:
+    return float(key[0]), float(key[1])
 
 
 def _finite(v: float) -> float | None:

@@ -123,8 +123,18 @@ def build_summary(
         claim["gap"] = {**gap, "reading": gap_reading(gap, EXPONENT_TOL)}
         out["claims"][name] = claim
     out["residuals"] = e1_residuals(sample, st)
-    out["residuals_per_curve"] = e1_residuals_per_curve(sample, st)
+    out["residuals_per_curve"] = e1_residuals_per_curve(sample, st, _offsets(all_pieces))
     return out
+
+
+def _offsets(all_pieces: Sequence[Any]) -> list[float]:
+    """The nominal phi - phi_c of the pieces' figure blocks (the curves of the page)."""
+    offs = set()
+    for p in all_pieces:
+        for fig in (p.cfg.get("figures") or {}).values():
+            for block in (fig or {}).get("runs") or []:
+                offs.update(float(o) for o in block.get("phi_offset") or [])
+    return sorted(offs)
 
 
 def gap_reading(gap: Mapping[str, Any], tol: float) -> str:
