@@ -413,8 +413,10 @@ def estimator_gap(
     """E1 minus model-free, per quantity of :data:`QUANTITIES`, with its interval over
     the seeds: paired (both estimates refitted on the same replicate, so the spread the
     two share cancels), widened by the gap at phi_c -+ its error. An interval that
-    excludes 0 is a disagreement of the estimators beyond the samples' spread (issue
-    31: then that disagreement is the finding)."""
+    excludes 0 is a disagreement of the estimators beyond the samples' spread, though
+    not necessarily one that matters: on exact Eq. 17 data their own biases on a finite
+    grid are ~0.005, which the report reads against the band's half-width (issue 31:
+    where they are apart, that disagreement is the finding)."""
     ss = list(seeds) if seeds is not None else sample.seeds
 
     def value_of(rep: Sequence[Any] | None, sign: int) -> dict[str, float]:
