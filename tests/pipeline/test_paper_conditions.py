@@ -169,6 +169,12 @@ def test_summary_and_page(study):
     assert s["residuals"] and all(set(r["without"]) == {"b1", "b2", "c"} for r in s["residuals"])
     assert math.isfinite(s["residuals"][0]["without"]["c"])
     assert "| x range | points | mean | rms | E1 without it: b1 | b2 | c |" in page
+    # c of each mu alone, over the samples that have it (both seeds here have both mu;
+    # a mu whose one-seed replicates hold too few tail points has no interval)
+    assert sorted(s["tail_c_per_mu"]) == ["0.01", "0.1"]
+    assert "| mu | c (model-free tail) |" in page
+    for e in s["tail_c_per_mu"].values():
+        assert e["low"] is None or (e["n_samples"] == 2 and e["low"] <= e["value"] <= e["high"])
     # and per curve: one row per (mu, offset) of the pieces' runs
     curves = {(r["mu"], r["phi_offset"]) for r in s["residuals_per_curve"]}
     assert {m for m, _ in curves} == {0.01, 0.1} and len(curves) >= 4

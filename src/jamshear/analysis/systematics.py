@@ -67,6 +67,7 @@ __all__ = [
     "estimates",
     "estimator_gap",
     "intervals",
+    "tail_c_per_mu",
     "sample_from_dataset",
     "shift",
     "verdict",
@@ -424,6 +425,32 @@ def estimator_gap(
         return {q: e[f"E1.{q}"] - e[f"model_free.{q}"] for q in QUANTITIES}
 
     return _resampled(value_of, ss)
+
+
+def tail_c_per_mu(sample: Sample, st: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
+    """The model-free tail exponent c of each mu alone (``canon(mu)`` -> {value, low,
+    high, n_samples, method}), its interval over the samples that have that mu, widened
+    by phi_c -+ its error.
+
+    One scaling function F for every mu (Eq. 17) needs one tail slope: a c that differs
+    from mu to mu cannot be collapsed by any b1, and the E1 fit then bends b1 to
+    reconcile the tails (issue 31: what sets E1's b1 where it leaves the model-free
+    estimate). The model-free c of one mu needs no b1: x = gamma0 / gamma_c(curve)."""
+    _, pts0, _ = _points(sample, st, 0)
+    out: dict[str, dict[str, Any]] = {}
+    for m in sorted({float(v) for v in pts0["mu"]}):
+        ss = sorted({int(v) for v in pts0.loc[pts0["mu"] == m, "seed"]})
+
+        def value_of(rep: Sequence[Any] | None, sign: int, m: float = m) -> dict[str, float]:
+            _, pts, gc = _points(sample, st, sign)
+            pts, gc = pts[pts["mu"] == m], gc[gc["mu"] == m]
+            if rep is not None:
+                pts, gc = take_seeds(pts, list(rep)), take_seeds(gc, list(rep))
+            c = model_free_values(pts, dict(st), gc).get("c") if len(pts) else None
+            return {"c": float(c) if c is not None else math.nan}
+
+        out[canon(m)] = _resampled(value_of, ss)["c"]
+    return out
 
 
 def verdict(

@@ -68,6 +68,7 @@ def build_summary(
         estimator_gap,
         intervals,
         nest,
+        tail_c_per_mu,
     )
     from jamshear.pipeline.cost import estimate
     from jamshear.pipeline.paper_conditions import combined_sample, scaling_settings
@@ -100,6 +101,8 @@ def build_summary(
         "claims": {},
         "residuals": [],
         "residuals_per_curve": [],
+        "tail_c_per_mu": {},
+        "tail_rule": {},
     }
     if sample is None:
         return out
@@ -122,6 +125,8 @@ def build_summary(
         gap = {k: gaps[name][k] for k in ("value", "low", "high", "n_samples")}
         claim["gap"] = {**gap, "reading": gap_reading(gap, EXPONENT_TOL)}
         out["claims"][name] = claim
+    out["tail_c_per_mu"] = tail_c_per_mu(sample, st)
+    out["tail_rule"] = {"x_min": st["scaling_tail_x_min"], "dphi_max": st["scaling_tail_dphi_max"]}
     out["residuals"] = e1_residuals(sample, st)
     out["residuals_per_curve"] = e1_residuals_per_curve(sample, st, _offsets(all_pieces))
     return out
@@ -226,6 +231,23 @@ def render_markdown(summary: Mapping[str, Any]) -> str:
             f"| {name} | {c['paper']:g} ([{c['band'][0]:.3g}, {c['band'][1]:.3g}]) | "
             f"{e1} | {mf} | {_gap_text(c.get('gap') or {})} | {verdict} |"
         )
+    per_mu = summary.get("tail_c_per_mu") or {}
+    if per_mu:
+        rule = summary.get("tail_rule") or {}
+        out += [
+            "",
+            "c of each mu alone (the model-free tail, x = gamma0 / gamma_c(curve) >= "
+            f"{_fmt(rule.get('x_min'))} at dphi <= {_fmt(rule.get('dphi_max'))}, over the "
+            "samples that have that mu): one scaling function for every mu needs one tail "
+            "slope; tails of different slope cannot be collapsed by any b1, and the E1 fit "
+            "then bends b1 to reconcile them (tests/analysis/test_systematics_shift.py: on "
+            "Eq. 17 data with a steeper tail at one mu, E1's b1 falls below 1 while the "
+            "model-free b1, set by the crossovers alone, stays at 1).",
+            "",
+            "| mu | c (model-free tail) |",
+            "|---|---|",
+        ]
+        out += [f"| {mu} | {_interval_text(e)} |" for mu, e in per_mu.items()]
     out += _residual_table(
         "The E1 fit's residuals, ln(G / G_lin) minus ln F at the fitted b1, b2, A0, A1, "
         "per range of x = gamma0 / (mu dphi), and the E1 refit on every point outside "
@@ -248,6 +270,16 @@ def render_markdown(summary: Mapping[str, Any]) -> str:
     )
     out.append("")
     return "\n".join(out)
+
+
+def _interval_text(e: Mapping[str, Any]) -> str:
+    """'1.15 [0.99, 1.31] (2 samples)', the value alone without an interval, '-' without
+    a value."""
+    if e.get("value") is None:
+        return "-"
+    if e.get("low") is None:
+        return f"{_fmt(e['value'])} (no interval)"
+    return f"{_fmt(e['value'])} [{_fmt(e['low'])}, {_fmt(e['high'])}] ({e['n_samples']} samples)"
 
 
 def _gap_text(gap: Mapping[str, Any]) -> str:
