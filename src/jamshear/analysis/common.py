@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["jsonable", "lsq_cov", "null_value", "value_error"]
+__all__ = ["finite_or_none", "jsonable", "lsq_cov", "null_value", "value_error"]
 
 
 def lsq_cov(jac: np.ndarray, resid: np.ndarray) -> tuple[np.ndarray, float]:
@@ -50,7 +50,7 @@ def null_value(reason: str) -> dict[str, Any]:
     return {"value": None, "stderr": None, "reason": reason}
 
 
-def _finite_or_none(x: Any) -> float | None:
+def finite_or_none(x: Any) -> float | None:
     """A JSON-safe float: NaN/inf (or not a number) -> None."""
     if x is None:
         return None
@@ -74,5 +74,5 @@ def jsonable(obj: Any) -> Any:
     if isinstance(obj, (int, np.integer)):
         return int(obj)
     if isinstance(obj, (float, np.floating)):
-        return _finite_or_none(obj)
+        return finite_or_none(obj)
     return obj

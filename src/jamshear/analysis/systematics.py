@@ -41,6 +41,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from jamshear.analysis.common import finite_or_none
 from jamshear.analysis.exponents import analysis_frames
 from jamshear.analysis.frame import shift_phi_c
 from jamshear.analysis.scaling import e1_values, scaling_function, scaling_points
@@ -252,7 +253,9 @@ def _residual_rows(
                 "n": int(np.count_nonzero(sel)),
                 "mean": float(np.mean(res[sel])),
                 "rms": float(np.sqrt(np.mean(res[sel] ** 2))),
-                "without": {k: _finite(rest[k]) for k in ("b1", "b2", "c")} if rest else None,
+                "without": {k: finite_or_none(rest[k]) for k in ("b1", "b2", "c")}
+                if rest
+                else None,
             }
         )
     return out
@@ -308,10 +311,6 @@ def e1_residuals_per_curve(
 
 def _by_value(key: tuple[str, str]) -> tuple[float, float]:
     return float(key[0]), float(key[1])
-
-
-def _finite(v: float) -> float | None:
-    return float(v) if math.isfinite(v) else None
 
 
 def _frozen(st: Mapping[str, Any]) -> tuple[Any, ...]:

@@ -23,6 +23,7 @@ from jamshear import paper
 from jamshear.report.verdict import (
     EXPONENT_TOL,
     NOT_TESTED,
+    Interval,
     band_value,
     combine_estimates,
     judge_entry,
@@ -273,13 +274,14 @@ def render_markdown(summary: Mapping[str, Any]) -> str:
 
 
 def _interval_text(e: Mapping[str, Any]) -> str:
-    """'1.15 [0.99, 1.31] (2 samples)', the value alone without an interval, '-' without
-    a value."""
+    """An intervals entry as the report writes it (:meth:`Interval.text`), the value
+    alone where it has no interval (one sample, or replicates too thin to refit), '-'
+    without a value."""
     if e.get("value") is None:
         return "-"
     if e.get("low") is None:
         return f"{_fmt(e['value'])} (no interval)"
-    return f"{_fmt(e['value'])} [{_fmt(e['low'])}, {_fmt(e['high'])}] ({e['n_samples']} samples)"
+    return Interval(e["value"], e["low"], e["high"], int(e["n_samples"])).text()
 
 
 def _gap_text(gap: Mapping[str, Any]) -> str:
