@@ -230,8 +230,12 @@ def test_e1_residuals_per_curve():
     split = sy.e1_residuals_per_curve(sy.Sample("snapped", snapped), st)
     assert len(split) == 3 * 6 + 3
     nominal = (5e-4, 1e-3, 2e-3, 5e-3, 1e-2, 3e-2)
-    merged = sy.e1_residuals_per_curve(sy.Sample("snapped", snapped), st, nominal)
+    merged = sy.e1_residuals_per_curve(sy.Sample("snapped", snapped), st, nominal, 5e-4)
     assert merged == clean
+    # exact matching (no tolerance) leaves the snapped runs their own curve, as does a
+    # tolerance smaller than their 3e-4: no run is moved farther than the snap can put it
+    for tol in (0.0, 2e-4):
+        assert sy.e1_residuals_per_curve(sy.Sample("snapped", snapped), st, nominal, tol) == split
 
 
 def test_estimator_gap_is_paired_and_finds_a_bias_of_one_estimator():

@@ -280,7 +280,8 @@ def test_snapped_offset_runs_are_found_again():
     # states of the phi_c windows that is up to half the 1e-3 step away (phi_c(mu = 1)
     # + 0.03 -> phi - phi_c = 0.0305 in the default run); exact matching dropped those
     # runs from Figs. 5, 10, 11 and the App. A claims
-    from jamshear.figures.derived import offset_match, offset_match_any, offset_tolerance
+    from jamshear.analysis.offsets import offset_match, offset_match_any
+    from jamshear.figures.derived import offset_tolerance
     from jamshear.figures.inputs import figure_config
     from jamshear.pipeline.config import load_config
     from jamshear.pipeline.sweep import snap_phi, snap_tolerance

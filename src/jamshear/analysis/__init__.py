@@ -26,6 +26,8 @@ estimator, each owning its block of exponents.json:
 * :mod:`.exponents` -- :func:`run_analysis`: everything above, written atomically.
 * :mod:`.settings` -- :data:`ANALYSIS_DEFAULTS` and :func:`analysis_settings`, the one
   home of the ``analysis`` block's defaults.
+* :mod:`.offsets` -- :func:`~.offsets.offset_match`, :func:`~.offsets.assign_nominal`:
+  which nominal phi - phi_c a run snapped to a saved state belongs to.
 * :mod:`.frame` -- :func:`runs_frame` and the reductions the estimators share;
   :mod:`.common` -- fit covariances and JSON-safe values.
 

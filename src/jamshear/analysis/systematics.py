@@ -44,6 +44,7 @@ import pandas as pd
 from jamshear.analysis.common import finite_or_none
 from jamshear.analysis.exponents import analysis_frames
 from jamshear.analysis.frame import shift_phi_c
+from jamshear.analysis.offsets import assign_nominal
 from jamshear.analysis.scaling import e1_values, scaling_function, scaling_points
 from jamshear.analysis.scaling_free import gamma_c_table, model_free_values
 from jamshear.analysis.settings import analysis_settings
@@ -279,28 +280,30 @@ def e1_residuals(
 
 
 def e1_residuals_per_curve(
-    sample: Sample, st: Mapping[str, Any], nominal: Sequence[float] | None = None
+    sample: Sample,
+    st: Mapping[str, Any],
+    nominal: Sequence[float] | None = None,
+    tol: float = 0.0,
 ) -> list[dict[str, Any]]:
     """The E1 fit's residuals per curve G(gamma0) of one (``mu``, ``phi_offset``), over
     its samples, as :func:`e1_residuals` gives them per x range. ``nominal``: the
-    configured offsets, to which each run's offset is assigned (the nearest in ln):
-    a run placed on a saved compression state sits up to half its grid step from its
-    nominal offset (:func:`jamshear.pipeline.sweep.snap_phi`: 0.0097 for 0.01), which
-    differs from sample to sample; None keeps each offset as it is. A collapse that
-    fails curve by curve (means of opposite sign at small and large offsets at one mu)
-    is a b2 (or phi_c) that does not bring the offsets together; one that fails mu by
-    mu is b1; empty where the fit is not defined."""
+    configured offsets, to which each run's offset is assigned by
+    :func:`jamshear.analysis.offsets.assign_nominal` within ``tol`` per (mu, sample)
+    (the snap tolerance, :func:`jamshear.pipeline.sweep.snap_tolerance`): a run placed
+    on a saved compression state sits up to half its grid step from its nominal offset
+    (0.0097 for 0.01), which differs from sample to sample; a run no nominal claims,
+    or None, keeps its own offset. A collapse that fails curve by curve (means of
+    opposite sign at small and large offsets at one mu) is a b2 (or phi_c) that does
+    not bring the offsets together; one that fails mu by mu is b1; empty where the fit
+    is not defined."""
     d = _e1_residual_frame(sample, st)
     if d is None:
         return []
     mu = np.array([canon(float(v)) for v in d["mu"]])
     raw = d["phi_offset"].to_numpy(dtype=float)
-    ok = np.isfinite(raw) & (raw > 0)
-    if nominal and np.any(ok):  # a run without a relative offset keeps its own (NaN)
-        nom = np.asarray(sorted(float(o) for o in nominal), dtype=float)
-        near = np.argmin(np.abs(np.log(raw[ok])[:, None] - np.log(nom)[None, :]), axis=1)
-        raw = raw.copy()
-        raw[ok] = nom[near]
+    if nominal:  # per (mu, sample): the nearest run to a nominal is that curve's
+        group = np.array([f"{m}|{s}" for m, s in zip(mu, d["seed"].astype(str), strict=True)])
+        raw = assign_nominal(raw, nominal, group, tol)
     off = np.array([canon(float(v)) for v in raw])
     groups = [
         ({"mu": float(m), "phi_offset": float(o)}, (mu == m) & (off == o))

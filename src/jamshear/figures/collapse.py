@@ -10,10 +10,11 @@ import numpy as np
 
 from jamshear import paper
 from jamshear.analysis import scaling_function
+from jamshear.analysis.offsets import OFFSET_RTOL, offset_match_any
 from jamshear.naming import canon, close
 from jamshear.paper import FIGURE_PARAMETERS
 
-from .derived import OFFSET_RTOL, glin_lookup, offset_match_any, offset_tolerance, offsets
+from .derived import glin_lookup, offset_tolerance, offsets
 from .inputs import AnalysisData, cfg_omega, cfg_seeds
 from .plot import Plot, mu_log_axis, power_guide
 from .select import Series, as_list, fmt, mu_table, n_rows, pick_list, pick_scalar, sel, val

@@ -1,8 +1,8 @@
 """Quantities the figures derive from the data with the analysis' own functions.
 
-* :func:`offsets` -- phi - phi_c per run; :func:`offset_match`, :func:`offset_match_any`,
-  :func:`sel_offset` -- the runs at one (or any of several) nominal offsets
-  (:func:`offset_tolerance`: how far a snapped run may lie);
+* :func:`offsets` -- phi - phi_c per run; :func:`sel_offset` -- the runs at one nominal
+  offset (:func:`jamshear.analysis.offsets.offset_match`; :func:`offset_tolerance`: how
+  far a snapped run may lie);
 * :func:`glin_lookup` -- G_lin per (mu, phi, seed) via :func:`jamshear.analysis.g_lin_table`;
 * :func:`q_curve` -- Q of Eq. (B1) on a gamma0 grid via :func:`jamshear.analysis.Q_curve`;
 * :func:`complex_modulus` -- |G*| and the phase angle per run, :func:`delta_z` -- Z - Z_iso
@@ -18,17 +18,13 @@ from typing import Any
 import numpy as np
 
 from jamshear.analysis import Q_curve, g_lin_rule, g_lin_table
+from jamshear.analysis.offsets import offset_match
 from jamshear.naming import canon, close, row_dim
 from jamshear.paper import RESULTS
 from jamshear.pipeline.sweep import snap_tolerance
 
 from .inputs import AnalysisData, settings
 from .select import n_rows
-
-#: tolerance of a computed phi - phi_c against a requested offset: relative and absolute
-#: (phi_c carries ~1e-9 of round-off, an offset may be as small as 1e-4)
-OFFSET_RTOL = 1e-6
-OFFSET_ATOL = 1e-9
 
 
 def offsets(sub: Any, analysis: AnalysisData) -> np.ndarray:
@@ -65,45 +61,6 @@ def offset_tolerance(cfg: dict, mu: float) -> float:
     if not isinstance(comp, dict) or "overrides" not in comp or "phi_c" not in glob:
         return 0.0
     return snap_tolerance(glob, float(mu))
-
-
-def offset_match(
-    o: np.ndarray, off: float, seed: np.ndarray | None = None, tol: float = 0.0
-) -> np.ndarray:
-    """Which of the offsets ``o`` are the runs at the nominal offset ``off``.
-
-    Equal within :data:`OFFSET_RTOL`, :data:`OFFSET_ATOL`; with ``tol > 0`` (see
-    :func:`offset_tolerance`) per seed the offset nearest ``off`` if it lies within
-    ``tol`` (the nearest only: the phi_c scan's 1e-4 states near phi_c + 5e-4 must not
-    all count as that offset).
-    """
-    o = np.asarray(o, dtype=float)
-    off = float(off)
-    eps = OFFSET_RTOL * abs(off) + OFFSET_ATOL
-    d = np.abs(o - off)
-    exact = d <= eps
-    if tol <= 0 or o.size == 0:
-        return exact
-    sd = np.zeros(o.size, dtype=int) if seed is None else np.asarray(seed)
-    out = np.zeros(o.size, dtype=bool)
-    for s in np.unique(sd):
-        idx = (sd == s) & np.isfinite(d)
-        if idx.any():
-            dmin = float(d[idx].min())
-            if dmin <= tol + eps:
-                out |= idx & (d <= dmin + eps)
-    return out
-
-
-def offset_match_any(
-    o: np.ndarray, offs: Any, seed: np.ndarray | None = None, tol: float = 0.0
-) -> np.ndarray:
-    """Which of the offsets ``o`` are runs at any of the nominal offsets ``offs``
-    (:func:`offset_match` of each, or-ed: a figure's ``phi_offset`` list)."""
-    keep = np.zeros(np.asarray(o).size, dtype=bool)
-    for off in offs:
-        keep |= offset_match(o, off, seed, tol)
-    return keep
 
 
 def sel_offset(sub: Any, analysis: AnalysisData, off: float, tol: float = 0.0) -> Any:

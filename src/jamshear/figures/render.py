@@ -12,9 +12,10 @@ from typing import Any
 
 import numpy as np
 
+from jamshear.analysis.offsets import offset_match_any
 from jamshear.analysis.q import common_gamma0
 
-from .derived import offset_match_any, offset_tolerance, offsets, q_curve, sel_offset
+from .derived import offset_tolerance, offsets, q_curve, sel_offset
 from .inputs import AnalysisData, cfg_omega, cfg_seeds
 from .plot import Plot, power_guide, weak_mask
 from .select import (

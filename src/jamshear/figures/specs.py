@@ -26,7 +26,7 @@ class FigureSpec:
     #: the coordinate on the x axis; runs sharing it are averaged over seeds
     x: str
     #: one curve per value of this coordinate ("phi_offset": phi - phi_c, matched with
-    #: :func:`jamshear.figures.derived.offset_match`)
+    #: :func:`jamshear.analysis.offsets.offset_match`)
     group: str
     #: coordinates fixed to one value each, picked in this order (each pick sees only the
     #: runs at the values already picked)

@@ -16,13 +16,13 @@ import numpy as np
 
 from jamshear.analysis import fit_power_law, g_lin, g_lin_rule
 from jamshear.analysis.frame import reliable
+from jamshear.analysis.offsets import offset_match
 from jamshear.figures.derived import (
     G_STAR,
     G_STAR_NOISE,
     PHASE,
     complex_modulus,
     delta_z,
-    offset_match,
     offset_tolerance,
     offsets,
 )

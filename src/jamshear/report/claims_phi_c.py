@@ -17,7 +17,8 @@ from typing import Any
 import numpy as np
 
 from jamshear.analysis.frame import reliable
-from jamshear.figures.derived import OFFSET_RTOL, offsets
+from jamshear.analysis.offsets import OFFSET_RTOL
+from jamshear.figures.derived import offsets
 from jamshear.figures.inputs import AnalysisData, figure_config, g_th, settings
 from jamshear.figures.plot import NOISE_FACTOR
 from jamshear.figures.select import aggregate, fmt, n_rows, sel, values

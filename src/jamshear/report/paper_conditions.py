@@ -129,7 +129,9 @@ def build_summary(
     out["tail_c_per_mu"] = tail_c_per_mu(sample, st)
     out["tail_rule"] = {"x_min": st["scaling_tail_x_min"], "dphi_max": st["scaling_tail_dphi_max"]}
     out["residuals"] = e1_residuals(sample, st)
-    out["residuals_per_curve"] = e1_residuals_per_curve(sample, st, _offsets(all_pieces))
+    out["residuals_per_curve"] = e1_residuals_per_curve(
+        sample, st, _offsets(all_pieces), _snap_tolerance(all_pieces)
+    )
     return out
 
 
@@ -141,6 +143,15 @@ def _offsets(all_pieces: Sequence[Any]) -> list[float]:
             for block in (fig or {}).get("runs") or []:
                 offs.update(float(o) for o in block.get("phi_offset") or [])
     return sorted(offs)
+
+
+def _snap_tolerance(all_pieces: Sequence[Any]) -> float:
+    """How far a piece's run may lie from its nominal offset: the widest
+    :func:`jamshear.pipeline.sweep.snap_tolerance` over the pieces' mu (their saved
+    compression states)."""
+    from jamshear.pipeline.sweep import snap_tolerance
+
+    return max((snap_tolerance(p.cfg, p.mu) for p in all_pieces), default=0.0)
 
 
 def gap_reading(gap: Mapping[str, Any], tol: float) -> str:
