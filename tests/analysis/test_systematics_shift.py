@@ -127,11 +127,11 @@ def test_one_mu_leaves_b1_undetermined():
 
 def test_analysis_settings_axes_change_the_points():
     base, st = _sample("base")
-    d_all = sy._points(base, st, 0)[0]
-    d_x = sy._points(base, {**st, "scaling_x_max": 30.0}, 0)[0]
+    d_all = sy.sample_points(base, st, 0)[0]
+    d_x = sy.sample_points(base, {**st, "scaling_x_max": 30.0}, 0)[0]
     x = d_x["gamma0"] / (d_x["mu"] * d_x["dphi"])
     assert len(d_x) < len(d_all) and (x <= 30.0 * (1 + 1e-9)).all()
-    d_min = sy._points(base, {**st, "scaling_dphi_min": 1e-3}, 0)[0]
+    d_min = sy.sample_points(base, {**st, "scaling_dphi_min": 1e-3}, 0)[0]
     assert d_min["dphi"].min() >= 1e-3 * (1 - 1e-9) and len(d_min) < len(d_all)
     # every analysis axis names known settings
     from jamshear.analysis import ANALYSIS_DEFAULTS
@@ -261,28 +261,3 @@ def test_estimator_gap_is_paired_and_finds_a_bias_of_one_estimator():
     g = sy.estimator_gap(sy.Sample("bent", bent), st)
     assert g["b2"]["low"] > 0.05
     assert abs(g["c"]["value"]) < 0.02
-
-
-def test_tail_c_per_mu_and_what_a_mu_dependent_tail_does_to_e1_b1():
-    # Eq. 17 data with one F: each mu's own model-free tail finds the generating c
-    # (mu = 1e-3 and 1e-2 have >= 10 tail points per sample on this grid; mu = 0.1 has
-    # 1-2 and is not asserted)
-    import pandas as pd
-
-    runs, st = scaling_runs(n_seeds=4, seed=7)
-    per = sy.tail_c_per_mu(sy.Sample("clean", runs), st)
-    for mu in ("0.001", "0.01"):
-        assert per[mu]["value"] == pytest.approx(A1, abs=0.03), per[mu]
-        assert per[mu]["n_samples"] == 4 and per[mu]["low"] <= per[mu]["high"]
-    # mu = 0.01 with a steeper tail (A1 = 1.5, A0 kept): its own c says so,
-    # the other mu keep theirs; no b1 collapses two tail slopes, and the E1 fit bends b1
-    # (0.85 here) while the model-free b1, set by the crossovers gamma_c alone, stays
-    # at 1: the signature of a mu-dependent tail in E1 - model-free
-    steep, _ = scaling_runs(n_seeds=4, seed=7, a1=1.5)
-    mixed = pd.concat([runs[runs["mu"] != 0.01], steep[steep["mu"] == 0.01]], ignore_index=True)
-    per = sy.tail_c_per_mu(sy.Sample("mixed", mixed), st)
-    assert per["0.01"]["value"] == pytest.approx(1.5, abs=0.03)
-    assert per["0.001"]["value"] == pytest.approx(A1, abs=0.03)
-    est = sy.estimates(sy.Sample("mixed", mixed), st)
-    assert est["model_free.b1"] == pytest.approx(B1, abs=0.02)
-    assert B1 - est["E1.b1"] > 0.1

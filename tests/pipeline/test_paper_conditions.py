@@ -175,6 +175,12 @@ def test_summary_and_page(study):
     assert "| mu | c (model-free tail) |" in page
     for e in s["tail_c_per_mu"].values():
         assert e["low"] is None or (e["n_samples"] == 2 and e["low"] <= e["value"] <= e["high"])
+    # the two mu's tails on their common x range, with the reading of "one F"
+    (pair,) = s["tail_collapse"]
+    assert (pair["mu_low"], pair["mu_high"]) == (0.01, 0.1)
+    assert pair["x_window"][0] == s["tail_rule"]["x_min"] < pair["x_window"][1]
+    assert "| mu | x range (x_ref) | points | slope c on it | F at x_ref |" in page
+    assert "| 0.1 vs 0.01 | | | difference " in page
     # and per curve: one row per (mu, offset) of the pieces' runs
     curves = {(r["mu"], r["phi_offset"]) for r in s["residuals_per_curve"]}
     assert {m for m, _ in curves} == {0.01, 0.1} and len(curves) >= 4

@@ -26,6 +26,8 @@ estimator, each owning its block of exponents.json:
 * :mod:`.exponents` -- :func:`run_analysis`: everything above, written atomically.
 * :mod:`.settings` -- :data:`ANALYSIS_DEFAULTS` and :func:`analysis_settings`, the one
   home of the ``analysis`` block's defaults.
+* :mod:`.tails` -- :func:`~.tails.tail_c_per_mu`, :func:`~.tails.tail_collapse`: the
+  tails of G/G_lin past the crossover mu by mu, and whether one F holds there.
 * :mod:`.offsets` -- :func:`~.offsets.offset_match`, :func:`~.offsets.assign_nominal`:
   which nominal phi - phi_c a run snapped to a saved state belongs to.
 * :mod:`.frame` -- :func:`runs_frame` and the reductions the estimators share;

@@ -8,7 +8,8 @@ estimate does not assume F:
 * :func:`gamma_c_table` -- gamma_c per (mu, phi, seed) curve;
 * :func:`fit_gamma_c` -- ln gamma_c = const + b1 ln mu + b2 ln dphi (least squares):
   Eq. 17 says gamma_c = x_half mu^b1 dphi^b2 for ANY F;
-* :func:`fit_tail` -- c from the tail G/G_lin ~ x^-c at small dphi and x >> 1;
+* :func:`fit_tail` -- c from the tail G/G_lin ~ x^-c at small dphi and x >> 1
+  (:func:`tail_points`, :func:`tail_line`: its points and its straight line);
 * :func:`model_free_block` -- exponents.json["scaling_model_free"] with intervals over
   seeds and the refits at phi_c -+ its error.
 """
@@ -37,6 +38,8 @@ __all__ = [
     "half_crossing",
     "model_free_block",
     "model_free_values",
+    "tail_line",
+    "tail_points",
 ]
 
 #: the numbers of the block, in the order of exponents.json
@@ -131,17 +134,11 @@ def fit_gamma_c(
     }
 
 
-def fit_tail(
+def tail_line(
     x: Sequence[float] | np.ndarray, ratio: Sequence[float] | np.ndarray
-) -> tuple[float, float, int]:
-    """c of the tail G/G_lin ~ x^-c: least squares ln(1/F - 1) = c ln x + const.
-
-    F = G/G_lin at x = gamma0/gamma_c >> 1. ln(1/F - 1) = -ln F + O(F): the power law
-    of the tail, with the leading correction of a crossover F = 1/(1 + (x/x0)^c)
-    removed -- plain ln F would bias c low by ~c F (7 % at x = 10 for c = 1.13). Needs
-    3 points with 0 < F < 1 and 2 distinct x. Returns (c, stderr, n); raises
-    :class:`JamshearError` otherwise.
-    """
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """The tail's straight line ln(1/F - 1) = const + c ln x by least squares: its
+    (const, c), their covariance and the number of points (see :func:`fit_tail`)."""
     x = np.asarray(x, dtype=float).ravel()
     F = np.asarray(ratio, dtype=float).ravel()
     ok = np.isfinite(x) & (x > 0) & np.isfinite(F) & (F > 0) & (F < 1)
@@ -155,7 +152,35 @@ def fit_tail(
     y = np.log(1.0 / F - 1.0)
     coef, *_ = np.linalg.lstsq(J, y, rcond=None)
     cov, _ = lsq_cov(J, y - J @ coef)
-    return float(coef[1]), float(math.sqrt(abs(cov[1, 1]))), int(x.size)
+    return coef, cov, int(x.size)
+
+
+def fit_tail(
+    x: Sequence[float] | np.ndarray, ratio: Sequence[float] | np.ndarray
+) -> tuple[float, float, int]:
+    """c of the tail G/G_lin ~ x^-c: least squares ln(1/F - 1) = c ln x + const.
+
+    F = G/G_lin at x = gamma0/gamma_c >> 1. ln(1/F - 1) = -ln F + O(F): the power law
+    of the tail, with the leading correction of a crossover F = 1/(1 + (x/x0)^c)
+    removed -- plain ln F would bias c low by ~c F (7 % at x = 10 for c = 1.13). Needs
+    3 points with 0 < F < 1 and 2 distinct x. Returns (c, stderr, n); raises
+    :class:`JamshearError` otherwise.
+    """
+    coef, cov, n = tail_line(x, ratio)
+    return float(coef[1]), float(math.sqrt(abs(cov[1, 1]))), n
+
+
+def tail_points(points: pd.DataFrame, st: dict[str, Any], gc: pd.DataFrame) -> pd.DataFrame:
+    """The points the model-free c is fitted on, with ``x`` = gamma0 / gamma_c(curve)
+    and ``F`` = G/G_lin: x >= ``scaling_tail_x_min`` at dphi <= ``scaling_tail_dphi_max``
+    (the tail of the curves whose crossing is measured)."""
+    d = points.merge(gc[["mu", "phi", "seed", "gamma_c"]], on=["mu", "phi", "seed"])
+    x = d["gamma0"].to_numpy(dtype=float) / d["gamma_c"].to_numpy(dtype=float)
+    tail = (x >= float(st["scaling_tail_x_min"])) & (
+        d["dphi"].to_numpy(dtype=float) <= float(st["scaling_tail_dphi_max"])
+    )
+    F = (d["G_storage"] / d["G_lin"]).to_numpy(dtype=float)
+    return d.assign(x=x, F=F)[tail].reset_index(drop=True)
 
 
 def _estimate(
@@ -176,13 +201,9 @@ def _estimate(
     if gc.empty:
         out["reasons"]["c"] = "model-free tail: no curve crosses G/G_lin = 1/2"
         return out
-    d = points.merge(gc[["mu", "phi", "seed", "gamma_c"]], on=["mu", "phi", "seed"])
-    x = d["gamma0"].to_numpy(dtype=float) / d["gamma_c"].to_numpy(dtype=float)
-    tail = (x >= float(st["scaling_tail_x_min"])) & (
-        d["dphi"].to_numpy(dtype=float) <= float(st["scaling_tail_dphi_max"])
-    )
+    t = tail_points(points, st, gc)
     try:
-        c, ce, n = fit_tail(x[tail], (d["G_storage"] / d["G_lin"]).to_numpy()[tail])
+        c, ce, n = fit_tail(t["x"], t["F"])
         out.update(c=(c, ce), n_tail=n)
     except JamshearError as exc:
         out["reasons"]["c"] = str(exc)

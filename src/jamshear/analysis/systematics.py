@@ -69,7 +69,8 @@ __all__ = [
     "estimates",
     "estimator_gap",
     "intervals",
-    "tail_c_per_mu",
+    "resampled",
+    "sample_points",
     "sample_from_dataset",
     "shift",
     "verdict",
@@ -195,7 +196,7 @@ def _glin(sample: Sample, st: Mapping[str, Any]) -> pd.DataFrame:
     )
 
 
-def _points(
+def sample_points(
     sample: Sample, st: Mapping[str, Any], sign: int
 ) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
     """(E1 points, model-free points, gamma_c table) at phi_c moved by ``sign`` x its error."""
@@ -220,7 +221,7 @@ def _e1_residual_frame(sample: Sample, st: Mapping[str, Any]) -> pd.DataFrame | 
     """The E1 fit's points with their residual ``res`` = ln(G / G_lin) - ln F(gamma0 /
     (mu^b1 dphi^b2)) at the fitted values (what Eq. E1 minimises) and the nominal ``x``
     = gamma0 / (mu dphi); None where the fit is not defined."""
-    d, _, _ = _points(sample, st, 0)
+    d, _, _ = sample_points(sample, st, 0)
     fit = e1_values(d, dict(st)) if len(d) else {}
     if not fit:
         return None
@@ -343,7 +344,7 @@ def estimates(
     key = ("est", _frozen(st), None if seeds is None else tuple(seeds), sign)
     if key in sample._cache:
         return sample._cache[key]
-    d, pts, gc = _points(sample, st, sign)
+    d, pts, gc = sample_points(sample, st, sign)
     if seeds is not None:
         d, pts, gc = (take_seeds(x, list(seeds)) for x in (d, pts, gc))
     out = {f"{e}.{q}": math.nan for e in ESTIMATES for q in QUANTITIES}
@@ -381,7 +382,7 @@ def _interval_entry(
     }
 
 
-def _resampled(
+def resampled(
     value_of: Callable[[Sequence[Any] | None, int], dict[str, float]],
     seeds: Sequence[Any],
     method: str | None = None,
@@ -407,7 +408,7 @@ def intervals(
     def value_of(rep: Sequence[Any] | None, sign: int) -> dict[str, float]:
         return estimates(sample, st, ss if rep is None else rep, sign)
 
-    return _resampled(value_of, ss)
+    return resampled(value_of, ss)
 
 
 def estimator_gap(
@@ -426,33 +427,7 @@ def estimator_gap(
         e = estimates(sample, st, ss if rep is None else rep, sign)
         return {q: e[f"E1.{q}"] - e[f"model_free.{q}"] for q in QUANTITIES}
 
-    return _resampled(value_of, ss)
-
-
-def tail_c_per_mu(sample: Sample, st: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
-    """The model-free tail exponent c of each mu alone (``canon(mu)`` -> {value, low,
-    high, n_samples, method}), its interval over the samples that have that mu, widened
-    by phi_c -+ its error.
-
-    One scaling function F for every mu (Eq. 17) needs one tail slope: a c that differs
-    from mu to mu cannot be collapsed by any b1, and the E1 fit then bends b1 to
-    reconcile the tails (issue 31: what sets E1's b1 where it leaves the model-free
-    estimate). The model-free c of one mu needs no b1: x = gamma0 / gamma_c(curve)."""
-    _, pts0, _ = _points(sample, st, 0)
-    out: dict[str, dict[str, Any]] = {}
-    for m in sorted({float(v) for v in pts0["mu"]}):
-        ss = sorted({int(v) for v in pts0.loc[pts0["mu"] == m, "seed"]})
-
-        def value_of(rep: Sequence[Any] | None, sign: int, m: float = m) -> dict[str, float]:
-            _, pts, gc = _points(sample, st, sign)
-            pts, gc = pts[pts["mu"] == m], gc[gc["mu"] == m]
-            if rep is not None:
-                pts, gc = take_seeds(pts, list(rep)), take_seeds(gc, list(rep))
-            c = model_free_values(pts, dict(st), gc).get("c") if len(pts) else None
-            return {"c": float(c) if c is not None else math.nan}
-
-        out[canon(m)] = _resampled(value_of, ss)["c"]
-    return out
+    return resampled(value_of, ss)
 
 
 def verdict(
@@ -531,7 +506,7 @@ def shift(
             b = estimates(baseline, st_baseline, ss, sign)
             return {k: v[k] - b[k] for k in v}
 
-        flat = _resampled(diff, common, method="paired jackknife-seeds")
+        flat = resampled(diff, common, method="paired jackknife-seeds")
         # the verdict's direction: the baseline on the common seeds
         base_common = {k: {"value": v} for k, v in estimates(baseline, st_baseline, common).items()}
         kind = "paired"

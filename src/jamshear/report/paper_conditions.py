@@ -8,8 +8,10 @@ phi_c -+ its error) and are judged by the report's rule against the paper's band
 (:func:`jamshear.report.verdict.judge_entry`, decided only where the two estimates
 agree). Where the two estimates disagree, the page shows the E1 fit's residuals per x
 range and per curve (mu, phi - phi_c), each with the E1 refit without those points:
-the points that drive the disagreement. A piece not yet run is listed with its
-cost; no number is typed in by hand.
+the points that drive the disagreement; and each mu's tail on the x = gamma0 /
+gamma_c range the two mu share (:mod:`jamshear.analysis.tails`): whether one scaling
+function holds past the crossover. A piece not yet run is listed with its cost; no
+number is typed in by hand.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from jamshear import paper
+from jamshear.naming import canon
 from jamshear.report.verdict import (
     EXPONENT_TOL,
     NOT_TESTED,
@@ -69,8 +72,8 @@ def build_summary(
         estimator_gap,
         intervals,
         nest,
-        tail_c_per_mu,
     )
+    from jamshear.analysis.tails import tail_c_per_mu, tail_collapse
     from jamshear.pipeline.cost import estimate
     from jamshear.pipeline.paper_conditions import combined_sample, scaling_settings
     from jamshear.provenance import provenance
@@ -103,6 +106,7 @@ def build_summary(
         "residuals": [],
         "residuals_per_curve": [],
         "tail_c_per_mu": {},
+        "tail_collapse": [],
         "tail_rule": {},
     }
     if sample is None:
@@ -127,6 +131,7 @@ def build_summary(
         claim["gap"] = {**gap, "reading": gap_reading(gap, EXPONENT_TOL)}
         out["claims"][name] = claim
     out["tail_c_per_mu"] = tail_c_per_mu(sample, st)
+    out["tail_collapse"] = tail_collapse(sample, st)
     out["tail_rule"] = {"x_min": st["scaling_tail_x_min"], "dphi_max": st["scaling_tail_dphi_max"]}
     out["residuals"] = e1_residuals(sample, st)
     out["residuals_per_curve"] = e1_residuals_per_curve(
@@ -260,6 +265,7 @@ def render_markdown(summary: Mapping[str, Any]) -> str:
             "|---|---|",
         ]
         out += [f"| {mu} | {_interval_text(e)} |" for mu, e in per_mu.items()]
+    out += _collapse_table(summary.get("tail_collapse") or [])
     out += _residual_table(
         "The E1 fit's residuals, ln(G / G_lin) minus ln F at the fitted b1, b2, A0, A1, "
         "per range of x = gamma0 / (mu dphi), and the E1 refit on every point outside "
@@ -282,6 +288,51 @@ def render_markdown(summary: Mapping[str, Any]) -> str:
     )
     out.append("")
     return "\n".join(out)
+
+
+def _collapse_table(pairs: Sequence[Mapping[str, Any]]) -> list[str]:
+    """The tails of two mu on the x range both cover (:func:`jamshear.analysis.tails.
+    tail_collapse`): each mu's slope and height, and what one F requires of them."""
+    if not pairs:
+        return []
+    out = [
+        "",
+        "The tails of two mu compared on the x = gamma0 / gamma_c(curve) range both "
+        "cover (each mu's tail covers its own: its c above is a slope over different x): "
+        "on one scaling function F the two coincide, so the slope difference is 0 and "
+        "the ratio of the heights F = G/G_lin at the range's geometric middle x_ref is "
+        "1. Intervals over the samples that have both mu, paired.",
+        "",
+        "| mu | x range (x_ref) | points | slope c on it | F at x_ref |",
+        "|---|---|---|---|---|",
+    ]
+    for p in pairs:
+        win = f"[{_fmt(p['x_window'][0])}, {_fmt(p['x_window'][1])}] ({_fmt(p['x_ref'])})"
+        for tag in ("low", "high"):
+            m = p[f"mu_{tag}"]
+            n = (p.get("n_points") or {}).get(canon(m), "-")
+            out.append(
+                f"| {m:g} | {win} | {n} | {_interval_text(p[f'c_{tag}'])} | "
+                f"{_interval_text(p[f'F_{tag}'])} |"
+            )
+        out.append(
+            f"| {p['mu_high']:g} vs {p['mu_low']:g} | | | difference "
+            f"{_interval_text(p['c_diff'])} | ratio {_interval_text(p['F_ratio'])} "
+            f"({_one_f(p)}) |"
+        )
+    return out
+
+
+def _one_f(p: Mapping[str, Any]) -> str:
+    """Whether the pair's intervals admit one F: 'one F excluded' where the height
+    ratio's interval excludes 1 or the slope difference's excludes 0, 'consistent with
+    one F' where both contain them, 'no interval' without samples to spread over."""
+    r, d = p["F_ratio"], p["c_diff"]
+    if r.get("low") is None or d.get("low") is None:
+        return "no interval"
+    if not r["low"] <= 1.0 <= r["high"] or not d["low"] <= 0.0 <= d["high"]:
+        return "one F excluded"
+    return "consistent with one F"
 
 
 def _interval_text(e: Mapping[str, Any]) -> str:

@@ -1,0 +1,66 @@
+"""jamshear.analysis.tails on Eq. 17 data: one F for every mu, or tails that differ."""
+
+from __future__ import annotations
+
+import math
+
+import pandas as pd
+import pytest
+from analysis_synthetic import A1, B1, scaling_runs
+
+from jamshear.analysis import systematics as sy
+from jamshear.analysis import tails
+
+
+def test_tail_c_per_mu_and_what_a_mu_dependent_tail_does_to_e1_b1():
+    # Eq. 17 data with one F: each mu's own model-free tail finds the generating c
+    # (mu = 1e-3 and 1e-2 have >= 10 tail points per sample on this grid; mu = 0.1 has
+    # 1-2 and is not asserted)
+    runs, st = scaling_runs(n_seeds=4, seed=7)
+    per = tails.tail_c_per_mu(sy.Sample("clean", runs), st)
+    for mu in ("0.001", "0.01"):
+        assert per[mu]["value"] == pytest.approx(A1, abs=0.03), per[mu]
+        assert per[mu]["n_samples"] == 4 and per[mu]["low"] <= per[mu]["high"]
+    # mu = 0.01 with a steeper tail (A1 = 1.5, A0 kept): its own c says so,
+    # the other mu keep theirs; no b1 collapses two tail slopes, and the E1 fit bends b1
+    # (0.85 here) while the model-free b1, set by the crossovers gamma_c alone, stays
+    # at 1: the signature of a mu-dependent tail in E1 - model-free
+    steep, _ = scaling_runs(n_seeds=4, seed=7, a1=1.5)
+    mixed = pd.concat([runs[runs["mu"] != 0.01], steep[steep["mu"] == 0.01]], ignore_index=True)
+    per = tails.tail_c_per_mu(sy.Sample("mixed", mixed), st)
+    assert per["0.01"]["value"] == pytest.approx(1.5, abs=0.03)
+    assert per["0.001"]["value"] == pytest.approx(A1, abs=0.03)
+    est = sy.estimates(sy.Sample("mixed", mixed), st)
+    assert est["model_free.b1"] == pytest.approx(B1, abs=0.02)
+    assert B1 - est["E1.b1"] > 0.1
+
+
+def test_tail_collapse_finds_one_tail_on_one_F_and_two_where_they_differ():
+    # Eq. 17 data with one F: on the x range both mu cover, mu = 0.01's tail has
+    # mu = 0.001's slope and height (the line ln(1/F - 1) = c ln x is exact for the E1
+    # form, so only the 2 % noise and gamma_c's interpolation move them: 0.05 in c,
+    # 5 % in F over 4 samples)
+    runs, st = scaling_runs(n_seeds=4, seed=7)
+    pairs = {p["mu_high"]: p for p in tails.tail_collapse(sy.Sample("clean", runs), st)}
+    one = pairs[0.01]
+    assert one["mu_low"] == 0.001 and one["x_window"][0] == st["scaling_tail_x_min"]
+    assert one["x_window"][0] < one["x_ref"] < one["x_window"][1]
+    assert min(one["n_points"].values()) >= 3
+    assert one["c_low"]["value"] == pytest.approx(A1, abs=0.05)
+    assert abs(one["c_diff"]["value"]) < 0.05 and one["c_diff"]["n_samples"] == 4
+    assert one["F_ratio"]["value"] == pytest.approx(1.0, abs=0.05)
+    assert one["F_ratio"]["low"] <= one["F_ratio"]["value"] <= one["F_ratio"]["high"]
+    # mu = 0.01 with a steeper tail (A1 = 1.5): on gamma0 / gamma_c its F is
+    # 1 / (1 + x^1.5) against 1 / (1 + x^1.13), so c_diff = +0.37 and F lower by
+    # (1 + x^1.13) / (1 + x^1.5) at x_ref, each interval clear of "one F"
+    steep, _ = scaling_runs(n_seeds=4, seed=7, a1=1.5)
+    mixed = pd.concat([runs[runs["mu"] != 0.01], steep[steep["mu"] == 0.01]], ignore_index=True)
+    two = {p["mu_high"]: p for p in tails.tail_collapse(sy.Sample("mixed", mixed), st)}[0.01]
+    assert two["c_diff"]["value"] == pytest.approx(1.5 - A1, abs=0.05)
+    assert two["c_diff"]["low"] > 0.2
+    xr = two["x_ref"]
+    expect = (1 + xr**A1) / (1 + xr**1.5)
+    assert math.log(two["F_ratio"]["value"]) == pytest.approx(math.log(expect), abs=0.1)
+    assert two["F_ratio"]["high"] < 1.0
+    # one mu only: nothing to compare
+    assert tails.tail_collapse(sy.Sample("one", runs[runs["mu"] == 0.01]), st) == []
