@@ -181,6 +181,12 @@ def test_summary_and_page(study):
     assert pair["x_window"][0] == s["tail_rule"]["x_min"] < pair["x_window"][1]
     assert "| mu | x range (x_ref) | points | slope c on it | F at x_ref |" in page
     assert "| 0.1 vs 0.01 | | | difference " in page
+    # the second plateau by App. B's index: every curve of the pieces with its Q_peak,
+    # and both estimates without the region
+    sp = s["second_plateau"]
+    assert sp["curves"] and set(sp["per_mu"]) == {"0.01", "0.1"}
+    assert set(sp["exponents"]) == {"E1", "model_free"}
+    assert "| mu | sample | phi - phi_c | Q_peak (error) |" in page
     # and per curve: one row per (mu, offset) of the pieces' runs
     curves = {(r["mu"], r["phi_offset"]) for r in s["residuals_per_curve"]}
     assert {m for m, _ in curves} == {0.01, 0.1} and len(curves) >= 4

@@ -28,6 +28,8 @@ estimator, each owning its block of exponents.json:
   home of the ``analysis`` block's defaults.
 * :mod:`.tails` -- :func:`~.tails.tail_c_per_mu`, :func:`~.tails.tail_collapse`: the
   tails of G/G_lin past the crossover mu by mu, and whether one F holds there.
+* :mod:`.second_plateau` -- :func:`~.second_plateau.second_plateau_curves`: which
+  curves have a second plateau (App. B's index) and b1, b2, c without its region.
 * :mod:`.offsets` -- :func:`~.offsets.offset_match`, :func:`~.offsets.assign_nominal`:
   which nominal phi - phi_c a run snapped to a saved state belongs to.
 * :mod:`.frame` -- :func:`runs_frame` and the reductions the estimators share;

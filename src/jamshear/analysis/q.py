@@ -8,6 +8,8 @@
   point);
 * :func:`q_window` -- the window of the search, following gamma_c of the curve;
 * :func:`crossing_mu` -- the mu at which Q_peak(mu) changes sign (Fig. 14);
+* :func:`second_plateau_onset` -- whether one curve has a second plateau (Q_peak > 0
+  beyond its noise) and the gamma0 where that region begins;
 * :func:`q_blocks` -- the ``Q_peak`` and ``crossing_mu`` blocks of ``exponents.json``.
 """
 
@@ -36,6 +38,7 @@ __all__ = [
     "crossing_mu",
     "q_blocks",
     "q_window",
+    "second_plateau_onset",
     "thin_log_grid",
 ]
 
@@ -300,6 +303,48 @@ def _peak_err(
         return float("nan"), float("nan"), float("nan")
     i = np.flatnonzero(m)[np.argmax(q[m])]
     return float(q[i]), float(x[i]), float(qe[i])
+
+
+#: how far above 0, in its noise error, a curve's Q_peak must lie to count as a second
+#: plateau (:func:`second_plateau_onset`): Q_peak is the largest of the ~10 Q in its
+#: window, so noise alone lifts it above 1 error often (2 of 54 noisy E1 curves in
+#: tests/analysis/test_second_plateau.py); 3 errors keep that below ~1 % per curve
+Q_SIGNIFICANCE = 3.0
+
+
+def second_plateau_onset(
+    gamma0: np.ndarray, G: np.ndarray, G_noise: np.ndarray, st: dict[str, Any]
+) -> dict[str, float]:
+    """Whether one G(gamma0) curve has a second plateau, and where its region begins.
+
+    App. B: Q_peak > 0 in the window of :func:`q_window` is an inflection point of ln G
+    against ln gamma0, the sign of a second plateau. ``Q_peak``, its ``gamma0`` and
+    its error ``Q_err`` (G's noise) as in :func:`q_blocks`; ``gamma_c`` of the window;
+    ``onset``: with Q_peak > :data:`Q_SIGNIFICANCE` x Q_err, the smallest gamma0 of the
+    run of consecutive points with Q > 0 that holds the peak (the first inflection:
+    where ln G turns from concave, the knee past the linear plateau, to convex, the
+    bend into the second plateau), else NaN. The paper applies Eq. 17 nowhere in that region."""
+    lo, hi, gc = q_window(gamma0, G, G_noise, st)
+    x, q, qe = Q_curve_err(
+        gamma0, G, G_noise, smooth=int(st["Q_smooth"]), min_log_step=float(st["Q_min_log_step"])
+    )
+    m = np.isfinite(q)
+    if lo is not None:
+        m &= x >= lo * (1 - REL_TOL)
+    if hi is not None:
+        m &= x <= hi * (1 + REL_TOL)
+    out = {"Q_peak": math.nan, "gamma0": math.nan, "Q_err": math.nan, "onset": math.nan}
+    out["gamma_c"] = math.nan if gc is None else float(gc)
+    if not m.any():
+        return out
+    i = int(np.flatnonzero(m)[np.argmax(q[m])])
+    out.update(Q_peak=float(q[i]), gamma0=float(x[i]), Q_err=float(qe[i]))
+    if q[i] > Q_SIGNIFICANCE * (qe[i] if math.isfinite(qe[i]) else 0.0):
+        j = i
+        while j > 0 and m[j - 1] and q[j - 1] > 0:
+            j -= 1
+        out["onset"] = float(x[j])
+    return out
 
 
 def q_blocks(

@@ -66,6 +66,7 @@ def build_summary(
     its estimated cost), the samples whose pieces have finished, b1, b2, c of both
     estimators with intervals and the verdicts, and the E1 residuals per x range and per
     curve."""
+    from jamshear.analysis.second_plateau import second_plateau_summary
     from jamshear.analysis.systematics import (
         e1_residuals,
         e1_residuals_per_curve,
@@ -107,6 +108,7 @@ def build_summary(
         "residuals_per_curve": [],
         "tail_c_per_mu": {},
         "tail_collapse": [],
+        "second_plateau": None,
         "tail_rule": {},
     }
     if sample is None:
@@ -132,6 +134,7 @@ def build_summary(
         out["claims"][name] = claim
     out["tail_c_per_mu"] = tail_c_per_mu(sample, st)
     out["tail_collapse"] = tail_collapse(sample, st)
+    out["second_plateau"] = second_plateau_summary(sample, st)
     out["tail_rule"] = {"x_min": st["scaling_tail_x_min"], "dphi_max": st["scaling_tail_dphi_max"]}
     out["residuals"] = e1_residuals(sample, st)
     out["residuals_per_curve"] = e1_residuals_per_curve(
@@ -266,6 +269,7 @@ def render_markdown(summary: Mapping[str, Any]) -> str:
         ]
         out += [f"| {mu} | {_interval_text(e)} |" for mu, e in per_mu.items()]
     out += _collapse_table(summary.get("tail_collapse") or [])
+    out += _plateau_section(summary.get("second_plateau"))
     out += _residual_table(
         "The E1 fit's residuals, ln(G / G_lin) minus ln F at the fitted b1, b2, A0, A1, "
         "per range of x = gamma0 / (mu dphi), and the E1 refit on every point outside "
@@ -319,6 +323,51 @@ def _collapse_table(pairs: Sequence[Mapping[str, Any]]) -> list[str]:
             f"| {p['mu_high']:g} vs {p['mu_low']:g} | | | difference "
             f"{_interval_text(p['c_diff'])} | ratio {_interval_text(p['F_ratio'])} "
             f"({_one_f(p)}) |"
+        )
+    return out
+
+
+def _plateau_section(sp: Mapping[str, Any] | None) -> list[str]:
+    """The second plateau by App. B's index (:mod:`jamshear.analysis.second_plateau`):
+    which curves have one, and both estimates without its region."""
+    if not sp or not sp.get("curves"):
+        return []
+    from jamshear.analysis.q import Q_SIGNIFICANCE
+
+    counts = "; ".join(
+        f"mu = {m}: {v['with_plateau']} of {v['curves']} curves" for m, v in sp["per_mu"].items()
+    )
+    out = [
+        "",
+        "The second plateau (App. B): the paper applies Eq. 17 nowhere in its region, and "
+        "its index is Q_peak > 0 (Eq. B1, an inflection of ln G against ln gamma0; here "
+        f"beyond {Q_SIGNIFICANCE:g} x its error from G's noise, in the window gamma_c / 100 "
+        f"... 100 gamma_c of each curve). Curves with one: {counts}. Both estimates "
+        "refitted without the region (each such curve's points at gamma0 >= its first "
+        f"inflection: {sp['points_left_out']} points), a diagnostic of what drives them "
+        "and not a second verdict:",
+        "",
+        "| exponent | E1 fit | model-free |",
+        "|---|---|---|",
+    ]
+    ex = sp.get("exponents") or {}
+    for name in ("b1", "b2", "c"):
+        e1, mf = (_interval_text((ex.get(k) or {}).get(name) or {}) for k in ("E1", "model_free"))
+        out.append(f"| {name} | {e1} | {mf} |")
+    out += [
+        "",
+        "| mu | sample | phi - phi_c | Q_peak (error) | at gamma0 / gamma_c | region from gamma0 |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in sp["curves"]:
+        at = (
+            _fmt(r["gamma0_peak"] / r["gamma_c"], 2)
+            if r.get("gamma0_peak") and r.get("gamma_c")
+            else "-"
+        )
+        out.append(
+            f"| {r['mu']:g} | {r['seed']} | {_fmt(r['dphi'], 2)} | {_fmt(r['Q_peak'], 2)} "
+            f"({_fmt(r['Q_err'], 1)}) | {at} | {_fmt(r.get('onset'), 2)} |"
         )
     return out
 
