@@ -282,6 +282,23 @@ def q_window(
     return st["Q_gamma0_min"], None, None
 
 
+def _windowed_q(
+    g: np.ndarray, G: np.ndarray, nz: np.ndarray, lo: float | None, hi: float | None,
+    st: dict[str, Any],
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """(gamma0, Q, Q error, mask of the finite Q in [lo, hi]) of one curve by the
+    ``Q_smooth``, ``Q_min_log_step`` rule."""
+    x, q, qe = Q_curve_err(
+        g, G, nz, smooth=int(st["Q_smooth"]), min_log_step=float(st["Q_min_log_step"])
+    )
+    m = np.isfinite(q)
+    if lo is not None:
+        m &= x >= lo * (1 - REL_TOL)
+    if hi is not None:
+        m &= x <= hi * (1 + REL_TOL)
+    return x, q, qe, m
+
+
 def _peak_err(
     g: np.ndarray,
     G: np.ndarray,
@@ -291,14 +308,7 @@ def _peak_err(
     st: dict[str, Any],
 ) -> tuple[float, float, float]:
     """(Q_peak, gamma0 at the peak, its error from G's noise) in [lo, hi]."""
-    x, q, qe = Q_curve_err(
-        g, G, nz, smooth=int(st["Q_smooth"]), min_log_step=float(st["Q_min_log_step"])
-    )
-    m = np.isfinite(q)
-    if lo is not None:
-        m &= x >= lo * (1 - REL_TOL)
-    if hi is not None:
-        m &= x <= hi * (1 + REL_TOL)
+    x, q, qe, m = _windowed_q(g, G, nz, lo, hi, st)
     if not m.any():
         return float("nan"), float("nan"), float("nan")
     i = np.flatnonzero(m)[np.argmax(q[m])]
@@ -323,16 +333,10 @@ def second_plateau_onset(
     ``onset``: with Q_peak > :data:`Q_SIGNIFICANCE` x Q_err, the smallest gamma0 of the
     run of consecutive points with Q > 0 that holds the peak (the first inflection:
     where ln G turns from concave, the knee past the linear plateau, to convex, the
-    bend into the second plateau), else NaN. The paper applies Eq. 17 nowhere in that region."""
+    bend into the second plateau), else NaN. The paper applies Eq. 17 nowhere in
+    that region."""
     lo, hi, gc = q_window(gamma0, G, G_noise, st)
-    x, q, qe = Q_curve_err(
-        gamma0, G, G_noise, smooth=int(st["Q_smooth"]), min_log_step=float(st["Q_min_log_step"])
-    )
-    m = np.isfinite(q)
-    if lo is not None:
-        m &= x >= lo * (1 - REL_TOL)
-    if hi is not None:
-        m &= x <= hi * (1 + REL_TOL)
+    x, q, qe, m = _windowed_q(gamma0, G, G_noise, lo, hi, st)
     out = {"Q_peak": math.nan, "gamma0": math.nan, "Q_err": math.nan, "onset": math.nan}
     out["gamma_c"] = math.nan if gc is None else float(gc)
     if not m.any():
