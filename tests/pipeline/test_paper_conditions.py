@@ -210,6 +210,26 @@ def test_a_bad_piece_is_one_line_and_nothing_is_written(tmp_path: Path, study):
     lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
     assert len(lines) == 1 and "not 'paper-conditions'" in lines[0], r.stderr
     assert not out.exists() and not (tmp_path / "s.json").exists()
+    assert not (tmp_path / "gallery" / "paper_conditions_tails.png").exists()
+
+
+def test_the_page_figure_is_drawn_from_the_summary(tmp_path: Path, study):
+    # the model-free collapse: every point of the curves whose crossing is measured,
+    # x = gamma0 / gamma_c(curve) (so F = 1/2 at x = 1 on every curve, by construction
+    # of gamma_c, to the log-linear interpolation between its two bracketing points)
+    from jamshear.figures.tails import write_tails_figure
+
+    root, archive, configs = study
+    s = build_summary(pcn.pieces(root, archive, configs), root, archive)
+    rows = s["collapse"]
+    assert rows and {r["mu"] for r in rows} == {0.01, 0.1}
+    assert all(set(r) == {"mu", "seed", "dphi", "gamma0", "x", "F"} for r in rows)
+    lin = [r["F"] for r in rows if r["x"] < 1e-2]
+    assert lin and all(abs(f - 1) < 0.1 for f in lin)  # the linear plateau
+    assert all(r["F"] < 0.5 for r in rows if r["x"] > 1.5 and r["F"] > 0)
+    png = tmp_path / "gallery" / "t.png"
+    write_tails_figure(png, rows, s["tail_collapse"])
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
 
 
 def test_the_shipped_pieces_cover_three_samples_and_two_mu():

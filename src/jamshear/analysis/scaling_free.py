@@ -32,6 +32,7 @@ from jamshear.naming import canon
 from jamshear.paper import RESULTS
 
 __all__ = [
+    "collapse_points",
     "fit_gamma_c",
     "fit_tail",
     "gamma_c_table",
@@ -170,17 +171,24 @@ def fit_tail(
     return float(coef[1]), float(math.sqrt(abs(cov[1, 1]))), n
 
 
-def tail_points(points: pd.DataFrame, st: dict[str, Any], gc: pd.DataFrame) -> pd.DataFrame:
-    """The points the model-free c is fitted on, with ``x`` = gamma0 / gamma_c(curve)
-    and ``F`` = G/G_lin: x >= ``scaling_tail_x_min`` at dphi <= ``scaling_tail_dphi_max``
-    (the tail of the curves whose crossing is measured)."""
+def collapse_points(points: pd.DataFrame, gc: pd.DataFrame) -> pd.DataFrame:
+    """The points of the curves whose crossing is measured, with ``x`` = gamma0 /
+    gamma_c(curve) and ``F`` = G/G_lin: the model-free collapse, in which no exponent
+    enters (Eq. 17 puts every curve of every mu on one F(x))."""
     d = points.merge(gc[["mu", "phi", "seed", "gamma_c"]], on=["mu", "phi", "seed"])
     x = d["gamma0"].to_numpy(dtype=float) / d["gamma_c"].to_numpy(dtype=float)
-    tail = (x >= float(st["scaling_tail_x_min"])) & (
+    F = (d["G_storage"] / d["G_lin"]).to_numpy(dtype=float)
+    return d.assign(x=x, F=F)
+
+
+def tail_points(points: pd.DataFrame, st: dict[str, Any], gc: pd.DataFrame) -> pd.DataFrame:
+    """The points the model-free c is fitted on (:func:`collapse_points` with x >=
+    ``scaling_tail_x_min`` at dphi <= ``scaling_tail_dphi_max``)."""
+    d = collapse_points(points, gc)
+    tail = (d["x"].to_numpy() >= float(st["scaling_tail_x_min"])) & (
         d["dphi"].to_numpy(dtype=float) <= float(st["scaling_tail_dphi_max"])
     )
-    F = (d["G_storage"] / d["G_lin"]).to_numpy(dtype=float)
-    return d.assign(x=x, F=F)[tail].reset_index(drop=True)
+    return d[tail].reset_index(drop=True)
 
 
 def _estimate(

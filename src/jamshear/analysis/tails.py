@@ -7,6 +7,8 @@ every x. Past the crossover they need not (issue 31): a tail that differs from m
 is what no b1 can collapse, what bends the E1 fit's b1 and what makes one pooled tail
 slope a mixture of two.
 
+* :func:`collapse_rows` -- every point of the model-free collapse (x, F per mu, sample
+  and dphi), what the page's figure draws;
 * :func:`tail_c_per_mu` -- the model-free tail c of each mu alone, on all its tail points;
 * :func:`tail_collapse` -- each mu against the smallest, on the x range both cover: the
   tail's slope and its height F at the range's geometric middle per mu, and the
@@ -25,13 +27,18 @@ from typing import Any
 
 import pandas as pd
 
-from jamshear.analysis.scaling_free import model_free_values, tail_line, tail_points
+from jamshear.analysis.scaling_free import (
+    collapse_points,
+    model_free_values,
+    tail_line,
+    tail_points,
+)
 from jamshear.analysis.systematics import Sample, resampled, sample_points
 from jamshear.analysis.uncertainty import take_seeds
 from jamshear.errors import JamshearError
 from jamshear.naming import canon
 
-__all__ = ["tail_c_per_mu", "tail_collapse"]
+__all__ = ["collapse_rows", "tail_c_per_mu", "tail_collapse"]
 
 
 def tail_c_per_mu(sample: Sample, st: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
@@ -60,6 +67,19 @@ def tail_c_per_mu(sample: Sample, st: Mapping[str, Any]) -> dict[str, dict[str, 
 
         out[canon(m)] = resampled(value_of, ss)["c"]
     return out
+
+
+def collapse_rows(sample: Sample, st: Mapping[str, Any]) -> list[dict[str, float]]:
+    """Every point of the model-free collapse (:func:`jamshear.analysis.scaling_free.
+    collapse_points` at phi_c): ``mu, seed, dphi, gamma0, x, F`` with x = gamma0 /
+    gamma_c(curve), F = G/G_lin, sorted; the curves whose crossing is measured."""
+    _, pts, gc = sample_points(sample, st, 0)
+    d = collapse_points(pts, gc)
+    cols = ["mu", "seed", "dphi", "gamma0", "x", "F"]
+    d = d[cols].sort_values(["mu", "seed", "dphi", "gamma0"])
+    return [
+        {k: float(v) if k != "seed" else int(v) for k, v in r.items()} for r in d.to_dict("records")
+    ]
 
 
 def _tails(sample: Sample, st: Mapping[str, Any], sign: int) -> pd.DataFrame:

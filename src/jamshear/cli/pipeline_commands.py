@@ -282,13 +282,20 @@ def cmd_beyond(a: argparse.Namespace) -> None:
 def cmd_paper_conditions(a: argparse.Namespace) -> None:
     from jamshear.pipeline.paper_conditions import pieces
     from jamshear.pipeline.paths import PAPER_CONDITIONS
-    from jamshear.report.paper_conditions import build_summary, render_markdown
+    from jamshear.report.paper_conditions import TAILS_FIGURE, build_summary, render_markdown
 
     js = Path(a.json) if a.json else Path(a.root) / PAPER_CONDITIONS / "summary.json"
     check_out(a.out)  # both outputs checked before any work
     check_out(str(js), "--json")
+    fig = Path(a.out).parent / TAILS_FIGURE
+    check_out(str(fig), "the page's figure")
     found = pieces(a.root, _archive(a), a.configs)
     summary = build_summary(found, a.root, _archive(a), a.ns)
+    if summary.get("collapse"):  # first: the likeliest to fail, before the page exists
+        from jamshear.figures.tails import write_tails_figure
+
+        write_tails_figure(fig, summary["collapse"], summary.get("tail_collapse") or [])
+        print(f"wrote {fig}")
     _write_page(a.out, summary, render_markdown)
     _write_summary(js, summary)
 

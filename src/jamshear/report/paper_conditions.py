@@ -33,11 +33,13 @@ from jamshear.report.verdict import (
     outcome_of,
 )
 
-__all__ = ["SUMMARY_SCHEMA", "build_summary", "gap_reading", "render_markdown"]
+__all__ = ["SUMMARY_SCHEMA", "TAILS_FIGURE", "build_summary", "gap_reading", "render_markdown"]
 
 #: schema and version of the summary (results/paper-conditions/summary.json)
 SUMMARY_SCHEMA = ("jamshear.paper_conditions", 1)
 _ESTIMATES = (("E1", "E1 fit"), ("model_free", "model-free"))
+#: the page's figure, relative to the page (:mod:`jamshear.figures.tails`)
+TAILS_FIGURE = "gallery/paper_conditions_tails.png"
 
 
 def _entry(e: Mapping[str, Any]) -> dict[str, Any]:
@@ -74,7 +76,7 @@ def build_summary(
         intervals,
         nest,
     )
-    from jamshear.analysis.tails import tail_c_per_mu, tail_collapse
+    from jamshear.analysis.tails import collapse_rows, tail_c_per_mu, tail_collapse
     from jamshear.pipeline.cost import estimate
     from jamshear.pipeline.paper_conditions import combined_sample, scaling_settings
     from jamshear.provenance import provenance
@@ -109,6 +111,7 @@ def build_summary(
         "tail_c_per_mu": {},
         "tail_collapse": [],
         "second_plateau": None,
+        "collapse": [],
         "tail_rule": {},
     }
     if sample is None:
@@ -135,6 +138,7 @@ def build_summary(
     out["tail_c_per_mu"] = tail_c_per_mu(sample, st)
     out["tail_collapse"] = tail_collapse(sample, st)
     out["second_plateau"] = second_plateau_summary(sample, st)
+    out["collapse"] = collapse_rows(sample, st)
     out["tail_rule"] = {"x_min": st["scaling_tail_x_min"], "dphi_max": st["scaling_tail_dphi_max"]}
     out["residuals"] = e1_residuals(sample, st)
     out["residuals_per_curve"] = e1_residuals_per_curve(
@@ -300,6 +304,13 @@ def _collapse_table(pairs: Sequence[Mapping[str, Any]]) -> list[str]:
     if not pairs:
         return []
     out = [
+        "",
+        f"![G/G_lin against gamma0 / gamma_c per mu]({TAILS_FIGURE})",
+        "",
+        "The model-free collapse above: G/G_lin of every curve against x = gamma0 / "
+        "gamma_c(curve), one colour per mu (no exponent enters x: on one F every "
+        "curve of every mu lies on one line); shaded, the x range the table below "
+        "compares the two mu on.",
         "",
         "The tails of two mu compared on the x = gamma0 / gamma_c(curve) range both "
         "cover (each mu's tail covers its own: its c above is a slope over different x): "
