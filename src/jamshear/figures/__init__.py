@@ -38,7 +38,7 @@ from jamshear.provenance import atomic_path, provenance
 
 from .captions import CAPTIONS, TITLES, write_rst
 from .inputs import AnalysisData, figure_config, load_analysis, open_xr
-from .plot import NOISE_FACTOR
+from .plot import NOISE_FACTOR, save_png
 from .registry import FIGURES, LOOP_FIGURES, SPECIAL
 from .render import render
 from .select import fmt
@@ -85,17 +85,7 @@ def make_figure(
     out_png = Path(out_png)
     out_pdf = out_png.with_suffix(".pdf")
     prov = provenance()
-    with atomic_path(out_png) as tmp:
-        f.savefig(
-            tmp,
-            format="png",
-            dpi=130,
-            metadata={
-                "Title": f"Fig. {int(fig)}",
-                "Description": caption,
-                "Software": f"jamshear {prov['jamshear_version']} ({prov['git_commit']})",
-            },
-        )
+    save_png(f, out_png, f"Fig. {int(fig)}", caption)
     with atomic_path(out_pdf) as tmp:
         f.savefig(
             tmp,

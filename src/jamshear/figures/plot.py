@@ -336,3 +336,17 @@ def power_guide(
     xx = np.logspace(math.log10(allx[ok].min()), math.log10(allx[ok].max()), n)
     ax.plot(xx, C * xx**slope, "k-", lw=1.2)
     p.handles.append(Line2D([], [], color="k", label=label))
+
+
+def save_png(fig: Any, path: Any, title: str, description: str = "", dpi: int = 130) -> None:
+    """Write ``fig`` as a PNG at ``path`` atomically, its title, description and the
+    jamshear version and commit in the PNG's metadata (the one writer of a figure's PNG)."""
+    from jamshear.provenance import atomic_path, provenance
+
+    prov = provenance()
+    meta = {"Title": title}
+    if description:
+        meta["Description"] = description
+    meta["Software"] = f"jamshear {prov['jamshear_version']} ({prov['git_commit']})"
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=dpi, metadata=meta)

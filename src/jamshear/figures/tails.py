@@ -16,9 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from jamshear.provenance import atomic_path, provenance
-
-from .plot import MARKERS
+from .plot import MARKERS, save_png
 
 __all__ = ["tails_figure", "write_tails_figure"]
 
@@ -69,15 +67,4 @@ def write_tails_figure(
     path: str | Path, rows: Sequence[Mapping[str, Any]], pairs: Sequence[Mapping[str, Any]] = ()
 ) -> None:
     """:func:`tails_figure` as a PNG at ``path``, atomically, with its provenance."""
-    fig = tails_figure(rows, pairs)
-    prov = provenance()
-    with atomic_path(path) as tmp:
-        fig.savefig(
-            tmp,
-            format="png",
-            dpi=110,
-            metadata={
-                "Title": "paper conditions: model-free collapse",
-                "Software": f"jamshear {prov['jamshear_version']} ({prov['git_commit']})",
-            },
-        )
+    save_png(tails_figure(rows, pairs), path, "paper conditions: model-free collapse", dpi=110)
