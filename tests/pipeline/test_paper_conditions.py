@@ -28,8 +28,13 @@ from jamshear.pipeline import paper_conditions as pcn
 from jamshear.pipeline.archive import archive_study
 from jamshear.pipeline.config import load_config
 from jamshear.pipeline.paths import paths
-from jamshear.report.paper_conditions import build_summary, gap_reading, render_markdown
-from jamshear.report.verdict import FAILS, HOLDS, INCONCLUSIVE, NOT_TESTED, outcome_of
+from jamshear.report.paper_conditions import (
+    apart_decide,
+    build_summary,
+    gap_reading,
+    render_markdown,
+)
+from jamshear.report.verdict import FAILS, HOLDS, INCONCLUSIVE, NOT_TESTED, Outcome, outcome_of
 
 REPO = Path(__file__).resolve().parents[2]
 ARCHIVE = REPO / "docs" / "archive" / "results"
@@ -252,3 +257,16 @@ def test_gap_reading():
     assert gap_reading({"low": 0.01, "high": 0.08}, 0.05) == "unresolved"
     assert gap_reading({"low": -0.3, "high": 0.3}, 0.05) == "unresolved"
     assert gap_reading({"value": 0.3, "low": None, "high": None}, 0.05) == "no interval"
+
+
+def test_estimates_apart_are_decided_by_their_agreement_not_by_a_width():
+    # E1 out of the band, the model-free estimate undecided, the two apart: the line
+    # says each one's verdict and that their agreement decides, not the model-free's
+    # half-width (a narrower model-free interval would leave E1 where it is)
+    parts = [Outcome(FAILS), Outcome(INCONCLUSIVE, "needs an interval half-width <= 0.003")]
+    line = apart_decide(parts, {"value": -0.39, "low": -0.51, "high": -0.28, "reading": "apart"})
+    assert line == (
+        "E1 fit: does not hold; model-free: inconclusive at this resolution; decided once "
+        "the estimates agree (E1 - model-free -0.39 [-0.51, -0.28] now)"
+    )
+    assert "half-width" not in line

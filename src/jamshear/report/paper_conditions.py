@@ -25,6 +25,7 @@ from jamshear import paper
 from jamshear.naming import canon
 from jamshear.report.verdict import (
     EXPONENT_TOL,
+    INCONCLUSIVE,
     NOT_TESTED,
     Interval,
     band_value,
@@ -33,7 +34,14 @@ from jamshear.report.verdict import (
     outcome_of,
 )
 
-__all__ = ["SUMMARY_SCHEMA", "TAILS_FIGURE", "build_summary", "gap_reading", "render_markdown"]
+__all__ = [
+    "SUMMARY_SCHEMA",
+    "TAILS_FIGURE",
+    "apart_decide",
+    "build_summary",
+    "gap_reading",
+    "render_markdown",
+]
 
 #: schema and version of the summary (results/paper-conditions/summary.json)
 SUMMARY_SCHEMA = ("jamshear.paper_conditions", 1)
@@ -131,9 +139,11 @@ def build_summary(
         c = combine_estimates(parts)
         if outcome_of(c.verdict) == NOT_TESTED:  # say why each estimate is not tested
             c.verdict = "; ".join(dict.fromkeys(o.verdict for o in parts))
-        claim["verdict"], claim["decide"] = c.verdict, c.decide
         gap = {k: gaps[name][k] for k in ("value", "low", "high", "n_samples")}
         claim["gap"] = {**gap, "reading": gap_reading(gap, EXPONENT_TOL)}
+        if outcome_of(c.verdict) == INCONCLUSIVE and claim["gap"]["reading"] == "apart":
+            c.decide = apart_decide(parts, claim["gap"])
+        claim["verdict"], claim["decide"] = c.verdict, c.decide
         out["claims"][name] = claim
     out["tail_c_per_mu"] = tail_c_per_mu(sample, st)
     out["tail_collapse"] = tail_collapse(sample, st)
@@ -155,6 +165,16 @@ def _offsets(all_pieces: Sequence[Any]) -> list[float]:
             for block in (fig or {}).get("runs") or []:
                 offs.update(float(o) for o in block.get("phi_offset") or [])
     return sorted(offs)
+
+
+def apart_decide(parts: Sequence[Any], gap: Mapping[str, Any]) -> str:
+    """What decides an exponent whose two estimates are apart: each estimate's own
+    verdict, and their agreement. While they are apart no width decides it (a narrower
+    interval of one estimate does not bring the other to it), so the half-width each
+    would need is not the line."""
+    own = "; ".join(f"{lbl}: {o.verdict}" for (_, lbl), o in zip(_ESTIMATES, parts, strict=True))
+    now = _gap_text({**gap, "reading": ""}).rstrip(", ")
+    return f"{own}; decided once the estimates agree (E1 - model-free {now} now)"
 
 
 def _snap_tolerance(all_pieces: Sequence[Any]) -> float:
