@@ -270,3 +270,21 @@ def test_estimates_apart_are_decided_by_their_agreement_not_by_a_width():
         "the estimates agree (E1 - model-free -0.39 [-0.51, -0.28] now)"
     )
     assert "half-width" not in line
+
+
+def test_docs_paper_conditions_md_is_the_commands_output(tmp_path: Path):
+    """docs/paper_conditions.md is what `jamshear paper-conditions` writes from the
+    committed archive alone (docs/archive, an empty --root): every number on the page
+    comes from archived pieces. Regenerate with the command after archiving a piece."""
+    out = tmp_path / "paper_conditions.md"
+    r = subprocess.run(
+        [sys.executable, "-m", "jamshear.cli", "paper-conditions", "--root", str(tmp_path),
+         "--out", str(out), "--json", str(tmp_path / "s.json")],
+        cwd=REPO, capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    assert (REPO / "docs" / "paper_conditions.md").read_text() == out.read_text(), (
+        "docs/paper_conditions.md is not the command's output from docs/archive: "
+        "jamshear paper-conditions --root <empty dir>"
+    )
+    assert (tmp_path / "gallery" / "paper_conditions_tails.png").stat().st_size > 10_000
