@@ -64,3 +64,36 @@ def test_tail_collapse_finds_one_tail_on_one_F_and_two_where_they_differ():
     assert two["F_ratio"]["high"] < 1.0
     # one mu only: nothing to compare
     assert tails.tail_collapse(sy.Sample("one", runs[runs["mu"] == 0.01]), st) == []
+
+
+def test_scaling_by_level_is_flat_on_one_F_and_moves_where_the_tails_differ():
+    # one F: every crossing gamma_F = x_F mu^b1 dphi^b2, so b1, b2 are the generating
+    # ones at every level (the 1-2-5 gamma0 grid's log-linear interpolation and 2 %
+    # noise: 0.03), and at 1/2 they are the model-free estimate's
+    from analysis_synthetic import B2
+
+    runs, st = scaling_runs(n_seeds=4, seed=7)
+    clean = sy.Sample("clean", runs)
+    rows = tails.scaling_by_level(clean, st, (0.5, 0.3, 0.1))
+    assert [r["level"] for r in rows] == [0.5, 0.3, 0.1]
+    for r in rows:
+        assert r["b1"]["value"] == pytest.approx(B1, abs=0.03), r
+        assert r["b2"]["value"] == pytest.approx(B2, abs=0.03), r
+        assert r["n_curves"] >= 40 and r["b1"]["n_samples"] == 4
+        assert abs(r["b1_shift"]["value"]) < 0.03
+    est = sy.estimates(clean, st)
+    assert rows[0]["b1"]["value"] == pytest.approx(est["model_free.b1"], abs=1e-12)
+    # mu = 0.1 with a steeper branch past the same crossover (A1 = 1.5 with A0 = -1.5:
+    # F = 1/2 at the same x). Its crossings of F = 0.3 and 0.1 come at x 4.8 and 11.8
+    # instead of 5.8 and 19.0, ln gamma_F lower by 0.185 and 0.476; a least-squares slope
+    # over three mu a decade apart moves by that / (2 ln 10) for the largest: b1 = 1 at
+    # 1/2, 0.96 at 0.3, 0.90 at 0.1 (0.02: the grid's interpolation and the noise)
+    steep, _ = scaling_runs(n_seeds=4, seed=7, a0=-1.5, a1=1.5)
+    mixed = pd.concat([runs[runs["mu"] != 0.1], steep[steep["mu"] == 0.1]], ignore_index=True)
+    moved = tails.scaling_by_level(sy.Sample("mixed", mixed), st, (0.5, 0.3, 0.1))
+    b1 = [r["b1"]["value"] for r in moved]
+    assert b1 == pytest.approx([B1, B1 - 0.185 / 4.605, B1 - 0.476 / 4.605], abs=0.02)
+    assert moved[2]["b1"]["high"] < B1 - 0.05  # beyond the samples' spread
+    # and paired against the crossover's b1 of the same replicates
+    assert moved[2]["b1_shift"]["value"] == pytest.approx(b1[2] - b1[0], abs=1e-12)
+    assert moved[2]["b1_shift"]["high"] < -0.05

@@ -186,6 +186,11 @@ def test_summary_and_page(study):
     assert pair["x_window"][0] == s["tail_rule"]["x_min"] < pair["x_window"][1]
     assert "| mu | x range (x_ref) | points | slope c on it | F at x_ref |" in page
     assert "| 0.1 vs 0.01 | | | difference " in page
+    # b1, b2 at each level of G/G_lin, the first level's the model-free estimate's
+    lv = s["by_level"]
+    assert [r["level"] for r in lv] == [0.5, 0.3, 0.2, 0.1]
+    assert lv[0]["b1"]["value"] == pytest.approx(s["exponents"]["model_free"]["b1"]["value"])
+    assert "| level F | curves | b1 | b1 minus b1 at 1/2 (paired) | b2 |" in page
     # the second plateau by App. B's index: every curve of the pieces with its Q_peak,
     # and both estimates without the region
     sp = s["second_plateau"]

@@ -84,14 +84,15 @@ def half_crossing(
     return float("nan")
 
 
-def gamma_c_table(points: pd.DataFrame) -> pd.DataFrame:
+def gamma_c_table(points: pd.DataFrame, level: float = 0.5) -> pd.DataFrame:
     """gamma_c per (mu, phi, seed) curve of a :func:`~jamshear.analysis.scaling.scaling_points`
-    frame (with the G_lin points kept). Columns ``mu, phi, seed, dphi, gamma_c``; curves
-    without a crossing are left out."""
+    frame (with the G_lin points kept): where G/G_lin crosses ``level`` (1/2: the
+    crossover; lower: a point of the nonlinear branch). Columns ``mu, phi, seed, dphi,
+    gamma_c``; curves without a crossing are left out."""
     cols = ["mu", "phi", "seed", "dphi", "gamma_c"]
     rows = []
     for (mu, phi, seed), d in points.groupby(["mu", "phi", "seed"], sort=True):
-        gc = half_crossing(d["gamma0"], d["G_storage"] / d["G_lin"])
+        gc = half_crossing(d["gamma0"], d["G_storage"] / d["G_lin"], level=level)
         if math.isfinite(gc):
             rows.append([float(mu), float(phi), int(seed), float(d["dphi"].median()), gc])
     if not rows:

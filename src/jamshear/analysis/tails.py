@@ -9,6 +9,8 @@ slope a mixture of two.
 
 * :func:`collapse_rows` -- every point of the model-free collapse (x, F per mu, sample
   and dphi), what the page's figure draws;
+* :func:`scaling_by_level` -- b1, b2 of the model-free regression at crossings of
+  G/G_lin below 1/2: one F puts every level on the crossover's b1, b2;
 * :func:`tail_c_per_mu` -- the model-free tail c of each mu alone, on all its tail points;
 * :func:`tail_collapse` -- each mu against the smallest, on the x range both cover: the
   tail's slope and its height F at the range's geometric middle per mu, and the
@@ -29,6 +31,8 @@ import pandas as pd
 
 from jamshear.analysis.scaling_free import (
     collapse_points,
+    fit_gamma_c,
+    gamma_c_table,
     model_free_values,
     tail_line,
     tail_points,
@@ -38,7 +42,7 @@ from jamshear.analysis.uncertainty import take_seeds
 from jamshear.errors import JamshearError
 from jamshear.naming import canon
 
-__all__ = ["collapse_rows", "tail_c_per_mu", "tail_collapse"]
+__all__ = ["LEVELS", "collapse_rows", "scaling_by_level", "tail_c_per_mu", "tail_collapse"]
 
 
 def tail_c_per_mu(sample: Sample, st: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
@@ -79,6 +83,57 @@ def collapse_rows(sample: Sample, st: Mapping[str, Any]) -> list[dict[str, float
     d = d[cols].sort_values(["mu", "seed", "dphi", "gamma0"])
     return [
         {k: float(v) if k != "seed" else int(v) for k, v in r.items()} for r in d.to_dict("records")
+    ]
+
+
+#: the levels of G/G_lin whose crossings :func:`scaling_by_level` regresses: the
+#: crossover (1/2) and three points of the nonlinear branch down to the tail's start
+#: (G/G_lin ~ 0.1 at x ~ 10 on the paper's F)
+LEVELS = (0.5, 0.3, 0.2, 0.1)
+
+
+def scaling_by_level(
+    sample: Sample, st: Mapping[str, Any], levels: Sequence[float] = LEVELS
+) -> list[dict[str, Any]]:
+    """b1 and b2 of ln gamma_F = const + b1 ln mu + b2 ln dphi, gamma_F each curve's
+    gamma0 where G/G_lin crosses the level F (:func:`~jamshear.analysis.scaling_free.
+    gamma_c_table`), per level: {``level``, ``n_curves``, ``b1``, ``b2``, ``b1_shift``}
+    with interval entries over the samples (:func:`resampled`); ``b1_shift`` is b1
+    minus the first level's b1, paired (both on the same replicate). At 1/2 this is the
+    model-free b1, b2.
+
+    Eq. 17 with one F makes every crossing gamma_F = x_F mu^b1 dphi^b2 with the same b1,
+    b2 whatever F: a b1 that moves with the level is a nonlinear branch that scales
+    with mu unlike the crossover, which no one F describes (issue 31). Each level keeps
+    the curves that cross it inside their gamma0 range; ``n_curves`` says how many."""
+    _, pts0, _ = sample_points(sample, st, 0)
+    seeds = sorted({int(v) for v in pts0["seed"]})
+    levels = [float(v) for v in levels]
+
+    def value_of(rep: Sequence[Any] | None, sign: int) -> dict[str, float]:
+        _, pts, _ = sample_points(sample, st, sign)
+        if rep is not None:
+            pts = take_seeds(pts, list(rep))
+        out: dict[str, float] = {}
+        for i, level in enumerate(levels):
+            gc = gamma_c_table(pts, level)
+            try:
+                fit = fit_gamma_c(gc["mu"], gc["dphi"], gc["gamma_c"])
+                b1, b2 = float(fit["b1"][0]), float(fit["b2"][0])
+            except JamshearError:
+                b1 = b2 = math.nan
+            out[f"b1|{i}"], out[f"b2|{i}"] = b1, b2
+            out[f"b1_shift|{i}"] = b1 - out["b1|0"]
+        return out
+
+    e = resampled(value_of, seeds)
+    return [
+        {
+            "level": level,
+            "n_curves": len(gamma_c_table(pts0, level)),
+            **{k: e[f"{k}|{i}"] for k in ("b1", "b2", "b1_shift")},
+        }
+        for i, level in enumerate(levels)
     ]
 
 

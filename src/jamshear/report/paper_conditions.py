@@ -84,7 +84,12 @@ def build_summary(
         intervals,
         nest,
     )
-    from jamshear.analysis.tails import collapse_rows, tail_c_per_mu, tail_collapse
+    from jamshear.analysis.tails import (
+        collapse_rows,
+        scaling_by_level,
+        tail_c_per_mu,
+        tail_collapse,
+    )
     from jamshear.pipeline.cost import estimate
     from jamshear.pipeline.paper_conditions import combined_sample, scaling_settings
     from jamshear.provenance import provenance
@@ -120,6 +125,7 @@ def build_summary(
         "tail_collapse": [],
         "second_plateau": None,
         "collapse": [],
+        "by_level": [],
         "tail_rule": {},
     }
     if sample is None:
@@ -149,6 +155,7 @@ def build_summary(
     out["tail_collapse"] = tail_collapse(sample, st)
     out["second_plateau"] = second_plateau_summary(sample, st)
     out["collapse"] = collapse_rows(sample, st)
+    out["by_level"] = scaling_by_level(sample, st)
     out["tail_rule"] = {"x_min": st["scaling_tail_x_min"], "dphi_max": st["scaling_tail_dphi_max"]}
     out["residuals"] = e1_residuals(sample, st)
     out["residuals_per_curve"] = e1_residuals_per_curve(
@@ -293,6 +300,7 @@ def render_markdown(summary: Mapping[str, Any]) -> str:
         ]
         out += [f"| {mu} | {_interval_text(e)} |" for mu, e in per_mu.items()]
     out += _collapse_table(summary.get("tail_collapse") or [])
+    out += _level_table(summary.get("by_level") or [])
     out += _plateau_section(summary.get("second_plateau"))
     out += _residual_table(
         "The E1 fit's residuals, ln(G / G_lin) minus ln F at the fitted b1, b2, A0, A1, "
@@ -355,6 +363,31 @@ def _collapse_table(pairs: Sequence[Mapping[str, Any]]) -> list[str]:
             f"{_interval_text(p['c_diff'])} | ratio {_interval_text(p['F_ratio'])} "
             f"({_one_f(p)}) |"
         )
+    return out
+
+
+def _level_table(rows: Sequence[Mapping[str, Any]]) -> list[str]:
+    """b1, b2 of the crossings at each level of G/G_lin
+    (:func:`jamshear.analysis.tails.scaling_by_level`)."""
+    if not rows:
+        return []
+    out = [
+        "",
+        "b1 and b2 of the model-free regression at each level F of G/G_lin: ln gamma_F = "
+        "const + b1 ln mu + b2 ln dphi, gamma_F where each curve crosses F (at 1/2 the "
+        "model-free estimate above). One F makes every level's b1, b2 the crossover's; "
+        "a b1 that moves with the level is a nonlinear branch whose mu-scaling is not "
+        "the crossover's (tests/analysis/test_tails.py: flat on one F, falling where one "
+        "mu's branch is steeper).",
+        "",
+        "| level F | curves | b1 | b1 minus b1 at 1/2 (paired) | b2 |",
+        "|---|---|---|---|---|",
+    ]
+    out += [
+        f"| {_fmt(r['level'])} | {r['n_curves']} | {_interval_text(r['b1'])} | "
+        f"{_interval_text(r['b1_shift']) if i else '-'} | {_interval_text(r['b2'])} |"
+        for i, r in enumerate(rows)
+    ]
     return out
 
 
