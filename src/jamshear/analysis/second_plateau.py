@@ -77,16 +77,10 @@ def second_plateau_curves(sample: Sample, st: Mapping[str, Any]) -> pd.DataFrame
     return pd.DataFrame(rows, columns=_COLUMNS)
 
 
-def without_second_plateau(sample: Sample, curves: pd.DataFrame | None = None,
-                           st: Mapping[str, Any] | None = None) -> Sample:  # fmt: skip
+def without_second_plateau(sample: Sample, curves: pd.DataFrame) -> Sample:
     """``sample`` without the points at gamma0 >= onset of the curves that have a second
-    plateau (``curves``: :func:`second_plateau_curves`, computed with ``st`` if None).
-    G_lin is untouched: its points lie far below any onset (the onset follows the
-    crossover)."""
-    if curves is None:
-        if st is None:
-            raise ValueError("without_second_plateau needs curves or st")
-        curves = second_plateau_curves(sample, st)
+    plateau (``curves``: :func:`second_plateau_curves` of it). G_lin is untouched: its
+    points lie far below any onset (the onset follows the crossover)."""
     r = sample.runs
     on = curves[np.isfinite(curves["onset"].to_numpy(dtype=float))]
     drop = np.zeros(len(r), dtype=bool)
