@@ -21,13 +21,13 @@ chosen; the refit is a diagnostic of what drives the estimates, not a second ver
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
+from jamshear.analysis.common import finite_or_none
 from jamshear.analysis.frame import reliable
 from jamshear.analysis.q import second_plateau_onset
 from jamshear.analysis.systematics import Sample, intervals, nest
@@ -108,7 +108,7 @@ def second_plateau_summary(sample: Sample, st: Mapping[str, Any]) -> dict[str, A
         for m in sorted(set(mus.tolist()))
     }
     rows = [
-        {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in row.items()}
+        {k: v if k == "seed" else finite_or_none(v) for k, v in row.items()}
         for row in curves.to_dict(orient="records")
     ]
     return {
