@@ -261,3 +261,25 @@ def test_estimator_gap_is_paired_and_finds_a_bias_of_one_estimator():
     g = sy.estimator_gap(sy.Sample("bent", bent), st)
     assert g["b2"]["low"] > 0.05
     assert abs(g["c"]["value"]) < 0.02
+
+
+def test_per_sample_recovers_each_samples_exponents_and_leaves_an_incomplete_one_out():
+    # Eq. 17 data, 3 samples: each sample alone recovers the generating b1, b2, c by
+    # both estimates (2 % noise on one sample: 0.05), and equals estimates() on that seed
+    runs, st = scaling_runs(n_seeds=3, seed=11)
+    sample = sy.Sample("clean", runs)
+    rows = sy.per_sample(sample, st)
+    assert [r["seed"] for r in rows] == [1, 2, 3]
+    for r in rows:
+        assert r["mu"] == [1e-3, 1e-2, 1e-1]
+        for est in sy.ESTIMATES:
+            for q, want in (("b1", B1), ("b2", B2), ("c", A1)):
+                assert r[est][q] == pytest.approx(want, abs=0.05), (r["seed"], est, q)
+        one = sy.estimates(sample, st, [r["seed"]])
+        assert r["E1"]["b1"] == one["E1.b1"] and r["model_free"]["c"] == one["model_free.c"]
+    # a sample without one of the study's mu has no values (its fit is another one)
+    cut = runs[~((runs["seed"] == 3) & (runs["mu"] == 0.1))]
+    rows = sy.per_sample(sy.Sample("cut", cut), st)
+    assert rows[2]["mu"] == [1e-3, 1e-2]
+    assert all(v is None for est in sy.ESTIMATES for v in rows[2][est].values())
+    assert rows[0]["E1"]["b1"] == pytest.approx(B1, abs=0.05)

@@ -22,7 +22,7 @@ import xarray as xr
 import yaml
 
 from jamshear.analysis import read_phi_c_csv
-from jamshear.analysis.systematics import intervals, sample_from_dataset
+from jamshear.analysis.systematics import estimates, intervals, sample_from_dataset
 from jamshear.errors import JamshearError
 from jamshear.pipeline import paper_conditions as pcn
 from jamshear.pipeline.archive import archive_study
@@ -201,6 +201,17 @@ def test_summary_and_page(study):
     curves = {(r["mu"], r["phi_offset"]) for r in s["residuals_per_curve"]}
     assert {m for m, _ in curves} == {0.01, 0.1} and len(curves) >= 4
     assert "| mu | phi - phi_c | points | mean | rms | E1 without it: b1 | b2 | c |" in page
+    # each sample alone: both seeds have both mu, each row the estimates on that seed
+    joined = pcn.combined_sample(found, root, archive)
+    st = pcn.scaling_settings(found)
+    assert [(r["seed"], r["mu"]) for r in s["per_sample"]] == [(1, [0.01, 0.1]), (2, [0.01, 0.1])]
+    for r in s["per_sample"]:
+        one = estimates(joined, st, [r["seed"]])
+        for est in ("E1", "model_free"):
+            for q in ("b1", "b2", "c"):
+                assert r[est][q] == pytest.approx(one[f"{est}.{q}"], rel=1e-12), (est, q)
+    assert "| sample | mu | E1 b1 | E1 b2 | E1 c | model-free b1 | model-free b2 |" in page
+    assert "- E1 fit: b1 " in page and "- model-free: b1 " in page
 
 
 def test_a_bad_piece_is_one_line_and_nothing_is_written(tmp_path: Path, study):

@@ -69,6 +69,7 @@ __all__ = [
     "estimates",
     "estimator_gap",
     "intervals",
+    "per_sample",
     "resampled",
     "sample_points",
     "sample_from_dataset",
@@ -409,6 +410,28 @@ def intervals(
         return estimates(sample, st, ss if rep is None else rep, sign)
 
     return resampled(value_of, ss)
+
+
+def per_sample(sample: Sample, st: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """b1, b2, c of both estimates on each sample alone, no interval: the check that
+    no verdict rests on one sample (a sign or a side of the band that one sample
+    reverses was never a verdict). One row per seed: its mu and {E1, model_free} ->
+    {b1, b2, c}; None where the sample lacks one of the study's mu (its fit would be
+    another one: E1 on one mu leaves b1 free and fits b2, c to that mu alone) or one
+    sample does not define the number."""
+    used = st.get("scaling_mu")
+    keep = (lambda m: any(math.isclose(m, u) for u in used)) if used else (lambda m: True)
+    every = {float(m) for m in sample.runs["mu"].unique() if keep(float(m))}
+    rows = []
+    for s in sample.seeds:
+        of_s = sample.runs.loc[sample.runs["seed"].astype(int) == s, "mu"]
+        mus = {float(m) for m in of_s.unique() if keep(float(m))}
+        e = estimates(sample, st, [s]) if mus == every else {}
+        row: dict[str, Any] = {"seed": s, "mu": sorted(mus)}
+        for est in ESTIMATES:
+            row[est] = {q: finite_or_none(e.get(f"{est}.{q}")) for q in ("b1", "b2", "c")}
+        rows.append(row)
+    return rows
 
 
 def estimator_gap(

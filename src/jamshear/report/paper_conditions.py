@@ -17,6 +17,7 @@ number is typed in by hand.
 from __future__ import annotations
 
 import math
+from collections import Counter
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -83,6 +84,7 @@ def build_summary(
         estimator_gap,
         intervals,
         nest,
+        per_sample,
     )
     from jamshear.analysis.tails import (
         collapse_rows,
@@ -119,6 +121,7 @@ def build_summary(
         "mu": sorted({p.mu for p in all_pieces if p.finished}),
         "exponents": None,
         "claims": {},
+        "per_sample": [],
         "residuals": [],
         "residuals_per_curve": [],
         "tail_c_per_mu": {},
@@ -151,6 +154,7 @@ def build_summary(
             c.decide = apart_decide(parts, claim["gap"])
         claim["verdict"], claim["decide"] = c.verdict, c.decide
         out["claims"][name] = claim
+    out["per_sample"] = per_sample(sample, st)
     out["tail_c_per_mu"] = tail_c_per_mu(sample, st)
     out["tail_collapse"] = tail_collapse(sample, st)
     out["second_plateau"] = second_plateau_summary(sample, st)
@@ -282,6 +286,7 @@ def render_markdown(summary: Mapping[str, Any]) -> str:
             f"| {name} | {c['paper']:g} ([{c['band'][0]:.3g}, {c['band'][1]:.3g}]) | "
             f"{e1} | {mf} | {_gap_text(c.get('gap') or {})} | {verdict} |"
         )
+    out += _per_sample_table(summary.get("per_sample") or [], summary["claims"])
     per_mu = summary.get("tail_c_per_mu") or {}
     if per_mu:
         rule = summary.get("tail_rule") or {}
@@ -324,6 +329,52 @@ def render_markdown(summary: Mapping[str, Any]) -> str:
     )
     out.append("")
     return "\n".join(out)
+
+
+def _per_sample_table(
+    rows: Sequence[Mapping[str, Any]], claims: Mapping[str, Mapping[str, Any]]
+) -> list[str]:
+    """Each sample alone (:func:`jamshear.analysis.systematics.per_sample`), and per
+    exponent whether every sample with a value lies on one side of the paper's band (or
+    inside it): a verdict that one sample would reverse is not one."""
+    if not rows:
+        return []
+    out = [
+        "",
+        "Each sample alone (no interval): a reading that one sample reverses was never a "
+        "verdict. A sample without every mu of the study has no values (its fit would be "
+        "another one).",
+        "",
+        "| sample | mu | E1 b1 | E1 b2 | E1 c | model-free b1 | model-free b2 | model-free c |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        vals = [
+            _fmt(r[e][q]) if r[e][q] is not None else "-"
+            for e, _ in _ESTIMATES
+            for q in ("b1", "b2", "c")
+        ]
+        mus = ", ".join(f"{m:g}" for m in r["mu"])
+        out.append(f"| {r['seed']} | {mus} | " + " | ".join(vals) + " |")
+    out.append("")
+    for e, label in _ESTIMATES:
+        sides = []
+        for q, c in claims.items():
+            lo, hi = c["band"]
+            v = [r[e][q] for r in rows if r[e][q] is not None]
+            if not v:
+                continue
+            n = Counter("below" if x < lo else "above" if x > hi else "inside" for x in v)
+            sides.append(
+                f"{q} {next(iter(n))} the band in all {len(v)} samples"
+                if len(n) == 1
+                else f"{q} "
+                + ", ".join(f"{k} in {m}" for k, m in sorted(n.items()))
+                + " (the samples disagree on the side)"
+            )
+        if sides:
+            out.append(f"- {label}: " + "; ".join(sides) + ".")
+    return out
 
 
 def _collapse_table(pairs: Sequence[Mapping[str, Any]]) -> list[str]:
