@@ -62,6 +62,12 @@ def test_tail_collapse_finds_one_tail_on_one_F_and_two_where_they_differ():
     expect = (1 + xr**A1) / (1 + xr**1.5)
     assert math.log(two["F_ratio"]["value"]) == pytest.approx(math.log(expect), abs=0.1)
     assert two["F_ratio"]["high"] < 1.0
+    # each sample alone says the same: ratio 1 on one F, the steeper tail's in every sample
+    assert sorted(one["per_sample"]) == ["1", "2", "3", "4"]
+    for v in one["per_sample"].values():
+        assert v["F_ratio"] == pytest.approx(1.0, abs=0.1) and abs(v["c_diff"]) < 0.1
+    for v in two["per_sample"].values():
+        assert math.log(v["F_ratio"]) == pytest.approx(math.log(expect), abs=0.15)
     # one mu only: nothing to compare
     assert tails.tail_collapse(sy.Sample("one", runs[runs["mu"] == 0.01]), st) == []
 
@@ -97,3 +103,9 @@ def test_scaling_by_level_is_flat_on_one_F_and_moves_where_the_tails_differ():
     # and paired against the crossover's b1 of the same replicates
     assert moved[2]["b1_shift"]["value"] == pytest.approx(b1[2] - b1[0], abs=1e-12)
     assert moved[2]["b1_shift"]["high"] < -0.05
+    # each sample alone: flat on one F, and the steeper branch's shift in every sample
+    for r in rows[1:]:
+        assert sorted(r["b1_shift_per_sample"]) == ["1", "2", "3", "4"]
+        assert all(abs(v) < 0.05 for v in r["b1_shift_per_sample"].values()), r
+    each = moved[2]["b1_shift_per_sample"].values()
+    assert all(v == pytest.approx(-0.476 / 4.605, abs=0.03) for v in each), each

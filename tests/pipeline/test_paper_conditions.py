@@ -190,7 +190,9 @@ def test_summary_and_page(study):
     lv = s["by_level"]
     assert [r["level"] for r in lv] == [0.5, 0.3, 0.2, 0.1]
     assert lv[0]["b1"]["value"] == pytest.approx(s["exponents"]["model_free"]["b1"]["value"])
-    assert "| level F | curves | b1 | b1 minus b1 at 1/2 (paired) | b2 |" in page
+    assert "| level F | curves | b1 | b1 minus b1 at 1/2 (paired) | the same, each " in page
+    assert all(sorted(r["b1_shift_per_sample"]) == ["1", "2"] for r in lv)
+    assert sorted(pair["per_sample"]) == ["1", "2"] and "Each sample alone: 0.1 vs 0.01" in page
     # the second plateau by App. B's index: every curve of the pieces with its Q_peak,
     # and both estimates without the region
     sp = s["second_plateau"]

@@ -29,6 +29,7 @@ from typing import Any
 
 import pandas as pd
 
+from jamshear.analysis.common import finite_or_none
 from jamshear.analysis.scaling_free import (
     collapse_points,
     fit_gamma_c,
@@ -99,8 +100,9 @@ def scaling_by_level(
     gamma0 where G/G_lin crosses the level F (:func:`~jamshear.analysis.scaling_free.
     gamma_c_table`), per level: {``level``, ``n_curves``, ``b1``, ``b2``, ``b1_shift``}
     with interval entries over the samples (:func:`resampled`); ``b1_shift`` is b1
-    minus the first level's b1, paired (both on the same replicate). At 1/2 this is the
-    model-free b1, b2.
+    minus the first level's b1, paired (both on the same replicate), and
+    ``b1_shift_per_sample`` {seed -> that shift on the sample alone}. At 1/2 this is
+    the model-free b1, b2.
 
     Eq. 17 with one F makes every crossing gamma_F = x_F mu^b1 dphi^b2 with the same b1,
     b2 whatever F: a b1 that moves with the level is a nonlinear branch that scales
@@ -127,11 +129,15 @@ def scaling_by_level(
         return out
 
     e = resampled(value_of, seeds)
+    each = {s: value_of([s], 0) for s in seeds}
     return [
         {
             "level": level,
             "n_curves": len(gamma_c_table(pts0, level)),
             **{k: e[f"{k}|{i}"] for k in ("b1", "b2", "b1_shift")},
+            "b1_shift_per_sample": {
+                str(s): finite_or_none(v[f"b1_shift|{i}"]) for s, v in each.items()
+            },
         }
         for i, level in enumerate(levels)
     ]
@@ -162,7 +168,8 @@ def tail_collapse(sample: Sample, st: Mapping[str, Any]) -> list[dict[str, Any]]
     mu in the window, and interval entries (:func:`resampled`, over the samples that
     have both mu: paired) of ``c_low``, ``c_high`` (each mu's slope on the window),
     ``c_diff`` = c_high - c_low, ``F_low``, ``F_high`` (G/G_lin at x_ref) and
-    ``F_ratio`` = F_high / F_low. One F for both mu means c_diff = 0 and F_ratio = 1.
+    ``F_ratio`` = F_high / F_low, and ``per_sample`` {seed -> {``c_diff``, ``F_ratio``}
+    on the sample alone}. One F for both mu means c_diff = 0 and F_ratio = 1.
 
     The window is common because a tail's local slope may change along x (a shoulder
     past the crossover, a steeper fall beyond): two tails measured over different x
@@ -189,6 +196,14 @@ def tail_collapse(sample: Sample, st: Mapping[str, Any]) -> list[dict[str, Any]]
         e = resampled(value_of, seeds)
         for k in ("F_low", "F_high", "F_ratio"):  # computed as ln F: an interval of F
             e[k] = _exp_entry(e[k])
+        each = {s: value_of([s], 0) for s in seeds}
+        per_sample = {
+            str(s): {
+                "c_diff": finite_or_none(v["c_diff"]),
+                "F_ratio": finite_or_none(math.exp(v["F_ratio"])),
+            }
+            for s, v in each.items()
+        }
         win = t0[(t0["x"] <= x_hi * (1.0 + 1e-12)) & t0["seed"].isin(seeds)]
         out.append(
             {
@@ -198,6 +213,7 @@ def tail_collapse(sample: Sample, st: Mapping[str, Any]) -> list[dict[str, Any]]
                 "x_ref": math.sqrt(x_lo * x_hi),
                 "n_points": {canon(m): int((win["mu"] == m).sum()) for m in (lo, hi)},
                 **e,
+                "per_sample": per_sample,
             }
         )
     return out

@@ -414,6 +414,14 @@ def _collapse_table(pairs: Sequence[Mapping[str, Any]]) -> list[str]:
             f"{_interval_text(p['c_diff'])} | ratio {_interval_text(p['F_ratio'])} "
             f"({_one_f(p)}) |"
         )
+    each = [
+        f"{p['mu_high']:g} vs {p['mu_low']:g}, sample {s}: difference {_fmt(v['c_diff'])}, "
+        f"ratio {_fmt(v['F_ratio'])}"
+        for p in pairs
+        for s, v in (p.get("per_sample") or {}).items()
+    ]
+    if each:
+        out += ["", "Each sample alone: " + "; ".join(each) + "."]
     return out
 
 
@@ -431,14 +439,17 @@ def _level_table(rows: Sequence[Mapping[str, Any]]) -> list[str]:
         "the crossover's (tests/analysis/test_tails.py: flat on one F, falling where one "
         "mu's branch is steeper).",
         "",
-        "| level F | curves | b1 | b1 minus b1 at 1/2 (paired) | b2 |",
-        "|---|---|---|---|---|",
+        "| level F | curves | b1 | b1 minus b1 at 1/2 (paired) | the same, each sample "
+        "alone | b2 |",
+        "|---|---|---|---|---|---|",
     ]
-    out += [
-        f"| {_fmt(r['level'])} | {r['n_curves']} | {_interval_text(r['b1'])} | "
-        f"{_interval_text(r['b1_shift']) if i else '-'} | {_interval_text(r['b2'])} |"
-        for i, r in enumerate(rows)
-    ]
+    for i, r in enumerate(rows):
+        each = ", ".join(f"{s}: {_fmt(v)}" for s, v in (r.get("b1_shift_per_sample") or {}).items())
+        out.append(
+            f"| {_fmt(r['level'])} | {r['n_curves']} | {_interval_text(r['b1'])} | "
+            f"{_interval_text(r['b1_shift']) if i else '-'} | {each if i else '-'} | "
+            f"{_interval_text(r['b2'])} |"
+        )
     return out
 
 
