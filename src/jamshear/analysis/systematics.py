@@ -418,14 +418,13 @@ def per_sample(sample: Sample, st: Mapping[str, Any]) -> list[dict[str, Any]]:
     reverses was never a verdict). One row per seed: its mu and {E1, model_free} ->
     {b1, b2, c}; None where the sample lacks one of the study's mu (its fit would be
     another one: E1 on one mu leaves b1 free and fits b2, c to that mu alone) or one
-    sample does not define the number."""
-    used = st.get("scaling_mu")
-    keep = (lambda m: any(math.isclose(m, u) for u in used)) if used else (lambda m: True)
-    every = {float(m) for m in sample.runs["mu"].unique() if keep(float(m))}
+    sample does not define the number. The mu are those of the fits' points
+    (:func:`sample_points`, the settings' ``scaling_mu`` applied)."""
+    _, pts, _ = sample_points(sample, st, 0)
+    every = {float(m) for m in pts["mu"].unique()}
     rows = []
     for s in sample.seeds:
-        of_s = sample.runs.loc[sample.runs["seed"].astype(int) == s, "mu"]
-        mus = {float(m) for m in of_s.unique() if keep(float(m))}
+        mus = {float(m) for m in pts.loc[pts["seed"].astype(int) == s, "mu"].unique()}
         e = estimates(sample, st, [s]) if mus == every else {}
         row: dict[str, Any] = {"seed": s, "mu": sorted(mus)}
         for est in ESTIMATES:

@@ -349,11 +349,7 @@ def _per_sample_table(
         "|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
-        vals = [
-            _fmt(r[e][q]) if r[e][q] is not None else "-"
-            for e, _ in _ESTIMATES
-            for q in ("b1", "b2", "c")
-        ]
+        vals = [_fmt(r[e][q]) for e, _ in _ESTIMATES for q in ("b1", "b2", "c")]
         mus = ", ".join(f"{m:g}" for m in r["mu"])
         out.append(f"| {r['seed']} | {mus} | " + " | ".join(vals) + " |")
     out.append("")
