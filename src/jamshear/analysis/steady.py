@@ -74,7 +74,9 @@ STATUSES = (STATIONARY, SOFTENING, STIFFENING, FLUIDISED)
 KEY_COLUMNS = ("seed", "mu", "phi", "gamma0", "omega")
 
 
-def _window(g: Mapping[int, float], n: Mapping[int, float], w: Sequence[int]) -> tuple[float, float]:
+def _window(
+    g: Mapping[int, float], n: Mapping[int, float], w: Sequence[int]
+) -> tuple[float, float]:
     """Mean of the window's G and its noise (block estimate or half the spread)."""
     vals = [g[p] for p in w]
     mean = sum(vals) / len(vals)

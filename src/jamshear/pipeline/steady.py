@@ -51,7 +51,9 @@ def _tag() -> str:
     return tag_of(Protocol(CAP_PERIODS, 2))
 
 
-def tail_runs(piece: Any, all_pieces: Sequence[Any], root: str | Path, archive: str | Path | None) -> list[dict[str, Any]]:  # fmt: skip
+def tail_runs(
+    piece: Any, all_pieces: Sequence[Any], root: str | Path, archive: str | Path | None
+) -> list[dict[str, Any]]:
     """The runs of ``piece`` (a :class:`jamshear.pipeline.paper_conditions.Piece`) with
     x >= X_MIN in the study's model-free collapse (x from its gamma_c per curve: the
     combined study's settings over ``all_pieces``), largest x first: ``seed, mu, phi,
@@ -77,7 +79,9 @@ def tail_runs(piece: Any, all_pieces: Sequence[Any], root: str | Path, archive: 
             & (runs["gamma0"] == r["gamma0"])
         ]
         if len(m) != 1:
-            raise JamshearError(f"{piece.name}: {len(m)} runs at dphi {r['dphi']}, gamma0 {r['gamma0']}")
+            raise JamshearError(
+                f"{piece.name}: {len(m)} runs at dphi {r['dphi']}, gamma0 {r['gamma0']}"
+            )
         q = m.iloc[0]
         out.append({
             "seed": int(q["seed"]), "mu": float(q["mu"]), "phi": float(q["phi"]),
@@ -88,7 +92,9 @@ def tail_runs(piece: Any, all_pieces: Sequence[Any], root: str | Path, archive: 
 
 
 def _key(r: Mapping[str, Any]) -> RunKey:
-    return RunKey(int(r["seed"]), float(r["mu"]), float(r["phi"]), float(r["gamma0"]), float(r["omega"]))  # fmt: skip
+    return RunKey(
+        int(r["seed"]), float(r["mu"]), float(r["phi"]), float(r["gamma0"]), float(r["omega"])
+    )
 
 
 def _path(cfg: Mapping[str, Any], r: Mapping[str, Any], kind: str) -> str:
