@@ -4,7 +4,8 @@
 `tests/slurm/stop-local-slurm.sh` stops what it started. See tests/slurm/README.md.
 
 * A plain local `pytest` skips these tests when SLURM cannot be started here (not
-  root, no apt, ...). With CI=true they FAIL instead: CI must exercise them.
+  root, no apt, ...) or Snakemake's SLURM executor plugin is not installed (the
+  ``slurm`` extra). With CI=true they FAIL instead: CI must exercise them.
 * Set JAMSHEAR_SLURM_TESTS=0 to skip them on purpose (ignored when CI=true).
 * A missing piece of the pipeline (workflow/Snakefile, config/smoke.yaml, the CLI) is a
   failure, never a skip.
@@ -16,6 +17,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import re
 import shutil
@@ -131,6 +133,10 @@ def local_slurm():
     """Start the local SLURM for the session; stop the daemons it started afterwards."""
     if not _in_ci() and os.environ.get("JAMSHEAR_SLURM_TESTS", "1") == "0":
         pytest.skip("JAMSHEAR_SLURM_TESTS=0")
+    if importlib.util.find_spec("snakemake_executor_plugin_slurm") is None:
+        _unavailable(
+            "the SLURM executor plugin is not installed (pip install -e \".[dev,slurm]\")"
+        )
     if not shutil.which("timeout"):
         _unavailable("coreutils `timeout` not found")
     if not hasattr(os, "geteuid") or os.geteuid() != 0:
@@ -367,53 +373,11 @@ def _copy_pipeline(dest: Path) -> Path:
     return dest
 
 
-def _volatile_attrs() -> frozenset[str]:
-    try:
-        from jamshear.provenance import VOLATILE_ATTRS
-    except ImportError:
-        return frozenset({"created_utc", "git_commit", "jamshear_version", "wall_time_s"})
-    return frozenset(VOLATILE_ATTRS)
-
-
-def assert_datasets_identical(path_a: Path, path_b: Path) -> None:
-    """Bit-identical data variables and coordinates; equal attributes but provenance."""
-    import numpy as np
-    import xarray as xr
-
-    volatile = _volatile_attrs()
-    with (
-        xr.open_dataset(path_a, engine="h5netcdf") as a,
-        xr.open_dataset(path_b, engine="h5netcdf") as b,
-    ):
-        assert dict(a.sizes) == dict(b.sizes), (dict(a.sizes), dict(b.sizes))
-        assert set(a.data_vars) == set(b.data_vars)
-        assert set(a.coords) == set(b.coords)
-        for name in [*a.data_vars, *a.coords]:
-            va, vb = a[name], b[name]
-            assert va.dims == vb.dims, name
-            assert va.dtype == vb.dtype, (name, va.dtype, vb.dtype)
-            xa, xb = va.values, vb.values
-            equal_nan = xa.dtype.kind in "fc"
-            assert np.array_equal(xa, xb, equal_nan=equal_nan), f"{name} differs"
-            attrs_a = {k: v for k, v in va.attrs.items() if k not in volatile}
-            attrs_b = {k: v for k, v in vb.attrs.items() if k not in volatile}
-            assert attrs_a.keys() == attrs_b.keys(), name
-            for key in attrs_a:
-                assert np.array_equal(np.asarray(attrs_a[key]), np.asarray(attrs_b[key])), (
-                    name,
-                    key,
-                )
-        root_a = {k: v for k, v in a.attrs.items() if k not in volatile}
-        root_b = {k: v for k, v in b.attrs.items() if k not in volatile}
-        assert root_a.keys() == root_b.keys()
-        for key in root_a:
-            assert np.array_equal(np.asarray(root_a[key]), np.asarray(root_b[key])), key
-
-
 @pytest.mark.slurm
 @pytest.mark.slow
 def test_smoke_pipeline_through_slurm_matches_local_run(local_slurm, tmp_path):
-    """config/smoke.yaml through `--profile profiles/slurm` gives the local run's dataset."""
+    """config/smoke.yaml through `--profile profiles/slurm` gives the local run's results
+    (docs/smoke_fingerprint.json, bit for bit)."""
     # the pipeline is part of this repository: a missing piece is a failure, never a skip
     missing = [p for p in ("config/smoke.yaml", "workflow/Snakefile") if not (REPO / p).exists()]
     if shutil.which("jamshear") is None:
@@ -422,7 +386,6 @@ def test_smoke_pipeline_through_slurm_matches_local_run(local_slurm, tmp_path):
 
     target = ["reproduce-paper", "--configfile", "config/smoke.yaml"]
     slurm_dir = _copy_pipeline(tmp_path / "slurm")
-    local_dir = _copy_pipeline(tmp_path / "local")
 
     rc, output = run_snakemake(
         ["--profile", "profiles/slurm", *target, *TEST_OVERRIDES],
@@ -449,20 +412,17 @@ def test_smoke_pipeline_through_slurm_matches_local_run(local_slurm, tmp_path):
     )
     assert any(s.startswith("group_") for s in submitted), f"no group job: {submitted}"
 
-    rc, local_output = run_snakemake(["--cores", "2", *target], local_dir, "snakemake-local.log")
-    if rc != 0:
-        print(local_output[-30000:])
-        print(rule_logs(local_dir, local_output))
-    assert rc == 0, f"local smoke run failed (rc={rc})"
+    # the local run's results are the committed fingerprint (tests/pipeline/
+    # test_pipeline_e2e.py checks a local smoke run against it): the same bits through
+    # SLURM without a second smoke run here
+    from jamshear.pipeline import fingerprint
 
-    for product in ("results/dataset.nc", "results/loops.nc"):
-        a, b = slurm_dir / product, local_dir / product
-        if product == "results/dataset.nc":
-            assert a.exists(), f"the SLURM run produced no {product}"
-            assert b.exists(), f"the local run produced no {product}"
-        elif not (a.exists() and b.exists()):
-            continue
-        assert_datasets_identical(a, b)
+    assert (slurm_dir / "results/dataset.nc").exists(), "the SLURM run produced no dataset"
+    diffs = fingerprint.compare(
+        fingerprint.fingerprint(slurm_dir / "results"),
+        fingerprint.read(REPO / "docs" / "smoke_fingerprint.json"),
+    )
+    assert not diffs, "the SLURM run differs from the local one:\n" + "\n".join(diffs)
     # checked last, so that a failure here still tells whether the data agree
     assert not stray, f"these should be localrules but were submitted to SLURM: {stray}"
 

@@ -14,6 +14,7 @@ Heavy modules (numba kernels, xarray, matplotlib) are imported lazily per subcom
 
 from __future__ import annotations
 
+import contextlib
 import os
 import sys
 
@@ -89,7 +90,8 @@ def main(argv: list[str] | None = None) -> int:
     a = ap.parse_args(argv)
 
     try:
-        COMMANDS[a.cmd](a)
+        with _one_writer(a):
+            COMMANDS[a.cmd](a)
     except Preempted as exc:
         print(f"jamshear {a.cmd}: {exc}", file=sys.stderr)
         return EXIT_PREEMPTED
@@ -105,6 +107,24 @@ def main(argv: list[str] | None = None) -> int:
         print(f"jamshear {a.cmd}: interrupted", file=sys.stderr)
         return 130
     return 0
+
+
+#: the engine commands that make a file or folder, and the option naming it
+WRITERS = {"prepare": "out", "compress": "out", "shear": "out", "run": "out",
+           "phi-c-bisect": "out_dir"}  # fmt: skip
+
+
+def _one_writer(a: object) -> contextlib.AbstractContextManager[None]:
+    """The output lock of an engine command that writes (:mod:`jamshear.locks`): a second
+    process making the same output waits for the first to end."""
+    opt = WRITERS.get(getattr(a, "cmd", ""))
+    out = getattr(a, opt, None) if opt else None
+    if not out:
+        return contextlib.nullcontext()
+    from jamshear.locks import output_lock
+    from jamshear.progress import log
+
+    return output_lock(out, say=lambda msg: log(f"jamshear {a.cmd}: {msg}", False))
 
 
 def _caused_by_interrupt(exc: BaseException | None) -> bool:

@@ -32,6 +32,15 @@ What the fork changes and how it is kept honest:
   OPENBLAS_*): the command runs in its own process as before, so the worker can only
   save time, never change what runs.
 
+**Trust.** The socket lives in a private directory (:func:`private_dir`: created fresh
+by :func:`make_socket_dir`, owned by the worker's user, mode 0700; the worker refuses to
+serve in any other, and a client refuses to connect through one), is bound with umask
+077, and every connection's peer credentials (SO_PEERCRED) must carry the worker's own
+uid, else it is closed and logged; the client checks the worker's uid the same way
+before it sends its environment. Connections are read without blocking, so a client
+that connects and sends nothing delays no other job (it is closed after
+:data:`PENDING_TIMEOUT_S`).
+
 The workflow starts one worker per Snakemake invocation for local execution only
 (:mod:`jamshear.cli.workflow_hooks`); a cluster job never sees one. ``JAMSHEAR_WORKER=off``
 in the environment of ``snakemake`` turns it off.
@@ -65,6 +74,49 @@ COMMANDS = frozenset({"prepare", "compress", "shear", "run", "moduli", "phi-c-bi
 IMPORT_TIME_PREFIXES = ("NUMBA_", "JAMSHEAR_", "OMP_", "MKL_", "OPENBLAS_")
 _HEADER = struct.Struct("!I")
 _MAX_MESSAGE = 1 << 24
+#: a connection that has not sent its whole request after this long is closed
+PENDING_TIMEOUT_S = 10.0
+#: the socket's file name inside its private directory
+SOCKET_NAME = "worker.sock"
+#: the name prefix of the private directories :func:`make_socket_dir` makes
+SOCKET_DIR_PREFIX = "jamshear-worker-"
+_UCRED = struct.Struct("3i")
+
+
+# --------------------------------------------------------------------------- trust
+
+
+def make_socket_dir() -> Path:
+    """A fresh private directory for a worker's socket (mode 0700, in the temporary
+    directory); the socket is :data:`SOCKET_NAME` inside it."""
+    return Path(tempfile.mkdtemp(prefix=SOCKET_DIR_PREFIX))
+
+
+def private_dir(sock_path: str | os.PathLike[str]) -> str | None:
+    """Why the directory holding ``sock_path`` is not private to this user (a symbolic
+    link, another owner, any group or other permission, missing), or None where it is."""
+    d = Path(sock_path).parent
+    try:
+        st = os.lstat(d)
+    except OSError as exc:
+        return f"{d}: {exc.strerror}"
+    import stat
+
+    if not stat.S_ISDIR(st.st_mode):
+        return f"{d} is not a directory"
+    if st.st_uid != os.getuid():
+        return f"{d} is owned by uid {st.st_uid}, not {os.getuid()}"
+    if st.st_mode & 0o077:
+        return f"{d} has mode {stat.S_IMODE(st.st_mode):04o}; a worker's needs 0700"
+    return None
+
+
+def peer_uid(sock: socket.socket) -> int:
+    """The uid of the process at the other end of a Unix socket (SO_PEERCRED)."""
+    _pid, uid, _gid = _UCRED.unpack(
+        sock.getsockopt(socket.SOL_SOCKET, socket.SO_PEERCRED, _UCRED.size)
+    )
+    return uid
 
 
 # --------------------------------------------------------------------------- messages
@@ -138,9 +190,14 @@ def delegate(argv: list[str]) -> int | None:
         return None
     if any(a in ("-h", "--help") for a in argv):
         return None
+    if private_dir(path) is not None:
+        return None  # never send the environment through a socket others may serve
     sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
     try:
         sock.connect(path)
+        if peer_uid(sock) != os.getuid():
+            sock.close()
+            return None
         from jamshear.engine.startup import since_process_start
 
         request = {
@@ -237,6 +294,23 @@ def _run_child(request: dict, fds: list[int], entry: Entry) -> int:
     return int(rc or 0)
 
 
+class WorkerRefused(Exception):
+    """The worker will not serve on the socket path it was given."""
+
+
+#: the selector's tag of a connection whose request is still arriving
+_PENDING = "pending"
+
+
+class _Pending:
+    """A connection's request as it arrives: bytes, descriptors, when it connected."""
+
+    def __init__(self, since: float) -> None:
+        self.since = since
+        self.buf = b""
+        self.fds: list[int] = []
+
+
 class Worker:
     """The server loop: accept jobs, fork a child each, report each child's end."""
 
@@ -253,6 +327,9 @@ class Worker:
         self.sel = selectors.DefaultSelector()
         self.last_busy = time.monotonic()
         self.stopping = False
+        #: connections whose request is still arriving
+        self.pending: dict[socket.socket, _Pending] = {}
+        self.listener: socket.socket | None = None
 
     def log(self, msg: str) -> None:
         print(f"[{time.strftime('%H:%M:%S')}] jamshear worker: {msg}", file=sys.stderr, flush=True)
@@ -268,14 +345,75 @@ class Worker:
         return None
 
     def accept(self, listener: socket.socket) -> None:
-        conn, _ = listener.accept()
-        conn.settimeout(10)
+        """A new connection: closed at once where its peer is another user, else
+        registered to be read without blocking (:meth:`read_pending`)."""
         try:
-            request, fds = _recv(conn, with_fds=3)
-        except (OSError, ConnectionError, ValueError) as exc:
-            self.log(f"bad request: {exc}")
+            conn, _ = listener.accept()
+        except BlockingIOError:
+            return
+        uid = peer_uid(conn)
+        if uid != os.getuid():
+            self.log(f"refused a connection from uid {uid} (the worker serves uid {os.getuid()})")
             conn.close()
             return
+        conn.setblocking(False)
+        self.pending[conn] = _Pending(time.monotonic())
+        self.sel.register(conn, selectors.EVENT_READ, _PENDING)
+
+    def read_pending(self, conn: socket.socket) -> None:
+        """Read what a pending connection has sent; start its job once the request is
+        whole (a request is one message, its descriptors sent with its first bytes)."""
+        p = self.pending[conn]
+        try:
+            data, fds, _flags, _addr = socket.recv_fds(conn, 1 << 16, 3)
+        except BlockingIOError:
+            return
+        except OSError as exc:
+            self.drop_pending(conn, f"bad request: {exc}")
+            return
+        p.fds += fds
+        if not data:
+            self.drop_pending(conn, "bad request: connection closed")
+            return
+        p.buf += data
+        if len(p.buf) < _HEADER.size:
+            return
+        (size,) = _HEADER.unpack(p.buf[: _HEADER.size])
+        if size > _MAX_MESSAGE:
+            self.drop_pending(conn, f"bad request: message of {size} bytes")
+            return
+        if len(p.buf) < _HEADER.size + size:
+            return
+        try:
+            request = json.loads(p.buf[_HEADER.size : _HEADER.size + size])
+        except ValueError as exc:
+            self.drop_pending(conn, f"bad request: {exc}")
+            return
+        if not isinstance(request, dict):
+            self.drop_pending(conn, "bad request: not a JSON object")
+            return
+        fds, p.fds = p.fds, []
+        self.sel.unregister(conn)
+        del self.pending[conn]
+        conn.setblocking(True)
+        self.start_job(conn, request, fds)
+
+    def drop_pending(self, conn: socket.socket, why: str) -> None:
+        p = self.pending.pop(conn)
+        for fd in p.fds:
+            os.close(fd)
+        self.sel.unregister(conn)
+        conn.close()
+        self.log(why)
+
+    def expire_pending(self) -> None:
+        """Close the connections that have not sent a whole request in time."""
+        now = time.monotonic()
+        for conn in [c for c, p in self.pending.items() if now - p.since > PENDING_TIMEOUT_S]:
+            self.drop_pending(conn, f"closed a connection silent for {PENDING_TIMEOUT_S:.0f} s")
+
+    def start_job(self, conn: socket.socket, request: dict, fds: list[int]) -> None:
+        """Fork the child of a whole request (or tell the client to run it itself)."""
         why = self.refusal(request)
         if why is not None or len(fds) != 3:
             for fd in fds:
@@ -290,9 +428,9 @@ class Worker:
         pid = os.fork()
         if pid == 0:  # the child
             with contextlib.suppress(Exception):
-                listener.close()
+                self.listener.close()
                 conn.close()
-                for other in self.children.values():
+                for other in [*self.children.values(), *self.pending]:
                     if other is not None:
                         other.close()
                 self.sel.close()
@@ -349,11 +487,20 @@ class Worker:
         return True
 
     def serve(self) -> None:
+        why = private_dir(self.path)
+        if why is not None:
+            raise WorkerRefused(f"will not serve on {self.path}: {why}")
         listener = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
         with contextlib.suppress(FileNotFoundError):
             os.unlink(self.path)
-        listener.bind(self.path)
+        old = os.umask(0o077)
+        try:
+            listener.bind(self.path)
+        finally:
+            os.umask(old)
         listener.listen(64)
+        listener.setblocking(False)
+        self.listener = listener
         self.sel.register(listener, selectors.EVENT_READ, None)
 
         def stop(_signum: int, _frame: object) -> None:
@@ -368,8 +515,11 @@ class Worker:
                     if key.data is None:
                         if not self.stopping:
                             self.accept(listener)
+                    elif key.data is _PENDING:
+                        self.read_pending(key.fileobj)  # type: ignore[arg-type]
                     else:
                         self.client_gone(key.fileobj, key.data)  # type: ignore[arg-type]
+                self.expire_pending()
                 self.reap()
                 if self.stopping or not self.parent_alive():
                     break
@@ -379,8 +529,14 @@ class Worker:
                     break
         finally:
             listener.close()
+            for conn in list(self.pending):
+                self.drop_pending(conn, "stopping: closed a pending connection")
             with contextlib.suppress(FileNotFoundError):
                 os.unlink(self.path)
+            folder = Path(self.path).parent
+            if folder.name.startswith(SOCKET_DIR_PREFIX):  # made by make_socket_dir
+                with contextlib.suppress(OSError):
+                    folder.rmdir()  # gone even where the workflow was killed outright
             for pid in list(self.children):
                 with contextlib.suppress(ProcessLookupError):
                     os.kill(pid, signal.SIGTERM)
@@ -413,5 +569,9 @@ def main(argv: list[str], entry: Entry) -> int:
     p.add_argument("--parent", type=int, default=None, help="exit when this process is gone")
     p.add_argument("--idle-exit", type=float, default=0.0, help="exit after S idle seconds")
     a = ap.parse_args(argv)
+    why = private_dir(a.socket)
+    if why is not None:  # before the warm-up: one line, exit 2
+        print(f"jamshear worker: error: will not serve on {a.socket}: {why}", file=sys.stderr)
+        return 2
     serve(a.socket, entry, a.parent, a.idle_exit)
     return 0

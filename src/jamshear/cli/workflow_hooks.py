@@ -28,7 +28,6 @@ import contextlib
 import os
 import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -48,6 +47,8 @@ JOB_THREAD_VARS = (
 )
 
 _WORKER: subprocess.Popen | None = None
+#: the private folder of its socket (removed with it)
+_SOCK_DIR: Path | None = None
 
 
 def _local_main(workflow: object) -> bool:
@@ -73,12 +74,15 @@ def start_worker(workflow: object, log_dir: str | os.PathLike[str]) -> str | Non
     """Start the warm worker for a local run and export its socket to the jobs; the
     socket's path, or None (not local, turned off, or already started). Jobs that start
     before it listens run in their own process."""
-    global _WORKER
+    global _WORKER, _SOCK_DIR
     if _WORKER is not None or not _local_main(workflow):
         return None
     if os.environ.get(ENV_VAR, "") == "off":
         return None
-    sock = str(Path(tempfile.gettempdir()) / f"jamshear-worker-{os.getpid()}.sock")
+    from jamshear.cli.worker import SOCKET_NAME, make_socket_dir
+
+    _SOCK_DIR = make_socket_dir()
+    sock = str(_SOCK_DIR / SOCKET_NAME)
     env = dict(os.environ)
     env.pop(ENV_VAR, None)
     env.update({k: "1" for k in JOB_THREAD_VARS})
@@ -108,7 +112,7 @@ def start_worker(workflow: object, log_dir: str | os.PathLike[str]) -> str | Non
 
 def stop_worker(timeout_s: float = 30.0) -> None:
     """End the worker (SIGTERM: it stops accepting, its running children get SIGTERM)."""
-    global _WORKER
+    global _WORKER, _SOCK_DIR
     os.environ.pop(ENV_VAR, None)
     if _WORKER is None:
         return
@@ -120,3 +124,7 @@ def stop_worker(timeout_s: float = 30.0) -> None:
         _WORKER.kill()
         _WORKER.wait()
     _WORKER = None
+    if _SOCK_DIR is not None:
+        with contextlib.suppress(OSError):
+            _SOCK_DIR.rmdir()  # the worker unlinked its socket; its empty folder goes too
+        _SOCK_DIR = None

@@ -1,0 +1,128 @@
+"""Kills while jobs run in the warm worker, each followed at once by a restart.
+
+Snakemake's process group is SIGKILLed (as a closed terminal or an OOM kill of the
+session would) at three moments of the smoke run: while the worker's children run
+shear jobs, during a phi_c bisection, and at a moment drawn from a seeded generator.
+The worker lives in a session of its own, so its children outlive the kill until it
+notices its parent has gone; the restart (``snakemake --unlock``, then the same command
+with ``--rerun-incomplete``) starts at once, while they may still run. The output lock
+(:mod:`jamshear.locks`) makes every restarted job wait for the old writer of its file,
+so no run is lost or mixed: the finished results equal docs/smoke_fingerprint.json bit
+for bit, and no lock file is left behind.
+"""
+
+from __future__ import annotations
+
+import os
+import random
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from jamshear.locks import LOCK_SUFFIX
+from jamshear.pipeline import fingerprint
+
+REPO = Path(__file__).resolve().parents[2]
+SNAKEFILE = REPO / "workflow" / "Snakefile"
+SMOKE = REPO / "config" / "smoke.yaml"
+FINGERPRINT = REPO / "docs" / "smoke_fingerprint.json"
+
+
+def _cmd(work: Path, *extra: str) -> list[str]:
+    return [
+        sys.executable, "-m", "snakemake", "--cores", "2", "reproduce-paper",
+        "--configfile", str(SMOKE), "--snakefile", str(SNAKEFILE), "--directory", str(work),
+        *extra,
+    ]  # fmt: skip
+
+
+def _start(work: Path, log: Path, *extra: str) -> subprocess.Popen[bytes]:
+    with open(log, "ab") as fh:
+        return subprocess.Popen(
+            _cmd(work, *extra), cwd=REPO, stdout=fh, stderr=subprocess.STDOUT,
+            start_new_session=True,
+        )  # fmt: skip
+
+
+def _kill_group(proc: subprocess.Popen[bytes]) -> None:
+    """SIGKILL Snakemake's whole process group (its jobs' clients too, not the worker)."""
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+
+
+def _wait_until(proc: subprocess.Popen[bytes], ready, timeout: float = 600) -> bool:
+    """Poll ``ready()`` until true (True) or the run ended first (False)."""
+    t0 = time.monotonic()
+    while not ready():
+        if proc.poll() is not None:
+            return False
+        assert time.monotonic() - t0 < timeout, "the moment never came"
+        time.sleep(0.05)
+    return True
+
+
+def _worker_running_shear(work: Path):
+    log = work / "results" / "logs" / "worker.log"
+
+    def ready() -> bool:
+        return log.is_file() and ": shear (" in log.read_text(errors="replace")
+
+    return ready
+
+
+def _bisecting(work: Path):
+    def ready() -> bool:
+        sim = work / "results" / "sim"
+        return sim.is_dir() and any(sim.rglob("phi_c_fine/seed*/mu*/*.h5*"))
+
+    return ready
+
+
+@pytest.mark.slow
+def test_kills_then_immediate_restarts_give_the_committed_smoke_results(tmp_path: Path) -> None:
+    work, log = tmp_path / "work", tmp_path / "snakemake.log"
+    work.mkdir()
+    rng = random.Random(20261224)
+    moments = [
+        ("shear jobs in the worker", _worker_running_shear(work), 0.5 + rng.random()),
+        ("phi_c bisection", _bisecting(work), 0.2 + rng.random()),
+        ("a random moment", lambda: True, 5.0 + 20.0 * rng.random()),
+    ]
+    kills = 0
+    for what, ready, delay in moments:
+        proc = _start(work, log, "--rerun-incomplete")
+        if not _wait_until(proc, ready):
+            continue  # this run finished before the moment: nothing to kill
+        time.sleep(delay)
+        if proc.poll() is not None:
+            continue
+        _kill_group(proc)
+        kills += 1
+        with open(log, "a") as fh:
+            print(f"=== SIGKILL ({what}) after {delay:.2f} s; restarting at once ===", file=fh)
+        subprocess.run(
+            _cmd(work, "--unlock"), cwd=REPO, capture_output=True, check=True, timeout=300
+        )
+    assert kills >= 2, log.read_text()[-4000:]
+    last = _start(work, log, "--rerun-incomplete")
+    assert last.wait(1800) == 0, log.read_text()[-6000:]
+    text = log.read_text(errors="replace")
+    diffs = fingerprint.compare(
+        fingerprint.fingerprint(work / "results"), fingerprint.read(FINGERPRINT)
+    )
+    assert not diffs, "\n".join(diffs) + "\n" + text[-4000:]
+    left = [p for p in (work / "results").rglob(f"*{LOCK_SUFFIX}")]
+    assert not left, left
+    # every worker's private folder went with it, the killed workflows' too
+    worker_log = (work / "results" / "logs" / "worker.log").read_text()
+    folders = {Path(m).parent for m in re.findall(r"listening on (\S+) \(pid", worker_log)}
+    assert len(folders) >= 3, worker_log
+    deadline = time.monotonic() + 60  # a killed workflow's worker ends once it notices
+    while any(f.exists() for f in folders):
+        assert time.monotonic() < deadline, [f for f in folders if f.exists()]
+        time.sleep(0.2)
