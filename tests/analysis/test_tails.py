@@ -109,3 +109,45 @@ def test_scaling_by_level_is_flat_on_one_F_and_moves_where_the_tails_differ():
         assert all(abs(v) < 0.05 for v in r["b1_shift_per_sample"].values()), r
     each = moved[2]["b1_shift_per_sample"].values()
     assert all(v == pytest.approx(-0.476 / 4.605, abs=0.03) for v in each), each
+
+
+def test_collapse_by_window_holds_on_one_F_and_finds_where_a_steeper_tail_parts():
+    # one F: every window's ratio is 1 within the band the collapse claim fixes (the E1
+    # form's ln(1/F - 1) is linear in ln x, so the 2 % noise and gamma_c's interpolation
+    # alone move it: 5 % here), and the claim holds on every window the grid covers
+    from jamshear.report.claims_collapse import BAND, claim_collapse_of_rows, collapse_range
+
+    runs, st = scaling_runs(n_seeds=4, seed=7)
+    rows = tails.collapse_by_window(sy.Sample("clean", runs), st)
+    assert {tuple(r["window"]) for r in rows} == set(tails.COLLAPSE_WINDOWS)
+    tested = [r for r in rows if r["F_ratio"]["value"] is not None]
+    assert len(tested) >= 6
+    for r in tested:
+        assert r["F_ratio"]["value"] == pytest.approx(1.0, abs=0.05), r
+        if min(r["n_points"].values()) >= 10:  # mu = 0.1 has 4 points at x = 10-30
+            assert BAND.low < r["F_ratio"]["low"] and r["F_ratio"]["high"] < BAND.high, r
+    c = claim_collapse_of_rows(rows)
+    assert c.verdict == "inconclusive at this resolution", c.verdict  # that sparse window
+    assert collapse_range(rows)[0] == tails.COLLAPSE_WINDOWS[0][0]
+    # mu = 0.01 with a steeper tail past the same crossover (A1 = 1.5, A0 = -1.5: F = 1/2
+    # at the same x): at and below x = 1 the windows still hold; at x = 10-30 the
+    # ratio is (1 + x^1.13) / (1 + x^1.5) at the window's middle (0.31), so the claim
+    # does not hold and says where it holds
+    steep, _ = scaling_runs(n_seeds=4, seed=7, a0=-1.5, a1=1.5)
+    mixed = pd.concat([runs[runs["mu"] != 0.01], steep[steep["mu"] == 0.01]], ignore_index=True)
+    rows = tails.collapse_by_window(sy.Sample("mixed", mixed), st)
+    by = {(r["mu_high"], tuple(r["window"])): r for r in rows}
+    far = by[(0.01, (10.0, 30.0))]["F_ratio"]
+    xr = math.sqrt(300.0)
+    assert math.log(far["value"]) == pytest.approx(math.log((1 + xr**A1) / (1 + xr**1.5)), abs=0.1)
+    assert far["high"] < BAND.low
+    near = by[(0.01, (0.3, 1.0))]["F_ratio"]
+    assert near["value"] == pytest.approx(1.0, abs=0.1)
+    c = claim_collapse_of_rows(rows)
+    assert c.verdict == "does not hold"
+    lo, hi = collapse_range(rows)
+    assert lo == 0.3 and hi <= 3.0
+    assert "holds on x = 0.3-" in c.ours
+    # one mu: nothing to compare, not tested
+    assert tails.collapse_by_window(sy.Sample("one", runs[runs["mu"] == 0.01]), st) == []
+    assert claim_collapse_of_rows([]).verdict.startswith("not tested")

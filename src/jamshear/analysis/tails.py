@@ -43,7 +43,15 @@ from jamshear.analysis.uncertainty import take_seeds
 from jamshear.errors import JamshearError
 from jamshear.naming import canon
 
-__all__ = ["LEVELS", "collapse_rows", "scaling_by_level", "tail_c_per_mu", "tail_collapse"]
+__all__ = [
+    "COLLAPSE_WINDOWS",
+    "LEVELS",
+    "collapse_by_window",
+    "collapse_rows",
+    "scaling_by_level",
+    "tail_c_per_mu",
+    "tail_collapse",
+]
 
 
 def tail_c_per_mu(sample: Sample, st: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
@@ -253,3 +261,63 @@ def _exp_entry(e: Mapping[str, Any]) -> dict[str, Any]:
     f = {k: (math.exp(v) if v is not None else None) for k in ("value", "low", "high")
          for v in [e.get(k)]}  # fmt: skip
     return {**e, **f}
+
+
+#: the x = gamma0 / gamma_c windows on which :func:`collapse_by_window` compares the mu:
+#: below, at and past the crossover, over the paper's Fig. 5 range (0.1 ... 30)
+COLLAPSE_WINDOWS = ((0.3, 1.0), (1.0, 3.0), (3.0, 10.0), (10.0, 30.0))
+
+
+def _window_points(sample: Sample, st: Mapping[str, Any], sign: int) -> pd.DataFrame:
+    """Every point of the model-free collapse (all dphi) at phi_c moved by ``sign``."""
+    _, pts, gc = sample_points(sample, st, sign)
+    return collapse_points(pts, gc)
+
+
+def collapse_by_window(
+    sample: Sample, st: Mapping[str, Any], windows: Sequence[tuple[float, float]] = COLLAPSE_WINDOWS
+) -> list[dict[str, Any]]:
+    """One scaling function for every mu, window by window, with no fitted exponent:
+    on x = gamma0 / gamma_c(curve) each mu's points (every phi - phi_c) in the window
+    give a line ln(1/F - 1) = a + c ln x (:func:`~jamshear.analysis.scaling_free.
+    tail_line`), read at the window's geometric middle; ``F_ratio`` is the larger mu's F
+    there over the smallest mu's (1 on one F). One dict per (larger mu, window):
+    ``mu_low``, ``mu_high``, ``window``, ``x_ref``, ``n_points`` per mu, and the interval
+    entry ``F_ratio`` over the samples that have both mu (paired, widened by phi_c -+
+    its error; value None where a mu has fewer than 3 points in the window)."""
+    d0 = _window_points(sample, st, 0)
+    mus = sorted({float(v) for v in d0["mu"]})
+    out: list[dict[str, Any]] = []
+    for hi in mus[1:]:
+        lo = mus[0]
+        seeds = sorted(
+            set(d0.loc[d0["mu"] == lo, "seed"].tolist())
+            & set(d0.loc[d0["mu"] == hi, "seed"].tolist())
+        )
+        for a, b in windows:
+            x_ref = math.sqrt(a * b)
+
+            def value_of(
+                rep: Sequence[Any] | None, sign: int, lo: float = lo, hi: float = hi,
+                a: float = a, b: float = b, x_ref: float = x_ref, seeds: list = seeds,
+            ) -> dict[str, float]:  # fmt: skip
+                d = _window_points(sample, st, sign)
+                d = take_seeds(d, list(rep) if rep is not None else seeds)
+                d = d[(d["x"] >= a) & (d["x"] <= b)]
+                _, f_lo = _line_at(d[d["mu"] == lo], x_ref)
+                _, f_hi = _line_at(d[d["mu"] == hi], x_ref)
+                return {"F_ratio": f_hi - f_lo}  # ln of the ratio
+
+            win = d0[(d0["x"] >= a) & (d0["x"] <= b) & d0["seed"].isin(seeds)]
+            n = {canon(m): int((win["mu"] == m).sum()) for m in (lo, hi)}
+            if min(n.values()) < 3 or len(seeds) < 1:
+                entry: dict[str, Any] = {"value": None}
+            else:
+                entry = _exp_entry(resampled(value_of, seeds)["F_ratio"])
+            out.append(
+                {
+                    "mu_low": lo, "mu_high": hi, "window": [a, b], "x_ref": x_ref,
+                    "n_points": n, "F_ratio": entry,
+                }
+            )  # fmt: skip
+    return out

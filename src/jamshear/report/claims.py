@@ -23,6 +23,7 @@ from jamshear.figures.inputs import AnalysisData, load_analysis, open_xr
 from jamshear.figures.select import fmt, mu_table
 from jamshear.naming import close
 
+from .claims_collapse import claim_collapse
 from .claims_data import claims_fig1, claims_omega, pm
 from .claims_phi_c import claim_continuous, claim_discontinuity, claim_phi_c
 from .verdict import (
@@ -349,6 +350,7 @@ def claims(
     out.append(claim_discontinuity(ds, an, config))
     out.append(claim_continuous(ds, an, b2c))
     out += claims_scaling(exps)
+    out.append(claim_collapse(ds, an, config))
     out.append(claim_a(exps))
     out.append(claim_eq22(exps))
     out += claims_crossing(exps)

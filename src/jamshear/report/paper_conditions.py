@@ -87,6 +87,7 @@ def build_summary(
         per_sample,
     )
     from jamshear.analysis.tails import (
+        collapse_by_window,
         collapse_rows,
         scaling_by_level,
         tail_c_per_mu,
@@ -128,6 +129,7 @@ def build_summary(
         "tail_collapse": [],
         "second_plateau": None,
         "collapse": [],
+        "collapse_claim": None,
         "by_level": [],
         "tail_rule": {},
     }
@@ -159,12 +161,66 @@ def build_summary(
     out["tail_collapse"] = tail_collapse(sample, st)
     out["second_plateau"] = second_plateau_summary(sample, st)
     out["collapse"] = collapse_rows(sample, st)
+    out["collapse_claim"] = collapse_claim_entry(collapse_by_window(sample, st))
     out["by_level"] = scaling_by_level(sample, st)
     out["tail_rule"] = {"x_min": st["scaling_tail_x_min"], "dphi_max": st["scaling_tail_dphi_max"]}
     out["residuals"] = e1_residuals(sample, st)
     out["residuals_per_curve"] = e1_residuals_per_curve(
         sample, st, _offsets(all_pieces), _snap_tolerance(all_pieces)
     )
+    return out
+
+
+def collapse_claim_entry(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """The collapse claim (:mod:`jamshear.report.claims_collapse`) as a summary block:
+    verdict, decide, ours, the x range on which one F holds and the windows' rows."""
+    from .claims_collapse import claim_collapse_of_rows, collapse_range
+
+    c = claim_collapse_of_rows(rows)
+    rng = collapse_range(rows)
+    return {
+        "key": c.key,
+        "verdict": c.verdict,
+        "decide": c.decide,
+        "ours": c.ours,
+        "band": c.band,
+        "holds_on": list(rng) if rng is not None else None,
+        "windows": [dict(r) for r in rows],
+        "details": list(c.details),
+    }
+
+
+def _collapse_section(cc: Mapping[str, Any] | None) -> list[str]:
+    """The page's section on the collapse claim (one F for every mu, no exponent)."""
+    if not cc:
+        return []
+    out = [
+        "",
+        "## One scaling function for every mu (the collapse as a claim)",
+        "",
+        "Fig. 5's claim itself, with no fitted exponent: on x = gamma0 / gamma_c(curve) "
+        "each mu's points (every phi - phi_c) give F at the middle of each x window (a "
+        "line in ln(1/F - 1) against ln x through the window's points), and a larger "
+        f"mu's F over the smallest mu's must be 1: band {cc['band']}, fixed with the "
+        "claim; the verdict over every window and mu (one window that fails refutes one "
+        "F). Intervals over the samples (paired), widened by phi_c -+ its error.",
+        "",
+        "| mu / mu_low | x window | points per mu | F ratio | verdict |",
+        "|---|---|---|---|---|",
+    ]
+    from .claims_collapse import _outcome
+
+    for r in cc["windows"]:
+        o = _outcome(r)
+        n = ", ".join(f"{v}" for v in (r.get("n_points") or {}).values())
+        out.append(
+            f"| {_fmt(r['mu_high'])} / {_fmt(r['mu_low'])} | {r['window'][0]:g}-"
+            f"{r['window'][1]:g} | {n} | {o.ours} | {o.verdict} |"
+        )
+    rng = cc.get("holds_on")
+    where = f"one F holds on x = {rng[0]:g}-{rng[1]:g}" if rng else "one F holds on no window"
+    verdict = cc["verdict"] + (f" ({cc['decide']})" if cc.get("decide") else "")
+    out += ["", f"Verdict: **{verdict}**; {where}."]
     return out
 
 
@@ -287,6 +343,7 @@ def render_markdown(summary: Mapping[str, Any]) -> str:
             f"{e1} | {mf} | {_gap_text(c.get('gap') or {})} | {verdict} |"
         )
     out += _per_sample_table(summary.get("per_sample") or [], summary["claims"])
+    out += _collapse_section(summary.get("collapse_claim"))
     per_mu = summary.get("tail_c_per_mu") or {}
     if per_mu:
         rule = summary.get("tail_rule") or {}

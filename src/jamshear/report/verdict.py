@@ -57,6 +57,11 @@ N_NOISE = 2.0
 #: exponents b1, b2, c (Eq. 20): a collapse exponent is not resolved better than 0.05 by a
 #: Levenberg-Marquardt fit over ~2 decades of x (the paper's own quoted errors are 0.02)
 EXPONENT_TOL = 0.05
+#: Eq. 17's one F (Fig. 5): each mu's F within a factor 1.25 of the smallest mu's at every
+#: x window's middle, a tenth of a decade: the vertical scatter of the paper's Fig. 5
+#: collapse read off its log axis, and well below the factor 2 by which its curves of
+#: neighbouring x differ in the tail
+COLLAPSE_RATIO_TOL = 1.25
 #: Eq. 23's a: the paper quotes 0.52 +- 0.1 and draws a = 1/2; a physical tolerance of
 #: 0.1 (mean-field a = 1/2 vs. measured values 0.4-0.6 in the literature)
 A_TOL = 0.10
@@ -99,6 +104,11 @@ TOLERANCES: list[tuple[str, str, str]] = [
         "b1, b2, c (Eq. 20)",
         f"delta = max(2 x paper stderr, {EXPONENT_TOL:g})",
         "paper stderr 0.02; fit resolution of a collapse exponent",
+    ),
+    (
+        "one F (Eq. 17, Fig. 5)",
+        f"F ratio of two mu in [1/{COLLAPSE_RATIO_TOL:g}, {COLLAPSE_RATIO_TOL:g}] per x window",
+        "a tenth of a decade: the scatter of the paper's Fig. 5 collapse",
     ),
     (
         "a (Eq. 23)",
