@@ -15,13 +15,21 @@ before any of those runs was made:
   :data:`NOISE_K` x the difference's noise); else **softening** (G_B < G_A) or
   **stiffening**.
 
-The noise of a window mean is the larger of the block estimate of its periods
-(sqrt(n_1^2 + n_2^2) / 2) and half their difference (the period-to-period scatter):
-plastic events move G by more than the block estimate sees. REL_TOL = 0.15: at mu =
-0.01 the tail's G scatters by ~10 % from period to period over 6 periods (two checks at
-the paper's conditions), so a two-period mean scatters by ~7 % and a difference of two
-by ~10 %; 0.15 passes such a state and fails a drift of a factor 1.2 over two periods.
-The effect it is to judge (the two mu's tails apart by a factor ~4) is far larger.
+The noise of a window mean is the block estimate of its periods (sqrt(n_1^2 + n_2^2)
+/ 2); the period-to-period scatter that plastic events add is what REL_TOL allows.
+REL_TOL = 0.15: at mu = 0.01 the tail's G scatters by ~10 % from period to period over
+6 periods (two checks at the paper's conditions), so a two-period mean scatters by ~7 %
+and a difference of two by ~10 %; 0.15 passes such a state and fails a drift of a factor
+1.2 over two periods. The effect it is to judge (the two mu's tails apart by a factor
+~4) is far larger.
+
+**One amendment, made after 2 of the first 13 runs had finished and said before any
+other was read**: the rule as first committed took the noise of a window mean as the
+larger of the block estimate and half the difference of its two periods. A state that
+softens steadily has that half-difference of the size of the drift itself, so the test
+could not see a monotonic drift (mu = 0.1, phi = 0.8327, gamma0 = 2e-4: G = 0.0362,
+0.0308, 0.0258, 0.0204 over periods 3-6, "stationary" by it). :func:`classify` reports
+the first rule's status as well (``status_as_registered``), for every run.
 
 The steady G of a run is G_B, whatever its status (a drifting run's G_B is the latest
 value the cap allows, and it is flagged); a fluidised run has no finite log G/G_lin and
@@ -75,20 +83,34 @@ KEY_COLUMNS = ("seed", "mu", "phi", "gamma0", "omega")
 
 
 def _window(
-    g: Mapping[int, float], n: Mapping[int, float], w: Sequence[int]
+    g: Mapping[int, float], n: Mapping[int, float], w: Sequence[int], spread: bool = False
 ) -> tuple[float, float]:
-    """Mean of the window's G and its noise (block estimate or half the spread)."""
+    """Mean of the window's G and its noise: the block estimate (with ``spread``, the
+    first rule's: the larger of it and half the window's spread)."""
     vals = [g[p] for p in w]
     mean = sum(vals) / len(vals)
     block = math.sqrt(sum(n[p] ** 2 for p in w)) / len(w)
-    spread = (max(vals) - min(vals)) / 2.0
-    return mean, max(block, spread)
+    return mean, max(block, (max(vals) - min(vals)) / 2.0) if spread else block
+
+
+def _status(g: Mapping[int, float], n: Mapping[int, float], spread: bool) -> tuple[str, float]:
+    """The rule's status and tolerance (``spread``: the first rule's noise)."""
+    ga, sa = _window(g, n, WINDOW_A, spread)
+    gb, sb = _window(g, n, WINDOW_B, spread)
+    drift = gb - ga
+    tol = max(REL_TOL * abs(ga + gb) / 2.0, NOISE_K * math.hypot(sa, sb))
+    if gb <= NOISE_K * sb:
+        return FLUIDISED, tol
+    if abs(drift) <= tol:
+        return STATIONARY, tol
+    return (SOFTENING if drift < 0 else STIFFENING), tol
 
 
 def classify(periods: Sequence[Mapping[str, Any]], key: str = "G_storage") -> dict[str, Any]:
     """The rule on one run's per-period moduli (``periods``: the ``periods`` list of a
     ``jamshear shear --moduli-out`` JSON, each with ``period``, ``key`` and
-    ``key + "_noise"``). Returns ``status`` (one of :data:`STATUSES`), ``G_2`` (the
+    ``key + "_noise"``). Returns ``status`` (one of :data:`STATUSES`; and
+    ``status_as_registered``, the first rule's), ``G_2`` (the
     paper's measurement), ``G_A``, ``G_B`` (= ``G_steady``), their noise, ``drift`` (G_B -
     G_A), ``tol`` and ``rel_drift``. Raises :class:`JamshearError` where a period of
     1..:data:`CAP_PERIODS` is missing."""
@@ -102,16 +124,11 @@ def classify(periods: Sequence[Mapping[str, Any]], key: str = "G_storage") -> di
     ga, sa = _window(g, n, WINDOW_A)
     gb, sb = _window(g, n, WINDOW_B)
     drift = gb - ga
-    tol = max(REL_TOL * abs(ga + gb) / 2.0, NOISE_K * math.hypot(sa, sb))
-    if gb <= NOISE_K * sb:
-        status = FLUIDISED
-    elif abs(drift) <= tol:
-        status = STATIONARY
-    else:
-        status = SOFTENING if drift < 0 else STIFFENING
+    status, tol = _status(g, n, spread=False)
     mid = (ga + gb) / 2.0
     return {
         "status": status,
+        "status_as_registered": _status(g, n, spread=True)[0],
         "G_2": g[2],
         "G_A": ga,
         "G_A_noise": sa,
