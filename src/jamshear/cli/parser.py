@@ -26,6 +26,7 @@ DESCRIPTION = "The ``jamshear`` command line."
 #: driver and the warm worker
 OWN_PARSERS = {
     "cost": ("jamshear.cli.studies", "cost_main"),
+    "steady": ("jamshear.cli.steady", "main"),
     "studies": ("jamshear.cli.studies", "main"),
     "worker": ("jamshear.cli.worker", "main"),
 }
