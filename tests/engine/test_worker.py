@@ -191,7 +191,12 @@ def test_a_killed_job_takes_its_run_down(
     while "its job went away" not in worker.log.read_text():
         assert time.monotonic() < deadline, worker.log.read_text()
         time.sleep(0.05)
-    time.sleep(1.0)
+    import re
+
+    pid = re.findall(r"pid (\d+): its job went away", worker.log.read_text())[-1]
+    while f"pid {pid}: exit" not in worker.log.read_text():  # the child has ended
+        assert time.monotonic() < deadline, worker.log.read_text()
+        time.sleep(0.05)
     assert not (tmp_path / "k.h5").exists()  # the run stopped (restart written), no output
     assert worker.proc.poll() is None  # the worker itself goes on
 
