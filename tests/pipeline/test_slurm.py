@@ -134,9 +134,7 @@ def local_slurm():
     if not _in_ci() and os.environ.get("JAMSHEAR_SLURM_TESTS", "1") == "0":
         pytest.skip("JAMSHEAR_SLURM_TESTS=0")
     if importlib.util.find_spec("snakemake_executor_plugin_slurm") is None:
-        _unavailable(
-            "the SLURM executor plugin is not installed (pip install -e \".[dev,slurm]\")"
-        )
+        _unavailable('the SLURM executor plugin is not installed (pip install -e ".[dev,slurm]")')
     if not shutil.which("timeout"):
         _unavailable("coreutils `timeout` not found")
     if not hasattr(os, "geteuid") or os.geteuid() != 0:

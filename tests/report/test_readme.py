@@ -39,46 +39,63 @@ REPORT = (DOCS / "default_report.md").read_text(encoding="utf-8")
 # --------------------------------------------------------------------------- verdicts
 
 
+@pytest.fixture(scope="module")
+def summaries() -> dict:
+    """The studies' summaries from the archive (what the results block is made of)."""
+    return R.study_summaries(REPO)
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize(
-    ("page", "link"),
-    [(README, "docs/default_report.md"), (DOCS / "reproduction.md", "default_report.md")],
+    ("page", "link", "rule"),
+    [
+        (README, "docs/default_report.md", "docs/verdicts.md"),
+        (DOCS / "reproduction.md", "default_report.md", "verdicts.md"),
+    ],
 )
-def test_verdict_block_is_the_reports_summary(page: Path, link: str) -> None:
+def test_results_block_is_current(page: Path, link: str, rule: str, summaries: dict) -> None:
     text = page.read_text(encoding="utf-8")
-    assert R.extract_block(text, "verdicts") == R.verdict_block(REPORT, link), (
-        f"{page.name}: verdict table differs from docs/default_report.md's Summary: "
-        "python3 docs/refresh_docs.py --blocks"
+    assert R.extract_block(text, "verdicts") == R.results_block(REPORT, link, rule, summaries), (
+        f"{page.name}: the results table differs from docs/default_report.md and the "
+        "archived studies: python3 docs/refresh_docs.py --blocks"
     )
 
 
-def test_readme_verdict_rows_equal_the_summary_cell_by_cell() -> None:
-    """Independent of the generator's formatting: every row of README's table is the
-    Summary row of the same claim without its criterion, in the same order."""
+def test_readme_results_rows_carry_the_reports_summary_cell_by_cell() -> None:
+    """Independent of the generator: every claim of the report's Summary is a row of the
+    README's table, in the same order, its default cell the report's own number and
+    verdict; the rows after them are claims the studies judge and the report lacks."""
     block = R.extract_block(README.read_text(encoding="utf-8"), "verdicts")
     table = [line for line in block.splitlines() if line.startswith("|")]
     head, rows = R.split_row(table[0]), [R.split_row(t) for t in table[2:]]
-    assert head[0] == "claim" and head[1] == "paper" and head[-1] == "verdict"
-    assert head[2].startswith("ours")
+    assert head[:3] == ["claim", "paper", "default (N = 1000)"]
+    assert head[-1] == "at the best evidence"
     summary = R.summary_rows(REPORT)
-    assert len(rows) == len(summary) == 16  # the paper's 15 and App. A's Tighe claim
-    for row, s in zip(rows, summary, strict=True):
-        assert row == [s["claim"], s["paper"], s[head[2]], s["verdict"]]
+    assert len(summary) == 16  # the paper's 15 and App. A's Tighe claim
+    for row, s in zip(rows, summary, strict=False):
+        assert row[0] == s["claim"] and row[1] == s["paper"]
+        verdict = s["verdict"].strip("*")
+        verdict = verdict.split(" (")[0] if verdict.startswith("not tested") else verdict
+        assert row[2].endswith(f"**{verdict}**"), (row[2], verdict)
+        if s["ours (interval, n_samples)"] not in ("-", ""):
+            assert row[2].startswith(s["ours (interval, n_samples)"])
+    assert [r[0].split("`")[1] for r in rows[16:]] == ["collapse_one_F"]
 
 
-def test_tally_matches_the_reports_own_count() -> None:
-    m = re.search(
-        r"^Claims: (\d+); holds: (\d+), does not hold: (\d+), "
-        r"inconclusive at this resolution: (\d+), not tested: (\d+)\.$",
-        REPORT,
-        re.MULTILINE,
+def test_tally_counts_the_best_evidence_column() -> None:
+    block = R.extract_block(README.read_text(encoding="utf-8"), "verdicts")
+    m = re.match(
+        r"Claims: (\d+); at the best evidence \*\*holds: (\d+), does not hold: (\d+), "
+        r"inconclusive at this resolution: (\d+), not tested: (\d+)\*\*",
+        block,
     )
-    assert m, "the report's 'Claims: ...' line"
+    assert m, block[:200]
     n, *counts = (int(x) for x in m.groups())
-    block = R.verdict_block(REPORT, "x.md")
-    assert block.startswith(
-        f"Claims: {n}; **holds: {counts[0]}, does not hold: {counts[1]}, "
-        f"inconclusive at this resolution: {counts[2]}, not tested: {counts[3]}**"
-    )
+    table = [line for line in block.splitlines() if line.startswith("|")][2:]
+    best = [R.split_row(t)[-1].split("**")[1] for t in table]
+    assert len(best) == n
+    names = ["holds", "does not hold", "inconclusive at this resolution", "not tested"]
+    assert [sum(b == v for b in best) for v in names] == counts
     assert f"commit `{R.report_commit(REPORT)}`" in block
     assert re.fullmatch(r"[0-9a-f]{7}", R.report_commit(REPORT))
 
@@ -210,9 +227,11 @@ def test_refresh_file_names_the_page(tmp_path: Path) -> None:
 def test_summary_parsing_fails_clearly() -> None:
     with pytest.raises(JamshearError, match="no '## Summary'"):
         R.summary_rows("# report\n")
-    with pytest.raises(JamshearError, match="unknown verdict"):
-        R.verdict_of("**maybe**")
-    assert R.verdict_of("**not tested (no mu = 0 runs)**") == "not tested"
+    with pytest.raises(JamshearError, match="not a claim row"):
+        from jamshear.report.results_table import default_claims
+
+        default_claims("## Summary\n\n| claim | paper | ours | verdict |\n|---|---|---|---|\n"
+                       "| eq16 | x | y | **holds** |\n")  # fmt: skip
     assert R.split_row(r"| a \| b | c |") == [r"a \| b", "c"]
 
 
@@ -294,10 +313,14 @@ def test_readme_is_a_front_door() -> None:
     assert "\npython3 -m pytest -q\n" in text
     assert '\npython3 -m pytest -q -m "not slow"\n' in text
     assert (
-        'python3 -m venv .venv && . .venv/bin/activate && python3 -m pip install -e ".[dev]"'
-        in text
+        'python3 -m venv .venv && . .venv/bin/activate && python3 -m pip install -e '
+        '".[dev,slurm]"' in text
     )
     assert "\nsnakemake --cores 2 reproduce-paper\n" in text
+    # "exactly what .ci/run runs": the same extras, and the README's command its last line
+    ci = (REPO / ".ci" / "run").read_text(encoding="utf-8")
+    assert 'python3 -m pip install --quiet -e ".[dev,slurm]"' in ci
+    assert ci.strip().splitlines()[-1] == "python3 -m pytest -q"
 
 
 def test_readme_example_config_is_valid_and_its_counts_current() -> None:
@@ -309,3 +332,13 @@ def test_readme_example_config_is_valid_and_its_counts_current() -> None:
     assert counts, "the README's run count of the example"
     assert len(sweep.fixed_runs(cfg)) == int(counts.group(1))
     assert len(sweep.scan_runs(cfg)) == int(counts.group(2))
+
+
+def test_the_verdict_page_lists_every_tolerance_of_the_rule() -> None:
+    """docs/verdicts.md's band table is the rule's own (jamshear.report.verdict)."""
+    from jamshear.report.verdict import TOLERANCES
+
+    page = (DOCS / "verdicts.md").read_text(encoding="utf-8")
+    rows = [R.split_row(ln) for ln in page.splitlines() if ln.startswith("| ")][1:]
+    want = [[c.replace("|", "\\|") for c in row] for row in TOLERANCES]
+    assert [r for r in rows if len(r) == 3] == want

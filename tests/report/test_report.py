@@ -22,6 +22,7 @@ KEYS = (
     "scaling_b1",
     "scaling_b2",
     "scaling_c",
+    "collapse_one_F",
     "eq23_a",
     "eq22",
     "fig14_crossing_0.845",

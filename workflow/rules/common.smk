@@ -101,7 +101,8 @@ def study_inputs():
     live = sorted(
         str(p)
         for k in SUMMARY_KINDS
-        for p in Path(GROUPS[k.group]).glob("*/analysis/exponents.json")
+        for pattern in ("*/analysis/exponents.json", "*/dataset.nc")
+        for p in Path(GROUPS[k.group]).glob(pattern)
     )
     if not kept and not live:
         return []

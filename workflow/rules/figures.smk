@@ -65,10 +65,12 @@ rule report:
         # " --systematics FILE" / " --beyond FILE" where the report has that input
         systematics=lambda wildcards, input: option_of(input, "systematics"),
         beyond=lambda wildcards, input: option_of(input, "beyond"),
+        paper_conditions=lambda wildcards, input: option_of(input, "paper-conditions"),
     shell:
         "jamshear report --dataset {input.dataset} --analysis-dir {params.adir}"
         " --config {input.config} --figures-dir {params.figdir}"
         " --benchmarks-dir {params.benchdir}{params.systematics}{params.beyond}"
+        "{params.paper_conditions}"
         " --out {output}"
         " > {log} 2>&1"
 

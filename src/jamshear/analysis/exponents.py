@@ -207,7 +207,7 @@ def run_analysis(
       gives the model-free c;
     * ``glin_law_min_points`` [4] -- points above phi_c needed to fit Eq. 24 per mu.
 
-    Uncertainties (issue 10, INTERFACE10.md): every compared number is a block
+    Uncertainties (docs/verdicts.md): every compared number is a block
     ``{"value", "stderr", "interval", "n_points", "reason"}`` where ``interval`` =
     ``{"low", "high", "level": 0.68, "method", "n_samples", "phi_c_shift": {"minus",
     "plus"} | null}`` is the spread over seeds (:mod:`~jamshear.analysis.uncertainty`:

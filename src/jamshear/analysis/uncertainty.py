@@ -31,7 +31,7 @@ samples its nominal 68 % interval covers the true mean in only ~50 % of experime
 
 The interval is centred on the estimate on all samples (``value``): the report compares
 that number. :func:`widen` includes the refits at phi_c -+ its error
-(INTERFACE10.md: low = min(low, v1, v2), high = max(high, v1, v2)).
+(docs/verdicts.md: low = min(low, v1, v2), high = max(high, v1, v2)).
 """
 
 from __future__ import annotations
@@ -253,7 +253,7 @@ def widen(
     """A copy of ``interval`` widened to include the refits at phi_c - err and + err.
 
     Records them under ``phi_c_shift`` ({"minus", "plus"}, non-finite -> None) and sets
-    low = min(low, minus, plus), high = max(high, minus, plus) (INTERFACE10.md). A
+    low = min(low, minus, plus), high = max(high, minus, plus) (docs/verdicts.md). A
     None interval stays None (no samples: phi_c's shift alone is not an interval
     over samples).
     """
@@ -309,7 +309,8 @@ def interval_block(
     n_points: int = 0,
     reason: str | None = None,
 ) -> dict[str, Any]:
-    """The block of INTERFACE10.md: value, stderr, interval, n_points, reason.
+    """An interval block of exponents.json (docs/schema.md): value, stderr, interval,
+    n_points, reason.
 
     A missing interval without a given reason gets one ("fewer than 2 samples ...").
     """

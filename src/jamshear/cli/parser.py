@@ -264,6 +264,13 @@ def _output_commands(sub: argparse._SubParsersAction) -> None:
         help="the summary of the studies beyond the paper (jamshear beyond): a section "
         "'Beyond the paper' with their verdicts",
     )
+    p.add_argument(
+        "--paper-conditions",
+        type=existing_file,
+        default=None,
+        help="the summary of the study at the paper's conditions (jamshear paper-conditions "
+        "--json): its column of the results table",
+    )
     p.add_argument("--out", required=True)
 
 

@@ -151,6 +151,7 @@ def cmd_report(a: argparse.Namespace) -> None:
         extra=extra,
         systematics=a.systematics,
         beyond=a.beyond,
+        paper_conditions=a.paper_conditions,
     )
 
 

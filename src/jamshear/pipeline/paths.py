@@ -61,6 +61,7 @@ STUDIES = f"{RESULTS}/studies"
 STUDY_SUMMARIES = {
     "systematics": f"{STUDIES}/systematics.json",
     "beyond": f"{STUDIES}/beyond.json",
+    "paper-conditions": f"{STUDIES}/paper-conditions.json",
 }
 
 

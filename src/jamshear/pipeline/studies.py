@@ -72,7 +72,7 @@ KINDS: dict[str, StudyKind] = {
             # a piece is one sample and one mu: its own exponents are not defined (they
             # need two mu and several samples), so the pieces keep their data only
             ("dataset", "phi_c", "config"),
-            None,
+            STUDY_SUMMARIES["paper-conditions"],
             "the paper's N and omega, one piece per sample and mu (issue 31)",
         ),
     )

@@ -72,11 +72,15 @@ def write_report(
     extra: dict | None = None,
     systematics=None,
     beyond=None,
+    paper_conditions=None,
 ) -> None:
     """Write the Markdown reproduction report to ``out_md`` atomically.
 
     ``systematics``: the summary JSON of ``jamshear systematics`` (a path), if any;
-    ``beyond``: that of ``jamshear beyond`` (a path; its section "Beyond the paper")."""
+    ``beyond``: that of ``jamshear beyond`` (a path; its section "Beyond the paper");
+    ``paper_conditions``: that of ``jamshear paper-conditions`` (a path). With either of
+    the last two the report opens with the results table at the best evidence
+    (:mod:`jamshear.report.results_table`)."""
     config = config or {}
     ds = open_xr(dataset_path, "dataset")
     an = load_analysis(analysis_dir)
@@ -97,7 +101,7 @@ def write_report(
         systematics=summary,
         systematics_link=link,
     )
-    lines = None
+    lines, b, pc = None, None, None
     if beyond is not None:
         from .beyond import read_summary as read_beyond
         from .beyond import report_lines
@@ -105,9 +109,25 @@ def write_report(
         b = read_beyond(beyond)
         blink = _link(b.get("doc"), out_md)
         lines = report_lines(b, blink)
+    if paper_conditions is not None:
+        from .paper_conditions import SUMMARY_SCHEMA
+        from .summary_file import read_summary_file
+
+        pc = read_summary_file(paper_conditions, SUMMARY_SCHEMA)
+    table = None
+    if b is not None or pc is not None:
+        from .results_table import claims_as_rows, rows
+
+        missing = {
+            src: "not run"
+            for src, got in (("paper's conditions", pc), ("beyond the default's range", b))
+            if got is None
+        }
+        table = rows(claims_as_rows(cl), pc, b, missing)
     text = render(
-        cl, ds, config, analysis_dir, figures_dir, extra, out_dir=out_md.parent, beyond=lines
-    )
+        cl, ds, config, analysis_dir, figures_dir, extra, out_dir=out_md.parent, beyond=lines,
+        table=table,
+    )  # fmt: skip
     with atomic_path(out_md) as tmp:
         tmp.write_text(text, encoding="utf-8")
 

@@ -114,7 +114,8 @@ def build_summary(
     st = scaling_settings(all_pieces)
     sample = combined_sample(all_pieces, root, archive)
     out: dict[str, Any] = {
-        "schema": list(SUMMARY_SCHEMA),
+        "schema": SUMMARY_SCHEMA[0],
+        "schema_version": SUMMARY_SCHEMA[1],
         "provenance": provenance(),
         "ns_per_particle_step": ns_per_particle_step,
         "pieces": rows,

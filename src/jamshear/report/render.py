@@ -174,6 +174,7 @@ def render(
     extra: dict | None = None,
     out_dir: Path | None = None,
     beyond: list[str] | None = None,
+    table: list | None = None,
 ) -> str:
     """The report text; ``beyond``: the lines of the section "Beyond the paper"
     (:func:`jamshear.report.beyond.report_lines`), after the differences from the paper."""
@@ -190,6 +191,14 @@ def render(
     )
     L.append("")
     L.extend(rule_lines(claim_list))
+    if table:
+        from .results_table import render as render_table
+        from .results_table import tally
+
+        L += ["", "## At the best evidence", ""]
+        L.append(f"Claims: {len(table)}; at the best evidence: {tally(table)}.")
+        L.append("")
+        L += render_table(table, "https://github.com/jamshear/jamshear/blob/main/docs/verdicts.md")
     L.append("")
     L.append("## Summary")
     L.append("")

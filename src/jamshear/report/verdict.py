@@ -2,7 +2,7 @@
 
 Every claim of the paper is a *band* B -- the set of values of one number that the
 paper's statement allows -- and every measurement is an *interval* I (68 %, including
-the spread over samples: exponents.json's ``interval`` block, see INTERFACE10.md, or
+the spread over samples: exponents.json's ``interval`` block, see docs/verdicts.md, or
 :func:`seed_interval` for numbers the report takes from the dataset itself):
 
 * B is either the paper's value +- delta, delta = max(2 x the paper's stderr, a stated
@@ -44,7 +44,7 @@ NOT_TESTED = "not tested"
 #: order of the summary line
 OUTCOMES = (HOLDS, FAILS, INCONCLUSIVE, NOT_TESTED)
 
-#: confidence level of every interval (one standard deviation of a normal, INTERFACE10.md)
+#: confidence level of every interval (one standard deviation of a normal, docs/verdicts.md)
 LEVEL = 0.68
 #: an interval must rest on at least this many independent samples (seeds) to decide
 MIN_SAMPLES = 2
@@ -149,7 +149,7 @@ TOLERANCES: list[tuple[str, str, str]] = [
         f"G > {NOISE_FACTOR:g} x its noise estimate",
         "the figures' open-symbol rule (jamshear.figures.plot.NOISE_FACTOR)",
     ),
-    ("samples", f">= {MIN_SAMPLES} seeds per interval, level {LEVEL:g}", "INTERFACE10.md"),
+    ("samples", f">= {MIN_SAMPLES} seeds per interval, level {LEVEL:g}", "docs/verdicts.md"),
 ]
 
 
@@ -243,7 +243,7 @@ def interval_of(entry: Any) -> tuple[float, Interval | None, float, str]:
     """Parse an exponents.json block: (value, interval or None, fit stderr, reason).
 
     The interval is widened to include ``phi_c_shift`` (low = min(low, v1, v2), ...), as
-    INTERFACE10.md asks (idempotent where the analysis has already done it).
+    docs/verdicts.md says (idempotent where the analysis has already done it).
     """
     if entry is None:
         return math.nan, None, math.nan, "absent from exponents.json"
