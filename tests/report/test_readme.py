@@ -313,7 +313,7 @@ def test_readme_is_a_front_door() -> None:
     assert "\npython3 -m pytest -q\n" in text
     assert '\npython3 -m pytest -q -m "not slow"\n' in text
     assert (
-        'python3 -m venv .venv && . .venv/bin/activate && python3 -m pip install -e '
+        "python3 -m venv .venv && . .venv/bin/activate && python3 -m pip install -e "
         '".[dev,slurm]"' in text
     )
     assert "\nsnakemake --cores 2 reproduce-paper\n" in text
