@@ -116,7 +116,7 @@ def write_report(
         pc = read_summary_file(paper_conditions, SUMMARY_SCHEMA)
     table = None
     if b is not None or pc is not None:
-        from .results_table import claims_as_rows, rows
+        from .results_table import claims_as_rows, note_best_evidence, rows
 
         missing = {
             src: "not run"
@@ -124,6 +124,7 @@ def write_report(
             if got is None
         }
         table = rows(claims_as_rows(cl), pc, b, missing)
+        note_best_evidence(cl, table)
     text = render(
         cl, ds, config, analysis_dir, figures_dir, extra, out_dir=out_md.parent, beyond=lines,
         table=table,

@@ -202,6 +202,22 @@ def render(table: Sequence[Row], rule_link: str = "docs/verdicts.md") -> list[st
     return out
 
 
+def note_best_evidence(claim_list: Sequence[Any], table: Sequence[Row]) -> None:
+    """Where a claim's best evidence is not the default run, its "what would decide it"
+    says so (in place): the default's own decide text named a run (the paper's N, omega)
+    that has been made; the reader is told its verdict there."""
+    best = {r.key: r for r in table}
+    for c in claim_list:
+        r = best.get(c.key)
+        if r is None or r.best_from == DEFAULT:
+            continue
+        cell = r.cells.get(r.best_from)
+        said = cell[0] if cell else r.best
+        c.decide = (
+            c.decide + "; " if c.decide else ""
+        ) + f"judged at the best evidence, {r.best_from}: {said}"
+
+
 def tally(table: Sequence[Row]) -> str:
     """The count of each verdict at the best evidence."""
     from .verdict import OUTCOMES
