@@ -96,3 +96,16 @@ def test_the_default_report_says_where_a_claim_was_decided():
         "judged at the best evidence, paper's conditions: does not hold"
     )
     assert claims[1].decide == ""
+
+
+def test_a_study_whose_pieces_are_stale_says_so_and_the_default_decides():
+    pc = {"claims": {}, "pieces": [{"name": "s1-mu0.1", "source": "stale archive",
+                                    "detail": "system.N"}]}  # fmt: skip
+    t = by_key(T.rows(DEFAULT, pc, None))
+    assert (
+        t["scaling_b1"].cells[T.PAPER_CONDITIONS][0].startswith("stale: made with another config")
+    )
+    assert t["scaling_b1"].best_from == T.DEFAULT
+    assert t["collapse_one_F"].best == "not tested (no source judges it)"
+    t = by_key(T.rows(DEFAULT, {"claims": {}, "pieces": []}, None))
+    assert t["scaling_b1"].cells[T.PAPER_CONDITIONS] == (T.NOT_RUN, "-")

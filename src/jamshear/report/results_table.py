@@ -71,6 +71,14 @@ def _pc_cells(pc: Mapping[str, Any] | None) -> dict[str, tuple[str, str]]:
     """The paper-conditions summary's verdicts by claim key."""
     if pc is None:
         return {}
+    if not pc.get("claims"):  # no piece has finished: say why in every cell it judges
+        stale = [p for p in pc.get("pieces", []) if p.get("source") == "stale archive"]
+        phrase = (
+            f"stale: made with another config ({stale[0]['name']}: {stale[0]['detail']})"
+            if stale
+            else NOT_RUN
+        )
+        return {k: (phrase, "-") for k in [*_PC_CLAIMS, "collapse_one_F"]}
     out = {}
     for key, name in _PC_CLAIMS.items():
         c = (pc.get("claims") or {}).get(name)
@@ -152,7 +160,8 @@ def rows(
                 best, best_from = cell[0], src
                 break
         else:
-            best = cells[DEFAULT][0] if cells[DEFAULT] else NOT_TESTED
+            dv = cells[DEFAULT][0] if cells[DEFAULT] else NOT_RUN
+            best = dv if dv.startswith(NOT_TESTED) else f"{NOT_TESTED} (no source judges it)"
         where = d["where"] if d else ("Sec. III, Fig. 5; Eq. (17)" if key == "collapse_one_F"
                                       else "")  # fmt: skip
         paper = d["paper"] if d else _paper_of(key)
