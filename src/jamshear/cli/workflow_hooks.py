@@ -72,8 +72,9 @@ def drop_rate_limiter(workflow: object) -> bool:
 
 def start_worker(workflow: object, log_dir: str | os.PathLike[str]) -> str | None:
     """Start the warm worker for a local run and export its socket to the jobs; the
-    socket's path, or None (not local, turned off, or already started). Jobs that start
-    before it listens run in their own process."""
+    socket's path, or None (not local, turned off, or already started). It waits for
+    the worker to listen (:func:`_wait_listening`), so that no job of the run falls back
+    to its own process because the worker was still warming up."""
     global _WORKER, _SOCK_DIR
     if _WORKER is not None or not _local_main(workflow):
         return None
@@ -107,7 +108,27 @@ def start_worker(workflow: object, log_dir: str | os.PathLike[str]) -> str | Non
             start_new_session=True,  # Ctrl-C goes to the jobs, which pass it on
         )
     os.environ[ENV_VAR] = sock
+    _wait_listening(sock)
     return sock
+
+
+#: how long the workflow waits for its worker to listen before the first job starts
+LISTEN_WAIT_S = 60.0
+
+
+def _wait_listening(sock: str) -> bool:
+    """Wait until the worker listens on ``sock`` (its warm-up takes ~1 s, longer on a
+    loaded machine), or has exited, or :data:`LISTEN_WAIT_S` has passed: a job that
+    starts before it listens runs in its own process, which costs its start-up and
+    leaves its CPU out of the worker's count. Whether it listens."""
+    deadline = time.monotonic() + LISTEN_WAIT_S
+    while time.monotonic() < deadline:
+        if Path(sock).exists():
+            return True
+        if _WORKER is None or _WORKER.poll() is not None:
+            return False
+        time.sleep(0.02)
+    return False
 
 
 def stop_worker(timeout_s: float = 30.0) -> None:
