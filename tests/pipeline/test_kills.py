@@ -67,10 +67,15 @@ def _wait_until(proc: subprocess.Popen[bytes], ready, timeout: float = 600) -> b
 
 
 def _worker_running_shear(work: Path):
+    """A shear job has started: forked by the worker (its log says so), or, where the
+    worker cannot serve this install, in its own process (a shear job's log exists)."""
     log = work / "results" / "logs" / "worker.log"
+    runs = work / "results" / "logs" / "sim"
 
     def ready() -> bool:
-        return log.is_file() and ": shear (" in log.read_text(errors="replace")
+        if log.is_file() and ": shear (" in log.read_text(errors="replace"):
+            return True
+        return runs.is_dir() and any(runs.rglob("runs/seed*/mu*/phi*/*.log"))
 
     return ready
 
