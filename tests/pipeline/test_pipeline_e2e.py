@@ -3,6 +3,7 @@
     snakemake --cores 2 reproduce-paper --snakefile workflow/Snakefile
               --configfile config/smoke.yaml --directory <tmp>
 
+made with three SIGKILLs and immediate restarts on the way (tests/pipeline/smoke_kills.py),
 then: every documented output exists, the dataset opens with xarray and has the
 documented variables and coordinates, the figures are non-empty PNGs (and PDFs), a
 second dry run has nothing to do, changing one sweep value reruns only the jobs it
@@ -79,13 +80,44 @@ def job_table(text):
     return out
 
 
+#: what the smoke run's kills did (filled by the fixture)
+KILLS: dict = {}
+
+
 @pytest.fixture(scope="module")
 def smoke_run(tmp_path_factory):
+    """The one smoke run of this module, made the hard way: SIGKILLed three times and
+    restarted at once after each (tests/pipeline/smoke_kills.py), so that every test
+    here also checks that kills lose and mix nothing."""
+    from smoke_kills import run_with_kills
+
     work = tmp_path_factory.mktemp("smoke")
-    proc = snakemake(["--cores", "2", "reproduce-paper", "--configfile", str(SMOKE)], work)
-    if proc.returncode != 0:
-        pytest.fail("smoke pipeline failed:\n" + proc.stderr[-6000:])
+    log = work.parent / f"{work.name}-snakemake.log"
+    KILLS.update(run_with_kills(work, log), log=log)
+    if KILLS["rc"] != 0:
+        pytest.fail("smoke pipeline failed:\n" + log.read_text(errors="replace")[-6000:])
     return work
+
+
+@pytest.mark.slow
+def test_kills_then_immediate_restarts_lose_and_mix_nothing(smoke_run):
+    """At least two of the three kills found the run going (while the worker ran shear
+    jobs, during a phi_c bisection, at a random moment); after the restarts no lock
+    file is left and every worker's private folder went with it (the killed runs'
+    workers notice their parent has gone). The results equal the committed fingerprint:
+    test_smoke_results_reproduce_the_committed_fingerprint."""
+    import time
+
+    from jamshear.locks import LOCK_SUFFIX
+
+    assert KILLS["kills"] >= 2, KILLS["log"].read_text(errors="replace")[-4000:]
+    assert not list((smoke_run / "results").rglob(f"*{LOCK_SUFFIX}"))
+    folders = KILLS["worker_folders"]
+    assert len(folders) >= KILLS["kills"] + 1, folders
+    deadline = time.monotonic() + 60
+    while any(f.exists() for f in folders):
+        assert time.monotonic() < deadline, [f for f in folders if f.exists()]
+        time.sleep(0.2)
 
 
 @pytest.mark.slow

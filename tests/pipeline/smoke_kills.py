@@ -1,4 +1,5 @@
-"""Kills while jobs run in the warm worker, each followed at once by a restart.
+"""Kills while jobs run in the warm worker, each followed at once by a restart: the way
+tests/pipeline/test_pipeline_e2e.py makes its one smoke run.
 
 Snakemake's process group is SIGKILLed (as a closed terminal or an OOM kill of the
 session would) at three moments of the smoke run: while the worker's children run
@@ -7,8 +8,8 @@ The worker lives in a session of its own, so its children outlive the kill until
 notices its parent has gone; the restart (``snakemake --unlock``, then the same command
 with ``--rerun-incomplete``) starts at once, while they may still run. The output lock
 (:mod:`jamshear.locks`) makes every restarted job wait for the old writer of its file,
-so no run is lost or mixed: the finished results equal docs/smoke_fingerprint.json bit
-for bit, and no lock file is left behind.
+so no run is lost or mixed: the finished results must equal docs/smoke_fingerprint.json
+bit for bit, with no lock file left behind (the e2e tests check both).
 """
 
 from __future__ import annotations
@@ -22,15 +23,9 @@ import sys
 import time
 from pathlib import Path
 
-import pytest
-
-from jamshear.locks import LOCK_SUFFIX
-from jamshear.pipeline import fingerprint
-
 REPO = Path(__file__).resolve().parents[2]
 SNAKEFILE = REPO / "workflow" / "Snakefile"
 SMOKE = REPO / "config" / "smoke.yaml"
-FINGERPRINT = REPO / "docs" / "smoke_fingerprint.json"
 
 
 def _cmd(work: Path, *extra: str) -> list[str]:
@@ -88,10 +83,11 @@ def _bisecting(work: Path):
     return ready
 
 
-@pytest.mark.slow
-def test_kills_then_immediate_restarts_give_the_committed_smoke_results(tmp_path: Path) -> None:
-    work, log = tmp_path / "work", tmp_path / "snakemake.log"
-    work.mkdir()
+def run_with_kills(work: Path, log: Path) -> dict:
+    """The smoke run in ``work``, SIGKILLed at the three moments of the module doc and
+    restarted at once after each, then run to its end: ``rc`` of the last run, ``kills``
+    (how many moments found the run still going) and ``worker_folders`` (the private
+    folders of every worker the runs started)."""
     rng = random.Random(20261224)
     moments = [
         ("shear jobs in the worker", _worker_running_shear(work), 0.5 + rng.random()),
@@ -113,21 +109,9 @@ def test_kills_then_immediate_restarts_give_the_committed_smoke_results(tmp_path
         subprocess.run(
             _cmd(work, "--unlock"), cwd=REPO, capture_output=True, check=True, timeout=300
         )
-    assert kills >= 2, log.read_text()[-4000:]
     last = _start(work, log, "--rerun-incomplete")
-    assert last.wait(1800) == 0, log.read_text()[-6000:]
-    text = log.read_text(errors="replace")
-    diffs = fingerprint.compare(
-        fingerprint.fingerprint(work / "results"), fingerprint.read(FINGERPRINT)
-    )
-    assert not diffs, "\n".join(diffs) + "\n" + text[-4000:]
-    left = [p for p in (work / "results").rglob(f"*{LOCK_SUFFIX}")]
-    assert not left, left
-    # every worker's private folder went with it, the killed workflows' too
-    worker_log = (work / "results" / "logs" / "worker.log").read_text()
-    folders = {Path(m).parent for m in re.findall(r"listening on (\S+) \(pid", worker_log)}
-    assert len(folders) >= 3, worker_log
-    deadline = time.monotonic() + 60  # a killed workflow's worker ends once it notices
-    while any(f.exists() for f in folders):
-        assert time.monotonic() < deadline, [f for f in folders if f.exists()]
-        time.sleep(0.2)
+    rc = last.wait(1800)
+    worker_log = work / "results" / "logs" / "worker.log"
+    text = worker_log.read_text() if worker_log.is_file() else ""
+    folders = {Path(m).parent for m in re.findall(r"listening on (\S+) \(pid", text)}
+    return {"rc": rc, "kills": kills, "worker_folders": folders}
