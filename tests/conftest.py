@@ -91,3 +91,45 @@ def _main_here(args: Sequence[object], cwd: Path) -> tuple[int, str, str]:
 def jamshear_main() -> Callable[[Sequence[object], Path], tuple[int, str, str]]:
     """``jamshear_main(args, cwd) -> (status, stdout, stderr)``: the CLI run in-process."""
     return _main_here
+
+
+#: the test files that take minutes, first in the collection: the two test processes
+#: (pytest-xdist, a file whole in one of them) then start on them and share the short
+#: files at the end, instead of one process starting the SLURM test last
+LONG_FILES = (
+    "tests/pipeline/test_slurm.py",
+    "tests/pipeline/test_pipeline_e2e.py",
+    "tests/engine/test_determinism.py",
+    "tests/pipeline/test_systematics.py",
+    "tests/pipeline/test_workflow.py",
+)
+
+
+def pytest_collection_modifyitems(
+    session: pytest.Session, config: pytest.Config, items: list
+) -> None:
+    """Long files first (:data:`LONG_FILES`), every file's tests kept together and in order."""
+    rank = {f: i for i, f in enumerate(LONG_FILES)}
+    items.sort(key=lambda it: rank.get(it.nodeid.split("::")[0], len(LONG_FILES)))
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    """In the controller of a parallel run, compile the engine's kernels once before the
+    test processes start (a tiny prepare, compression and shear into a temporary folder):
+    on a fresh clone both would otherwise compile the same functions at once, each
+    ~40 s of CPU; numba's cache then serves them (and every subprocess they start)."""
+    if hasattr(config, "workerinput") or not config.getoption("numprocesses", None):
+        return
+    if config.getoption("collectonly", False):
+        return
+    import tempfile
+
+    with tempfile.TemporaryDirectory(prefix="jamshear-warm-") as tmp:
+        for args in (PREPARE_ARGS, COMPRESS_ARGS,
+                     ("shear", "--in", "comp.h5", "--phi", "0.87", "--gamma0", "1e-4",
+                      "--omega", "0.5", "--periods", "1", "--samples-per-period", "8",
+                      "--out", "warm.h5")):  # fmt: skip
+            subprocess.run(
+                [sys.executable, "-m", "jamshear.cli", *args, "--quiet"],
+                cwd=tmp, capture_output=True, timeout=600, check=False,
+            )  # fmt: skip
