@@ -173,3 +173,19 @@ def test_a_silent_client_does_not_delay_a_job(
             silent.recv(1)
     finally:
         silent.close()
+
+
+def test_one_interpreter_under_two_names_is_one_identity() -> None:
+    """A venv's ``python`` and ``python3`` are one interpreter: a job started through one
+    and a worker through the other must match (else every job falls back)."""
+    import json
+    import sys
+
+    here = Path(sys.executable)
+    names = [here.parent / n for n in ("python", "python3") if (here.parent / n).exists()]
+    if len(names) < 2 or os.path.realpath(names[0]) != os.path.realpath(names[1]):
+        pytest.skip("no python / python3 pair of one interpreter here")
+    code = "import json; from jamshear.cli.worker import identity; print(json.dumps(identity()))"
+    ids = [json.loads(subprocess.run([str(n), "-c", code], capture_output=True, text=True,
+                                     check=True).stdout) for n in names]  # fmt: skip
+    assert ids[0] == ids[1]

@@ -175,8 +175,15 @@ def source_stamp() -> float:
 
 
 def identity() -> dict:
-    """What must match between a job and the worker for the fork to run the same code."""
-    return {"python": sys.executable, "package": str(_package_dir())}
+    """What must match between a job and the worker for the fork to run the same code:
+    the interpreter (its real path: a venv's ``python`` and ``python3`` are one), the
+    environment it runs in (``sys.prefix``: a venv's site-packages, not the base's) and
+    the jamshear package's folder."""
+    return {
+        "python": os.path.realpath(sys.executable),
+        "prefix": sys.prefix,
+        "package": str(_package_dir()),
+    }
 
 
 # --------------------------------------------------------------------------- client
