@@ -287,6 +287,7 @@ def test_dry_run_of_a_tagged_variant_runs_the_defaults_phi_c(tmp_path):
     assert "results/systematics/periods8/dataset.nc" in text
 
 
+@pytest.mark.slow  # a Snakemake run of seconds: in the full suite, not the fast subset
 def test_a_variant_that_changes_the_figures_keeps_the_defaults_commands(tmp_path, default_commands):
     """omega1e-4 asks phi_c for two mu only; the default's scan (in its DAG) compresses
     mu = 1e-3 with the default's fine window all the same: every file the two DAGs share

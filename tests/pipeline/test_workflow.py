@@ -290,6 +290,7 @@ def test_side_path_strips_only_a_real_extension():
     assert suffixes - {""} <= OUTPUT_SUFFIXES, suffixes - OUTPUT_SUFFIXES
 
 
+@pytest.mark.slow  # a Snakemake run of seconds: in the full suite, not the fast subset
 def test_dry_run_logs_each_bisection_under_its_own_name(tmp_path):
     """The smoke config's dry run lists the jobs the sweep counts, and its phi_c
     bisections (directory outputs .../mu<mu>) log to .../mu<mu>.log: one file per job,
@@ -472,6 +473,7 @@ def dry_run(config_path, tmp_path, target="reproduce-paper", extra=()):
     return job_table(proc.stdout + proc.stderr)
 
 
+@pytest.mark.slow  # a Snakemake run of seconds: in the full suite, not the fast subset
 def test_dry_run_counts_match_sweep(tmp_path):
     # the smoke config's counts: test_dry_run_logs_each_bisection_under_its_own_name
     cfg = load_config(CONFIGS["config"])
@@ -490,6 +492,7 @@ def test_dry_run_paper_lists_every_pre_checkpoint_job(tmp_path):
     assert counts["compress"] == len(sweep.compressions(cfg))
 
 
+@pytest.mark.slow  # a Snakemake run of seconds: in the full suite, not the fast subset
 def test_default_target_is_reproduce_paper_and_one_figure(tmp_path):
     cfg = load_config(CONFIGS["smoke"])
     counts = dry_run(CONFIGS["smoke"], tmp_path, target=None)
@@ -543,6 +546,7 @@ def test_snakemake_rejects_a_bad_config_before_any_job(tmp_path):
     assert not (tmp_path / "results").exists()
 
 
+@pytest.mark.slow  # a Snakemake run of seconds: in the full suite, not the fast subset
 def test_lint_is_clean(tmp_path):
     proc = subprocess.run(
         [sys.executable, "-m", "snakemake", "--lint", "--snakefile", str(SNAKEFILE)],

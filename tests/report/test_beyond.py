@@ -124,6 +124,7 @@ def test_collapse_profile_table_lists_every_candidate_b2():
     assert "b2 = 1.5: chi^2 ratio (b1, c)" in text and "1.27 (1.00, 0.70) |" in text
 
 
+@pytest.mark.slow  # a Snakemake run of seconds: in the full suite, not the fast subset
 def test_cli_writes_the_page_and_summary_and_refuses_a_plain_config(tmp_path):
     """`jamshear beyond` writes docs page + summary JSON (strict JSON, schema checked by
     the report's reader); a config that is not a study: one line, exit 2, no file."""
