@@ -92,3 +92,21 @@ def test_the_page_builds_from_remade_runs(piece, tmp_path: Path):
             assert s["steady"]["exponents"][est][q]["value"] == pytest.approx(a, rel=1e-9)
     text = render_markdown(s)
     assert "| s1-mu0.1 | 1 | 0.1 | yes | 13 |" in text and "not yet" in text
+
+
+def test_a_piece_a_session_could_not_finish_is_archived_as_partial(piece, tmp_path: Path):
+    from jamshear.report.steady import build_summary, render_markdown
+
+    p, all_pieces = piece
+    rows = steady.tail_runs(p, all_pieces, REPO, default_archive())
+    _fake_runs(tmp_path, p, rows[:5])
+    archive = tmp_path / "archive"
+    with pytest.raises(JamshearError, match="missing or unreadable"):
+        steady.archive_piece(p, rows, tmp_path, archive)
+    steady.archive_piece(p, rows, tmp_path, archive, partial=True)
+    doc = steady.load_rows(archive)["s1-mu0.1"]
+    assert (len(doc["runs"]), doc["planned"], doc["complete"]) == (5, 13, False)
+    s = build_summary(all_pieces, steady.load_rows(archive), REPO, default_archive())
+    assert s["replaced"]["replaced"] == 5
+    text = render_markdown(s)
+    assert "partly (5 of 13)" in text and "the 8 runs not yet remade" in text

@@ -42,6 +42,12 @@ def main(argv: list[str], entry: Entry | None = None) -> int:
         p = sub.add_parser(name)
         p.add_argument("piece", help="a config of config/paper-conditions/")
         p.add_argument("--root", default=".", help="where the runs were made (.)")
+        if name == "archive":
+            p.add_argument(
+                "--partial",
+                action="store_true",
+                help="archive the runs made so far of a piece a session could not finish",
+            )
     p = sub.add_parser("report")
     p.add_argument("--root", default=".")
     p.add_argument("--out", default="docs/steady_tails.md")
@@ -62,8 +68,8 @@ def _run(a) -> int:
         if a.cmd == "targets":
             print("\n".join(steady.targets(piece.cfg, rows)))
             return 0
-        out = steady.archive_piece(piece, rows, a.root, archive)
-        print(f"wrote {out} ({len(rows)} runs)")
+        out = steady.archive_piece(piece, rows, a.root, archive, partial=a.partial)
+        print(f"wrote {out}")
         return 0
     from jamshear.pipeline.archive import default_archive
     from jamshear.pipeline.paper_conditions import pieces

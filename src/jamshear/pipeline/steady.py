@@ -121,20 +121,26 @@ def _core_s(cfg: Mapping[str, Any], r: Mapping[str, Any], root: Path) -> float |
 
 
 def archive_piece(
-    piece: Any, rows: Sequence[Mapping[str, Any]], root: str | Path, archive: str | Path
-) -> Path:
+    piece: Any, rows: Sequence[Mapping[str, Any]], root: str | Path, archive: str | Path,
+    partial: bool = False,
+) -> Path:  # fmt: skip
     """Check and archive the remade runs of ``piece``: one JSON with, per run, its key,
     x, the archived 2-period G, the rule's verdict
     (:func:`jamshear.analysis.steady.classify`) and every period's moduli. Raises
-    :class:`JamshearError` (and writes nothing) where a run is missing, lacks periods,
-    or its period 2 differs from the archive's G."""
+    :class:`JamshearError` (and writes nothing) where a run is missing (unless
+    ``partial``: then the runs made so far, ``complete`` false and ``planned`` the
+    piece's count, for a piece that a session could not finish), lacks periods, or its
+    period 2 differs from the archive's G."""
     from jamshear.analysis.steady import CAP_PERIODS, classify
     from jamshear.provenance import atomic_path, provenance
 
     root = Path(root)
-    runs, core_s = [], 0.0
+    runs: list[dict[str, Any]] = []
+    core_s = 0.0
     for r in rows:
         mp = root / _path(piece.cfg, r, "moduli")
+        if partial and not mp.is_file():
+            continue
         try:
             doc = json.loads(mp.read_text(encoding="utf-8"))
             periods = [
@@ -162,6 +168,8 @@ def archive_piece(
         "seed": piece.seed,
         "mu": piece.mu,
         "cap_periods": CAP_PERIODS,
+        "planned": len(rows),
+        "complete": len(runs) == len(rows),
         "period2_matches_archive": True,
         "core_h": round(core_s / 3600.0, 4),
         "runs": runs,

@@ -64,6 +64,7 @@ def build_summary(
                 "mu": p.mu,
                 "remade": p.name in docs,
                 "runs": len(docs[p.name]["runs"]) if p.name in docs else None,
+                "planned": docs[p.name].get("planned") if p.name in docs else None,
                 "core_h": docs[p.name]["core_h"] if p.name in docs else None,
                 "commit": str(docs[p.name].get("git_commit", ""))[:12] if p.name in docs else "",
             }
@@ -141,8 +142,12 @@ def render_markdown(summary: Mapping[str, Any]) -> str:
         "|---|---|---|---|---|---|---|",
     ]
     for p in summary["pieces"]:
+        made = "not yet"
+        if p["remade"]:
+            whole = p["runs"] == (p.get("planned") or p["runs"])
+            made = "yes" if whole else f"partly ({p['runs']} of {p['planned']})"
         out.append(
-            f"| {p['name']} | {p['seed']} | {p['mu']:g} | {'yes' if p['remade'] else 'not yet'} "
+            f"| {p['name']} | {p['seed']} | {p['mu']:g} | {made} "
             f"| {p['runs'] or '-'} | {_f(p['core_h'])} | {p['commit'] or '-'} |"
         )
     rows = summary["runs"]
@@ -181,7 +186,12 @@ def _comparison(
     summary: Mapping[str, Any], two: Mapping[str, Any], st: Mapping[str, Any]
 ) -> list[str]:
     rep = summary.get("replaced") or {}
-    missing = [p["name"] for p in summary["pieces"] if not p["remade"]]
+    missing = [
+        p["name"]
+        + ("" if not p["remade"] else f" (the {p['planned'] - p['runs']} runs not yet remade)")
+        for p in summary["pieces"]
+        if not p["remade"] or (p.get("planned") or p["runs"]) != p["runs"]
+    ]
     out = [
         "",
         "## 2 periods against steady state, on the same runs",
