@@ -279,7 +279,7 @@ def _study_commands(sub: argparse._SubParsersAction) -> None:
     and their archive."""
     p = sub.add_parser(
         "systematics",
-        help="the systematics table of issue 17 (docs/systematics.md) from the finished "
+        help="the systematics table (docs/systematics.md) from the finished "
         "variant runs",
     )
     _summary_args(
@@ -293,7 +293,7 @@ def _study_commands(sub: argparse._SubParsersAction) -> None:
 
     p = sub.add_parser(
         "beyond",
-        help="the studies beyond the paper of issue 19 (docs/beyond.md): Hertzian contacts "
+        help="the studies beyond the paper (docs/beyond.md): Hertzian contacts "
         "(b2 = 3/2 or 1), G* ~ omega^(1/2), from their finished runs",
     )
     _summary_args(
@@ -314,7 +314,7 @@ def _study_commands(sub: argparse._SubParsersAction) -> None:
 
     p = sub.add_parser(
         "paper-conditions",
-        help="b1, b2, c at the paper's own conditions (issue 31, docs/paper_conditions.md) "
+        help="b1, b2, c and the collapse at the paper's own conditions (docs/paper_conditions.md) "
         "from the finished pieces of config/paper-conditions/, live or archived",
     )
     _summary_args(

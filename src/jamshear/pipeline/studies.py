@@ -57,14 +57,14 @@ KINDS: dict[str, StudyKind] = {
             "docs/systematics.md",
             ("dataset", "phi_c", "exponents", "config"),
             STUDY_SUMMARIES["systematics"],
-            "one protocol axis changed against the baseline (issue 17)",
+            "one protocol axis changed against the baseline",
         ),
         StudyKind(
             "beyond",
             "docs/beyond.md",
             ("dataset", "phi_c", "exponents", "config"),
             STUDY_SUMMARIES["beyond"],
-            "beyond the paper: other contact laws, App. A's omega sweep (issue 19)",
+            "beyond the paper: other contact laws, App. A's omega sweep",
         ),
         StudyKind(
             "paper-conditions",
@@ -73,7 +73,7 @@ KINDS: dict[str, StudyKind] = {
             # need two mu and several samples), so the pieces keep their data only
             ("dataset", "phi_c", "config"),
             STUDY_SUMMARIES["paper-conditions"],
-            "the paper's N and omega, one piece per sample and mu (issue 31)",
+            "the paper's N and omega, one piece per sample and mu",
         ),
     )
 }

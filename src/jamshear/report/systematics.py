@@ -400,7 +400,7 @@ def render_markdown(summary: Mapping[str, Any]) -> str:
     """docs/systematics.md from a summary (see the module docstring)."""
     cmds = summary.get("commands") or {}
     L = [
-        "# Systematics of the scaling exponents b1, b2, c (issue 17)",
+        "# Systematics of the scaling exponents b1, b2, c",
         "",
         _GENERATED,
         "",
