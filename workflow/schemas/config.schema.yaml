@@ -170,7 +170,7 @@ properties:
         $ref: "#/$defs/positive"
         default: 0.05
       history:
-        description: tangential-spring rule while sliding (PHYSICS.md)
+        description: tangential-spring rule while sliding (docs/physics.md)
         enum: [paper, coulomb-truncate]
         default: paper
       normal:
@@ -336,7 +336,7 @@ properties:
       T_start:
         description: >
           temperature threshold of the state a shear run starts from (a quieter start
-          than T_th, PHYSICS.md practical notes); null = the compression state as saved
+          than T_th, docs/physics.md); null = the compression state as saved
         type: ["number", "null"]
         exclusiveMinimum: 0
         default: null

@@ -6,7 +6,7 @@ paper reports (section 6 outputs ``phi_c.csv`` and ``exponents.json``). One modu
 estimator, each owning its block of exponents.json:
 
 * :mod:`.phi_c` -- :func:`find_phi_c`, :func:`phi_c_table`: the jamming point phi_c(mu)
-  of App. D, made noise-aware (PHYSICS.md, "Practical notes"); the one reader and
+  of App. D, made noise-aware (docs/physics.md, "Practical notes"); the one reader and
   writer of ``phi_c.csv`` (:func:`read_phi_c_csv`, :func:`write_phi_c_csv`).
 * :mod:`.g_lin` -- :func:`g_lin`, :func:`g_lin_table`: G_lin = lim_{gamma0 -> 0} G
   (Eq. 19).

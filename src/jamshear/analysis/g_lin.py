@@ -40,7 +40,7 @@ def g_lin(
 
     1. keep points with finite, positive G and (if ``G_noise`` is given)
        ``G > noise_factor * G_noise`` -- at the smallest gamma0 the signal can drown
-       in residual motion (PHYSICS.md), and such a point must not define the limit;
+       in residual motion (docs/physics.md), and such a point must not define the limit;
        if ``max_gamma0`` is given, keep only ``gamma0 <= max_gamma0``;
     2. the reference is the remaining point with the smallest gamma0;
     3. the linear plateau is the run of consecutive points, from the smallest gamma0

@@ -1,7 +1,7 @@
 """The jamming point phi_c(mu, seed) of App. D and the one reader/writer of phi_c.csv.
 
 * :func:`find_phi_c` -- the criterion on one (mu, seed) scan G(phi), made noise-aware
-  (PHYSICS.md, "Practical notes");
+  (docs/physics.md, "Practical notes");
 * :func:`phi_c_table` -- phi_c per (mu, seed) and per mu (seed mean) from a dataset;
   :func:`phi_c_table_from_settings` -- the same with the criterion of the config's
   ``analysis`` block (as ``jamshear phi-c`` and ``jamshear analyze`` use it);
@@ -53,7 +53,7 @@ def find_phi_c(
     """Jamming point of one seed (App. D): the smallest phi where G exceeds G_th.
 
     A point *passes* if ``G > G_th`` and ``G > noise_factor * G_noise`` (the
-    noise-aware criterion of PHYSICS.md: at gamma0 = 1e-7 the unjammed branch can
+    noise-aware criterion of docs/physics.md: at gamma0 = 1e-7 the unjammed branch can
     scatter by several 1e-3, above the paper's G_th = 1e-3, while its own noise
     estimate is of the same size). phi_c is the smallest phi whose point passes AND
     whose next ``persist`` points (in increasing phi) pass too: the jammed branch

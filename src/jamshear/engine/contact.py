@@ -1,4 +1,4 @@
-"""The Cundall-Strack contact law of the paper (Eqs. 1-8, with PHYSICS.md's sign fix).
+"""The Cundall-Strack contact law of the paper (Eqs. 1-8, with the sign fix of docs/physics.md).
 
 Split in the spirit of LAMMPS's granular sub-models:
 

@@ -115,7 +115,7 @@ def moduli_per_period(
 
 def default_measure_period(periods: int) -> int:
     """The first measured period when none is given: 2 (the first period is the loading
-    transient: G of period 1 differs from periods 2-8 by up to 100 %, issue 10 item 7),
+    transient: G of period 1 differs from periods 2-8 by up to 100 %),
     or 1 for a one-period run."""
     return 2 if periods >= 2 else 1
 

@@ -10,7 +10,7 @@ from dataclasses import asdict, dataclass, field, replace
 from jamshear.engine import laws
 from jamshear.errors import JamshearError
 
-#: history rules for the tangential spring (see PHYSICS.md)
+#: history rules for the tangential spring (see docs/physics.md)
 HISTORY_RULES = ("paper", "coulomb-truncate")
 #: integer codes passed to the numba kernel
 HISTORY_CODE = {"paper": 0, "coulomb-truncate": 1}
