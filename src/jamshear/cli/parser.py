@@ -279,8 +279,7 @@ def _study_commands(sub: argparse._SubParsersAction) -> None:
     and their archive."""
     p = sub.add_parser(
         "systematics",
-        help="the systematics table (docs/systematics.md) from the finished "
-        "variant runs",
+        help="the systematics table (docs/systematics.md) from the finished variant runs",
     )
     _summary_args(
         p,
