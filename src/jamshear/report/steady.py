@@ -197,7 +197,9 @@ def _comparison(
         "## 2 periods against steady state, on the same runs",
         "",
         f"The steady G of {rep.get('replaced', 0)} runs replace their 2-period G "
-        f"({rep.get('dropped', 0)} fluidised runs leave the log-log collapse); "
+        f"({rep.get('dropped', 0)} fluidised runs leave the log-log collapse, which biases "
+        "the steady tails upward: where a mu has fluidised runs its steady F ratio is an "
+        "upper bound); "
         + (f"the pieces {', '.join(missing)} keep their 2-period tails (not yet remade). "
            if missing else "every piece's tails are remade. ")
         + "Both columns by the same estimators (intervals over the samples, widened by "
