@@ -111,13 +111,13 @@ def targets(cfg: Mapping[str, Any], rows: Sequence[Mapping[str, Any]]) -> list[s
 
 
 def _core_s(cfg: Mapping[str, Any], r: Mapping[str, Any], root: Path) -> float | None:
-    """The shear job's measured seconds (its Snakemake benchmark), None without one."""
-    tsv = root / side_path("benchmarks", _path(cfg, r, "run"))
-    try:
-        lines = tsv.read_text(encoding="utf-8").splitlines()
-        return float(lines[1].split("\t")[0])
-    except (OSError, IndexError, ValueError):
-        return None
+    """The shear job's measured CPU seconds (its Snakemake benchmark, with the warm
+    worker's child where it ran there: :func:`jamshear.pipeline.benchmarks.read_benchmark`;
+    CPU, not wall, so that a paused or contended job is not overcounted), None without one."""
+    from jamshear.pipeline.benchmarks import read_benchmark
+
+    cost = read_benchmark(root / side_path("benchmarks", _path(cfg, r, "run")))
+    return cost.cpu_s if cost is not None else None
 
 
 def archive_piece(
@@ -171,7 +171,7 @@ def archive_piece(
         "planned": len(rows),
         "complete": len(runs) == len(rows),
         "period2_matches_archive": True,
-        "core_h": round(core_s / 3600.0, 4),
+        "core_h": round(core_s / 3600.0, 4),  # CPU hours of the shear jobs
         "runs": runs,
         **provenance(),
     }
