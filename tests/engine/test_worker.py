@@ -60,14 +60,12 @@ def run(args: list[str], cwd: Path, env: dict[str, str]) -> subprocess.Completed
     )
 
 
-@pytest.fixture(scope="module")
-def worker(tmp_path_factory: pytest.TempPathFactory) -> SimpleNamespace:
-    """A worker serving on a socket in a temporary folder; its log is ``log``."""
-    d = tmp_path_factory.mktemp("worker")
-    sock, log = d / "w.sock", d / "worker.log"
+def serve(sock: Path, log: Path, idle_exit_s: int = 600) -> SimpleNamespace:
+    """A worker serving on ``sock`` (its stderr in ``log``), once it listens: ``sock``,
+    ``log``, ``proc``."""
     with open(log, "w") as fh:
         proc = subprocess.Popen(
-            [*JAMSHEAR, "worker", "serve", str(sock), "--idle-exit", "600"],
+            [*JAMSHEAR, "worker", "serve", str(sock), "--idle-exit", str(idle_exit_s)],
             env=env_with(None),
             stdout=subprocess.DEVNULL,
             stderr=fh,
@@ -77,7 +75,16 @@ def worker(tmp_path_factory: pytest.TempPathFactory) -> SimpleNamespace:
     while not sock.exists():
         assert proc.poll() is None, log.read_text()
         assert time.monotonic() < deadline, "the worker did not start listening"
-        time.sleep(0.1)
+        time.sleep(0.05)
+    return SimpleNamespace(sock=sock, log=log, proc=proc)
+
+
+@pytest.fixture(scope="module")
+def worker(tmp_path_factory: pytest.TempPathFactory) -> SimpleNamespace:
+    """A worker serving on a socket in a temporary folder; its log is ``log``."""
+    d = tmp_path_factory.mktemp("worker")
+    w = serve(d / "w.sock", d / "worker.log")
+    sock, log, proc = w.sock, w.log, w.proc
     yield SimpleNamespace(sock=sock, log=log, proc=proc)
     proc.terminate()
     proc.wait(30)

@@ -21,31 +21,12 @@ from pathlib import Path
 from types import SimpleNamespace
 
 import pytest
-from test_worker import CPU_MARK, env_with, run, same_run, shear_args
+from test_worker import CPU_MARK, env_with, run, same_run, serve, shear_args
 
 from jamshear.cli import worker as W
 from processes import JAMSHEAR
 
 NOBODY = 65534
-
-
-def serve(d: Path, log: Path) -> SimpleNamespace:
-    """A worker serving on ``d``/worker.sock (its log ``log``); waits until it listens."""
-    sock = d / W.SOCKET_NAME
-    with open(log, "w") as fh:
-        proc = subprocess.Popen(
-            [*JAMSHEAR, "worker", "serve", str(sock), "--idle-exit", "300"],
-            env=env_with(None),
-            stdout=subprocess.DEVNULL,
-            stderr=fh,
-            start_new_session=True,
-        )
-    deadline = time.monotonic() + 120
-    while not sock.exists():
-        assert proc.poll() is None, log.read_text()
-        assert time.monotonic() < deadline, "the worker did not start listening"
-        time.sleep(0.05)
-    return SimpleNamespace(sock=sock, log=log, proc=proc, dir=d)
 
 
 def stop(w: SimpleNamespace) -> None:
@@ -58,7 +39,8 @@ def private(tmp_path: Path) -> SimpleNamespace:
     """A worker in a fresh private folder of the system's temporary directory (outside
     pytest's own, which only its user may enter: another uid must reach the socket)."""
     d = W.make_socket_dir()
-    w = serve(d, tmp_path / "worker.log")
+    w = serve(d / W.SOCKET_NAME, tmp_path / "worker.log", idle_exit_s=300)
+    w.dir = d
     yield w
     stop(w)
     shutil.rmtree(d, ignore_errors=True)
