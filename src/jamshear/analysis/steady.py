@@ -43,8 +43,6 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-import pandas as pd
-
 from jamshear.errors import JamshearError
 
 __all__ = [
@@ -93,17 +91,22 @@ def _window(
     return mean, max(block, (max(vals) - min(vals)) / 2.0) if spread else block
 
 
-def _status(g: Mapping[int, float], n: Mapping[int, float], spread: bool) -> tuple[str, float]:
-    """The rule's status and tolerance (``spread``: the first rule's noise)."""
+def _status(
+    g: Mapping[int, float], n: Mapping[int, float], spread: bool
+) -> tuple[str, float, float, float, float, float]:
+    """The rule's status and tolerance, and the windows' means and noise (``spread``:
+    the first rule's noise)."""
     ga, sa = _window(g, n, WINDOW_A, spread)
     gb, sb = _window(g, n, WINDOW_B, spread)
     drift = gb - ga
     tol = max(REL_TOL * abs(ga + gb) / 2.0, NOISE_K * math.hypot(sa, sb))
     if gb <= NOISE_K * sb:
-        return FLUIDISED, tol
-    if abs(drift) <= tol:
-        return STATIONARY, tol
-    return (SOFTENING if drift < 0 else STIFFENING), tol
+        status = FLUIDISED
+    elif abs(drift) <= tol:
+        status = STATIONARY
+    else:
+        status = SOFTENING if drift < 0 else STIFFENING
+    return status, tol, ga, sa, gb, sb
 
 
 def classify(periods: Sequence[Mapping[str, Any]], key: str = "G_storage") -> dict[str, Any]:
@@ -121,10 +124,8 @@ def classify(periods: Sequence[Mapping[str, Any]], key: str = "G_storage") -> di
         raise JamshearError(
             f"periods {missing} missing: the steady-state rule needs periods 1..{CAP_PERIODS}"
         )
-    ga, sa = _window(g, n, WINDOW_A)
-    gb, sb = _window(g, n, WINDOW_B)
+    status, tol, ga, sa, gb, sb = _status(g, n, spread=False)
     drift = gb - ga
-    status, tol = _status(g, n, spread=False)
     mid = (ga + gb) / 2.0
     return {
         "status": status,
@@ -172,8 +173,3 @@ def steady_sample(sample: Any, rows: Sequence[Mapping[str, Any]]) -> tuple[Any, 
 def _norm(k: str, v: Any) -> Any:
     """A key value comparable across a runs frame and a JSON row (floats to 12 digits)."""
     return int(v) if k == "seed" else float(f"{float(v):.12g}")
-
-
-def status_frame(rows: Sequence[Mapping[str, Any]]) -> pd.DataFrame:
-    """The rows as a frame (one per run), for counting statuses by (mu, dphi, x)."""
-    return pd.DataFrame(list(rows))

@@ -127,7 +127,7 @@ def write_report(
         note_best_evidence(cl, table)
     text = render(
         cl, ds, config, analysis_dir, figures_dir, extra, out_dir=out_md.parent, beyond=lines,
-        table=table,
+        table=table, rule_link=_rule_link(out_md),
     )  # fmt: skip
     with atomic_path(out_md) as tmp:
         tmp.write_text(text, encoding="utf-8")
@@ -143,6 +143,13 @@ def _studies_line(path, summary: dict) -> str:
         f"their archived outputs (docs/archive), {len(done) - len(kept)} run under this "
         "results tree"
     )
+
+
+def _rule_link(out_md: Path) -> str:
+    """The relative link from the report to the repository's docs/verdicts.md."""
+    from jamshear.pipeline.repo import repo_root
+
+    return _link(str(repo_root() / "docs" / "verdicts.md"), out_md) or "docs/verdicts.md"
 
 
 def _link(doc: str | None, out_md: Path) -> str | None:

@@ -175,6 +175,7 @@ def render(
     out_dir: Path | None = None,
     beyond: list[str] | None = None,
     table: list | None = None,
+    rule_link: str = "docs/verdicts.md",
 ) -> str:
     """The report text; ``beyond``: the lines of the section "Beyond the paper"
     (:func:`jamshear.report.beyond.report_lines`), after the differences from the paper."""
@@ -198,7 +199,7 @@ def render(
         L += ["", "## At the best evidence", ""]
         L.append(f"Claims: {len(table)}; at the best evidence: {tally(table)}.")
         L.append("")
-        L += render_table(table, "https://github.com/jamshear/jamshear/blob/main/docs/verdicts.md")
+        L += render_table(table, rule_link)
     L.append("")
     L.append("## Summary")
     L.append("")

@@ -162,9 +162,7 @@ def rows(
         else:
             dv = cells[DEFAULT][0] if cells[DEFAULT] else NOT_RUN
             best = dv if dv.startswith(NOT_TESTED) else f"{NOT_TESTED} (no source judges it)"
-        where = d["where"] if d else ("Sec. III, Fig. 5; Eq. (17)" if key == "collapse_one_F"
-                                      else "")  # fmt: skip
-        paper = d["paper"] if d else _paper_of(key)
+        where, paper = (d["where"], d["paper"]) if d else _definition(key)
         out.append(Row(key, where, paper, cells, best, best_from))
     return out
 
@@ -177,10 +175,15 @@ def _judges(src: str, key: str) -> bool:
     return True
 
 
-def _paper_of(key: str) -> str:
+def _definition(key: str) -> tuple[str, str]:
+    """Where in the paper and what it says, for a claim the default's rows lack (one the
+    studies judge): from the claim's own definition."""
     from .claims_collapse import claim_collapse_of_rows
 
-    return claim_collapse_of_rows(None).paper if key == "collapse_one_F" else ""
+    if key == "collapse_one_F":
+        c = claim_collapse_of_rows(None)
+        return c.where, c.paper
+    return "", ""
 
 
 def _cell(c: tuple[str, str] | None) -> str:
